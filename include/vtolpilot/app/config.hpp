@@ -1,0 +1,35 @@
+// The whole configuration: one XML file describes the devices and every algorithm parameter.
+#pragma once
+
+#include <string>
+
+#include "vtolpilot/hal/backends.hpp"
+#include "vtolpilot/loop/options.hpp"
+#include "vtolpilot/loop/supervisor.hpp"
+#include "vtolpilot/sense/sonar.hpp"
+#include "vtolpilot/vision/camera_options.hpp"
+
+namespace vtol {
+
+constexpr const char* kConfigRoot = "vtolpilot";
+
+struct Config {
+  CameraOptions camera;
+  LensOptions lens;
+  CameraMountOptions mount;
+  AdcOptions adc;
+  SonarOptions sonars;
+  SerialOptions serial;
+  MavlinkOptions mavlink;
+  StatusLightOptions status_light;
+  LoopOptions loop;
+  SupervisorOptions supervisor;
+  RecordOptions record;
+};
+void describe(config::Schema& s, Config& c);
+
+Expected<Config> load_config(const std::string& path);
+std::string print_config(const Config& config);
+std::string config_reference_markdown();
+
+}  // namespace vtol

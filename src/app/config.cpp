@@ -1,0 +1,47 @@
+#include "vtolpilot/app/config.hpp"
+
+#include "vtolpilot/config/xml.hpp"
+
+namespace vtol {
+
+void describe(config::Schema& s, Config& c) {
+  s.child("camera", "The camera: device backend, lens and mounting", [&c](config::Schema& cam) {
+    describe(cam, c.camera);
+    cam.child("lens", "Lens model (intrinsics)", [&c](config::Schema& lens) { describe(lens, c.lens); });
+    cam.child("mount", "Camera pose on the airframe", [&c](config::Schema& m) { describe(m, c.mount); });
+  });
+  s.child("adc", "The ADC the sonars are read through", [&c](config::Schema& a) { describe(a, c.adc); });
+  s.child("sonars", "Sonar legs and their valid range", [&c](config::Schema& so) { describe(so, c.sonars); });
+  s.child("serial", "Byte link to the flight controller", [&c](config::Schema& se) { describe(se, c.serial); });
+  s.child("mavlink", "MAVLink identities and link timing", [&c](config::Schema& m) { describe(m, c.mavlink); });
+  s.child("status_light", "The status LED", [&c](config::Schema& l) { describe(l, c.status_light); });
+  s.child("loop", "The real-time loop", [&c](config::Schema& l) { describe(l, c.loop); });
+  s.child("supervisor", "Initialisation and fault reporting",
+          [&c](config::Schema& su) { describe(su, c.supervisor); });
+  s.child("record", "Flight recording", [&c](config::Schema& r) { describe(r, c.record); });
+  // Rules across elements, reported at the root element's line.
+  for (const SonarLegOptions& leg : c.sonars.legs) {
+    s.require((c.adc.channel_mask >> leg.channel) & 1,
+              "sonar '" + leg.name + "' is on ADC channel " + std::to_string(leg.channel) +
+                  ", which <adc channel_mask> does not enable");
+  }
+}
+
+Expected<Config> load_config(const std::string& path) {
+  Config config;
+  Status status = config::load_xml_file(path, kConfigRoot, [&config](config::Schema& s) { describe(s, config); });
+  if (!status) return status.error();
+  return config;
+}
+
+std::string print_config(const Config& config) {
+  Config copy = config;  // the schema visits mutable members; printing must not touch the original
+  return config::print_xml(kConfigRoot, [&copy](config::Schema& s) { describe(s, copy); });
+}
+
+std::string config_reference_markdown() {
+  Config defaults;
+  return config::reference_markdown(kConfigRoot, [&defaults](config::Schema& s) { describe(s, defaults); });
+}
+
+}  // namespace vtol

@@ -1,0 +1,54 @@
+// type="tlog": the flight controller's side of a recorded flight, replayed on time.
+#include "vtolpilot/hal/serial_backends.hpp"
+
+namespace vtol {
+
+TlogReplayLink::TlogReplayLink(const SerialOptions& options)
+    : SerialLink("tlog:" + options.path, serial_health_options(options)), options_(options) {}
+
+Status TlogReplayLink::do_open() {
+  Expected<mavlink::TlogReader> reader = mavlink::TlogReader::open(options_.path);
+  if (!reader) return reader.error();
+  reader_.emplace(std::move(reader).value());
+  return ok_status();
+}
+
+Expected<std::size_t> TlogReplayLink::read(TimeUs now_us, std::vector<std::uint8_t>& out) {
+  if (!reader_) {
+    Error error = make_error(ErrorCode::kIo, name() + ": not open");
+    mutable_health().on_failure(now_us, error);
+    return error;
+  }
+  std::size_t delivered = 0;
+  while (!finished_) {
+    if (!pending_) {
+      pending_ = reader_->next();
+      if (!pending_) {
+        // End of the recording: from now on reads are empty and the health timeout trips.
+        finished_ = true;
+        break;
+      }
+    }
+    const TimeUs t_mono_us = pending_->t_epoch_us - options_.tlog_epoch_offset_us;
+    if (t_mono_us > now_us) break;
+    // The recording holds both directions; replay only what the flight controller sent.
+    const mavlink::Frame& frame = pending_->frame;
+    if (frame.system_id == options_.replay_system_id &&
+        (options_.replay_component_id == 0 || frame.component_id == options_.replay_component_id)) {
+      out.insert(out.end(), frame.raw.begin(), frame.raw.end());
+      delivered += frame.raw.size();
+      ++frames_delivered_;
+    }
+    pending_.reset();
+  }
+  if (delivered > 0) mutable_health().on_success(now_us);
+  return delivered;
+}
+
+Status TlogReplayLink::write(TimeUs /*now_us*/, const std::uint8_t* /*data*/, std::size_t size) {
+  ++writes_discarded_;
+  bytes_discarded_ += size;
+  return ok_status();
+}
+
+}  // namespace vtol

@@ -1,0 +1,27 @@
+# One test binary per module folder (tests/<module>/*_test.cpp), each test registered with ctest
+# and labelled with its module.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(vtolpilot_test_support STATIC support/test_support.cpp)
+target_include_directories(vtolpilot_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(vtolpilot_test_support PUBLIC vtolpilot_core)
+target_compile_definitions(vtolpilot_test_support PRIVATE
+  VTOL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  VTOL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  VTOL_BINARY="$<TARGET_FILE:vtolpilot>")
+
+file(GLOB VTOL_TEST_MODULES LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${VTOL_TEST_MODULES})
+  if(IS_DIRECTORY ${dir} AND NOT dir MATCHES "/(data|support)$")
+    get_filename_component(module ${dir} NAME)
+    file(GLOB sources CONFIGURE_DEPENDS ${dir}/*_test.cpp)
+    if(sources)
+      add_executable(test_${module} ${sources})
+      target_link_libraries(test_${module} PRIVATE vtolpilot_test_support GTest::gtest_main GTest::gmock)
+      add_dependencies(test_${module} vtolpilot)
+      gtest_discover_tests(test_${module} TEST_PREFIX "${module}." DISCOVERY_TIMEOUT 60
+        PROPERTIES LABELS ${module})
+    endif()
+  endif()
+endforeach()

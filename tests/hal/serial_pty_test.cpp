@@ -1,0 +1,180 @@
+// The "pty" backend: an external program (here the test, with plain open(2)) connects through
+// the symlink the backend makes.
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <sched.h>
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include "support/test_support.hpp"
+#include "vtolpilot/hal/backends.hpp"
+#include "vtolpilot/hal/serial_backends.hpp"
+
+namespace vtol {
+namespace {
+
+using Bytes = std::vector<std::uint8_t>;
+
+std::string link_target(const std::string& path) {
+  char buf[4096];
+  const ssize_t n = ::readlink(path.c_str(), buf, sizeof buf - 1);
+  return n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
+}
+
+Bytes read_link(SerialLink& link, std::size_t n) {
+  Bytes got;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (got.size() < n && std::chrono::steady_clock::now() < deadline) {
+    Expected<std::size_t> r = link.read(1000, got);
+    if (!r) break;
+    if (*r == 0) sched_yield();
+  }
+  return got;
+}
+
+Bytes read_fd(int fd, std::size_t n) {
+  Bytes got;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (got.size() < n && std::chrono::steady_clock::now() < deadline) {
+    pollfd p{fd, POLLIN, 0};
+    if (::poll(&p, 1, 100) <= 0) continue;
+    std::uint8_t buf[1024];
+    const ssize_t k = ::read(fd, buf, sizeof buf);
+    if (k <= 0) break;
+    got.insert(got.end(), buf, buf + k);
+  }
+  return got;
+}
+
+SerialOptions pty_options(const std::string& device) {
+  SerialOptions options;
+  options.type = "pty";
+  options.device = device;
+  return options;
+}
+
+TEST(PtyLink, SimulatorConnectsThroughTheSymlinkAndBytesFlowBothWays) {
+  // GIVEN the pty backend opened with its link in a temporary directory
+  test::TempDir dir;
+  const std::string device = dir.file("fc");
+  Expected<std::unique_ptr<SerialLink>> made = make_serial_link(pty_options(device));
+  ASSERT_TRUE(made) << made.error().message;
+  auto* link = dynamic_cast<PtySerialLink*>(made->get());
+  ASSERT_NE(link, nullptr);
+  Status opened = link->open(0);
+  ASSERT_TRUE(opened) << opened.error().message;
+  // THEN the device path is a symlink to the slave end
+  EXPECT_EQ(link_target(device), link->slave_path());
+  EXPECT_EQ(link->slave_path().rfind("/dev/pts/", 0), 0u);
+  EXPECT_EQ(link->link_path(), device);
+
+  // WHEN a "simulator" opens the link path with plain open(2)
+  const int sim = ::open(device.c_str(), O_RDWR | O_NOCTTY);
+  ASSERT_GE(sim, 0);
+  Bytes bytes;
+  for (int v = 0; v < 256; ++v) bytes.push_back(static_cast<std::uint8_t>(v));
+  bytes.insert(bytes.end(), {'\r', '\n', 0x03, 0x11, 0x13, 0x7F});
+  // AND sends every byte value
+  ASSERT_EQ(::write(sim, bytes.data(), bytes.size()), static_cast<ssize_t>(bytes.size()));
+  // THEN the backend reads them unchanged (raw mode) and the link is healthy
+  EXPECT_EQ(read_link(*link, bytes.size()), bytes);
+  EXPECT_EQ(link->health().status(1000), DeviceStatus::kOk);
+  // WHEN the backend writes THEN the simulator reads the same bytes
+  ASSERT_TRUE(link->write(1000, bytes.data(), bytes.size()));
+  EXPECT_EQ(read_fd(sim, bytes.size()), bytes);
+  ::close(sim);
+
+  // WHEN the simulator has gone, reads still just return nothing
+  Bytes none;
+  Expected<std::size_t> r = link->read(2000, none);
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ(*r, 0u);
+
+  // WHEN the backend is destroyed THEN its symlink goes with it
+  made->reset();
+  struct stat st {};
+  EXPECT_NE(::lstat(device.c_str(), &st), 0);
+}
+
+TEST(PtyLink, ReplacesAStaleSymlink) {
+  // GIVEN a symlink left by a previous run
+  test::TempDir dir;
+  const std::string device = dir.file("fc");
+  ASSERT_EQ(::symlink("/dev/pts/9999", device.c_str()), 0);
+  // WHEN the backend opens
+  PtySerialLink link(pty_options(device));
+  ASSERT_TRUE(link.open(0));
+  // THEN the link points at the new slave
+  EXPECT_EQ(link_target(device), link.slave_path());
+}
+
+TEST(PtyLink, RefusesToReplaceARealFile) {
+  // GIVEN a regular file at the device path
+  test::TempDir dir;
+  const std::string device = dir.file("fc");
+  test::write_file(device, "precious");
+  // WHEN the backend opens
+  PtySerialLink link(pty_options(device));
+  Status opened = link.open(0);
+  // THEN it fails, names the path, and leaves the file alone
+  ASSERT_FALSE(opened);
+  EXPECT_EQ(opened.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_NE(opened.error().message.find(device), std::string::npos);
+  EXPECT_EQ(test::read_file(device), "precious");
+  EXPECT_EQ(link.health().status(0), DeviceStatus::kFailed);
+}
+
+TEST(PtyLink, MissingDirectoryFailsWithTheReason) {
+  PtySerialLink link(pty_options("/nonexistent-dir-for-vtolpilot/fc"));
+  Status opened = link.open(0);
+  ASSERT_FALSE(opened);
+  EXPECT_NE(opened.error().message.find("/nonexistent-dir-for-vtolpilot/fc"), std::string::npos);
+  EXPECT_NE(opened.error().message.find("No such file"), std::string::npos);
+}
+
+TEST(PtyLink, WritesNeverBlockWithoutAReader) {
+  // GIVEN the backend with nobody reading the slave end
+  test::TempDir dir;
+  PtySerialLink link(pty_options(dir.file("fc")));
+  ASSERT_TRUE(link.open(0));
+  // WHEN far more is written than a pty buffers
+  const Bytes chunk(4000, 0x5A);
+  for (int i = 0; i < 200; ++i) {
+    // THEN every write succeeds (stale bytes are dropped, as on an unread UART)
+    Status s = link.write(i, chunk.data(), chunk.size());
+    ASSERT_TRUE(s) << i << ": " << s.error().message;
+  }
+  // AND a reader that connects afterwards receives the latest bytes
+  const int sim = ::open(link.slave_path().c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);
+  ASSERT_GE(sim, 0);
+  const Bytes marker = {0xFD, 0x01, 0x02};
+  ASSERT_TRUE(link.write(300, marker.data(), marker.size()));
+  Bytes tail;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (std::chrono::steady_clock::now() < deadline) {
+    std::uint8_t buf[8192];
+    const ssize_t k = ::read(sim, buf, sizeof buf);
+    if (k > 0) tail.insert(tail.end(), buf, buf + k);
+    if (tail.size() >= 3 && Bytes(tail.end() - 3, tail.end()) == marker) break;
+    if (k <= 0) sched_yield();
+  }
+  ASSERT_GE(tail.size(), 3u);
+  EXPECT_EQ(Bytes(tail.end() - 3, tail.end()), marker);
+  ::close(sim);
+}
+
+TEST(PtyLink, EmptyDeviceMakesNoLink) {
+  PtySerialLink link(pty_options(""));
+  ASSERT_TRUE(link.open(0));
+  EXPECT_FALSE(link.slave_path().empty());
+  EXPECT_TRUE(link.link_path().empty());
+}
+
+}  // namespace
+}  // namespace vtol

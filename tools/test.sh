@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Sets up and runs every test: installs the dependencies, builds with -Werror, runs ctest, then
+# builds again with AddressSanitizer + UndefinedBehaviorSanitizer and runs ctest there too.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+jobs=$(nproc)
+tools/install-deps.sh
+
+echo "== build (Release, -Werror)"
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DVTOL_WERROR=ON
+cmake --build build -j"$jobs"
+echo "== ctest"
+ctest --test-dir build --output-on-failure -j"$jobs"
+
+echo "== build (ASan + UBSan)"
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DVTOL_WERROR=ON -DVTOL_SANITIZE=ON -DVTOL_BUILD_BENCH=OFF
+cmake --build build-asan -j"$jobs"
+echo "== ctest (sanitizers)"
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  ctest --test-dir build-asan --output-on-failure -j"$jobs"
