@@ -20,7 +20,7 @@ foreach(dir ${VTOL_TEST_MODULES})
       add_executable(test_${module} ${sources})
       target_link_libraries(test_${module} PRIVATE vtolpilot_test_support GTest::gtest_main GTest::gmock)
       add_dependencies(test_${module} vtolpilot)
-      gtest_discover_tests(test_${module} TEST_PREFIX "${module}." DISCOVERY_TIMEOUT 60
+      gtest_discover_tests(test_${module} TEST_PREFIX "${module}." DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES
         PROPERTIES LABELS ${module})
     endif()
   endif()

@@ -92,11 +92,11 @@ setup_host() {
   apt-get install -y --no-install-recommends "${missing[@]}"
 }
 
-# Debian makes libblas.so.3 / liblapack.so.3 with update-alternatives in maintainer scripts,
-# which an unpacked tree never ran: link them to the reference implementation, as a fresh
-# install would.
-fix_alternatives() {
-  local libdir="$1/usr/lib/$triplet" dir lib
+# Repairs what an unpacked tree lacks or has wrongly; cheap and idempotent, so run every time.
+fix_tree() {
+  local root="$1" libdir="$1/usr/lib/$triplet" dir lib
+  # Debian makes libblas.so.3 / liblapack.so.3 with update-alternatives in maintainer scripts,
+  # which an unpacked tree never ran: link the reference implementations, as an install would.
   for dir in blas lapack; do
     [[ -d "$libdir/$dir" ]] || continue
     for lib in "$libdir/$dir"/lib*.so.[0-9]; do
@@ -104,6 +104,10 @@ fix_alternatives() {
       [[ -e "$libdir/$(basename "$lib")" ]] || ln -s "$dir/$(basename "$lib")" "$libdir/$(basename "$lib")"
     done
   done
+  # qemu-user -L opens a path inside the tree whenever the tree has it. mmdebstrap leaves device
+  # nodes in <tree>/dev, and its ptmx belongs to no devpts mount: openpty() under qemu would fail.
+  # Without them the tests use the real /dev (and /tmp).
+  rm -rf "$root/dev" "$root/tmp"
 }
 
 setup_sysroot() {
@@ -126,7 +130,6 @@ setup_sysroot() {
   local include
   include="$(IFS=,; echo "${target_packages[*]}")"
   mmdebstrap --arch="$deb_arch" --variant=extract --include="$include" "$suite" "$tmp"
-  fix_alternatives "$tmp"
   echo "$wanted" >"$tmp/.vtolpilot-sysroot"
   rm -rf "$sysroot"
   mv "$tmp" "$sysroot"
@@ -140,6 +143,7 @@ if [[ $do_setup -eq 1 ]]; then
   t0=$(date +%s)
   setup_host
   setup_sysroot
+  fix_tree "$sysroot"
   log "setup took $(seconds_since "$t0") s"
 fi
 [[ $do_build -eq 1 ]] || exit 0

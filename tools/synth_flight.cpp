@@ -88,9 +88,11 @@ int main(int argc, char** argv) {
       vtol::mavlink::Heartbeat hb;
       hb.type = vtol::mavlink::kMavTypeQuadrotor;
       hb.autopilot = vtol::mavlink::kMavAutopilotPx4;
-      hb.base_mode = vtol::mavlink::kMavModeFlagCustomModeEnabled | vtol::mavlink::kMavModeFlagSafetyArmed;
+      hb.base_mode =
+          vtol::mavlink::kMavModeFlagCustomModeEnabled | vtol::mavlink::kMavModeFlagSafetyArmed;
       hb.system_status = vtol::mavlink::kMavStateActive;
-      if (!tlog->write(t + kEpochOffsetUs, fc.encode(vtol::mavlink::kMsgIdHeartbeat, vtol::mavlink::pack(hb)))) {
+      if (!tlog->write(t + kEpochOffsetUs,
+                       fc.encode(vtol::mavlink::kMsgIdHeartbeat, vtol::mavlink::pack(hb)))) {
         return fail("tlog write failed");
       }
     }
@@ -99,7 +101,8 @@ int main(int argc, char** argv) {
     att.roll_rad = static_cast<float>(pose.roll_rad);
     att.pitch_rad = static_cast<float>(pose.pitch_rad);
     att.yaw_rad = static_cast<float>(pose.yaw_rad);
-    if (!tlog->write(t + kEpochOffsetUs, fc.encode(vtol::mavlink::kMsgIdAttitude, vtol::mavlink::pack(att)))) {
+    if (!tlog->write(t + kEpochOffsetUs,
+                     fc.encode(vtol::mavlink::kMsgIdAttitude, vtol::mavlink::pack(att)))) {
       return fail("tlog write failed");
     }
   }
@@ -121,13 +124,14 @@ int main(int argc, char** argv) {
   std::uint64_t sequence = 0;
   for (vtol::TimeUs t = kStartUs; t <= end_us; t += frame_period_us) {
     vtol::Frame frame;
-    frame.image = vtol::render_view(scene, defaults.lens, defaults.mount, pose_at(script, vtol::us_to_s(t - kStartUs)));
+    frame.image = vtol::render_view(scene, defaults.lens, defaults.mount,
+                                    pose_at(script, vtol::us_to_s(t - kStartUs)));
     frame.t_capture_us = t;
     frame.sequence = sequence++;
     if (vtol::Status st = frames->write(frame); !st) return fail(st.error().message);
   }
   if (!frames->flush() || !adc->flush() || !tlog->flush()) return fail("flush failed");
-  std::cout << "synth-flight: " << sequence << " frames, " << script.duration_s << " s, epoch offset "
-            << kEpochOffsetUs << " us, in " << out << "\n";
+  std::cout << "synth-flight: " << sequence << " frames, " << script.duration_s
+            << " s, epoch offset " << kEpochOffsetUs << " us, in " << out << "\n";
   return 0;
 }

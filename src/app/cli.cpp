@@ -34,12 +34,14 @@ const char* kMainHelp =
 // ---- helpers ----------------------------------------------------------------------------------
 
 int usage_error(std::ostream& err, const std::string& command, const std::string& message) {
-  err << "vtolpilot " << command << ": " << message << " (see 'vtolpilot " << command << " --help')\n";
+  err << "vtolpilot " << command << ": " << message << " (see 'vtolpilot " << command
+      << " --help')\n";
   return kExitUsage;
 }
 
 // Loads the configuration or prints every error it has; nothing is touched on failure.
-Expected<Config> load_or_report(const CommandArgs& args, const std::string& command, std::ostream& err) {
+Expected<Config> load_or_report(const CommandArgs& args, const std::string& command,
+                                std::ostream& err) {
   if (!args.has("config")) {
     usage_error(err, command, "--config FILE is required");
     return make_error(ErrorCode::kInvalidArgument, "no config");
@@ -63,19 +65,21 @@ void sleep_until_monotonic(TimeUs t_us) {
 }
 
 void print_summary(std::ostream& out, const char* what, const LoopSummary& s) {
-  out << "vtolpilot " << what << ": " << s.ticks << " ticks, " << s.frames << " frames, stopped: "
-      << to_string(s.reason) << "\n";
+  out << "vtolpilot " << what << ": " << s.ticks << " ticks, " << s.frames
+      << " frames, stopped: " << to_string(s.reason) << "\n";
   out << "final state: " << to_string(s.final_state) << "\n";
-  out << "link: " << s.link.frames_from_fc << " frames from the flight controller (" << s.link.heartbeats
-      << " heartbeats, " << s.link.frames_ignored << " from others ignored), " << s.link.frames_sent << " sent; parser: "
-      << s.parser.frames_ok << " ok, " << s.parser.crc_errors << " CRC errors, " << s.parser.lost_frames
-      << " lost, " << s.parser.garbage_bytes << " garbage bytes\n";
+  out << "link: " << s.link.frames_from_fc << " frames from the flight controller ("
+      << s.link.heartbeats << " heartbeats, " << s.link.frames_ignored << " from others ignored), "
+      << s.link.frames_sent << " sent; parser: " << s.parser.frames_ok << " ok, "
+      << s.parser.crc_errors << " CRC errors, " << s.parser.lost_frames << " lost, "
+      << s.parser.garbage_bytes << " garbage bytes\n";
   out << s.timing.table();
 }
 
 // Runs the loop over the configuration's devices; `record_dir` empty: no recording.
-int run_loop(const Config& config, const std::string& record_dir, const std::string& source, std::uint64_t max_ticks,
-             const FlightMeta* input_meta, std::ostream& out, std::ostream& err) {
+int run_loop(const Config& config, const std::string& record_dir, const std::string& source,
+             std::uint64_t max_ticks, const FlightMeta* input_meta, std::ostream& out,
+             std::ostream& err) {
   MonotonicClock monotonic;
   SimClock replay_clock;
   const bool replayed = config.loop.clock == "replay";
@@ -90,7 +94,8 @@ int run_loop(const Config& config, const std::string& record_dir, const std::str
   std::unique_ptr<FlightRecorder> recorder;
   if (!record_dir.empty()) {
     FlightMeta meta;
-    meta.producer = std::string("vtolpilot ") + build_info().version + " " + build_info().git_revision;
+    meta.producer =
+        std::string("vtolpilot ") + build_info().version + " " + build_info().git_revision;
     meta.source = source;
     // Replays keep the recording's offset so that their tlogs carry the same stamps.
     meta.epoch_offset_us = input_meta != nullptr ? input_meta->epoch_offset_us
@@ -154,7 +159,8 @@ int cmd_record(const std::vector<std::string>& argv, std::ostream& out, std::ost
 }
 
 int cmd_replay(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
-  Expected<CommandArgs> args = CommandArgs::parse(argv, {"config", "flight", "out", "max-ticks"}, {});
+  Expected<CommandArgs> args =
+      CommandArgs::parse(argv, {"config", "flight", "out", "max-ticks"}, {});
   if (!args) return usage_error(err, "replay", args.error().message);
   if (!args->has("flight")) return usage_error(err, "replay", "--flight DIR is required");
   Expected<Config> config = load_or_report(*args, "replay", err);
@@ -221,9 +227,10 @@ int cmd_selftest(const std::vector<std::string>& argv, std::ostream& out, std::o
       c.detail = frame.error().message;
     } else {
       if (replayed) sim.set_us(frame->t_capture_us);
-      c.passed = frame->image.cols == config->camera.width_px && frame->image.rows == config->camera.height_px;
-      c.detail = std::to_string(frame->image.cols) + "x" + std::to_string(frame->image.rows) + ", t=" +
-                 std::to_string(frame->t_capture_us) + " us";
+      c.passed = frame->image.cols == config->camera.width_px &&
+                 frame->image.rows == config->camera.height_px;
+      c.detail = std::to_string(frame->image.cols) + "x" + std::to_string(frame->image.rows) +
+                 ", t=" + std::to_string(frame->t_capture_us) + " us";
     }
     checks.push_back(c);
   }
@@ -253,24 +260,27 @@ int cmd_selftest(const std::vector<std::string>& argv, std::ostream& out, std::o
     while (clock.now_us() <= deadline_us && !link.fc_heartbeat()) {
       bytes.clear();
       frames.clear();
-      if (devices->serial->read(clock.now_us(), bytes)) parser.push(bytes.data(), bytes.size(), frames);
+      if (devices->serial->read(clock.now_us(), bytes))
+        parser.push(bytes.data(), bytes.size(), frames);
       for (const auto& f : frames) link.on_frame(f, clock.now_us());
       if (!link.fc_heartbeat()) wait(10'000);
     }
     if (const auto& hb = link.fc_heartbeat()) {
       c.passed = true;
-      c.detail = "system " + std::to_string(config->mavlink.fc_system_id) + ", type " + std::to_string(hb->type) +
-                 ", autopilot " + std::to_string(hb->autopilot);
+      c.detail = "system " + std::to_string(config->mavlink.fc_system_id) + ", type " +
+                 std::to_string(hb->type) + ", autopilot " + std::to_string(hb->autopilot);
     } else {
-      c.detail = "none within " + std::to_string(*timeout_s) + " s (" + std::to_string(parser.stats().frames_ok) +
-                 " frames, " + std::to_string(parser.stats().crc_errors) + " CRC errors)";
+      c.detail = "none within " + std::to_string(*timeout_s) + " s (" +
+                 std::to_string(parser.stats().frames_ok) + " frames, " +
+                 std::to_string(parser.stats().crc_errors) + " CRC errors)";
     }
     checks.push_back(c);
   }
   if (opened(*devices->light, config->status_light.type)) {
     Status on = devices->light->show(LightPattern::kReady, clock.now_us());
     Status off = on ? devices->light->show(LightPattern::kOff, clock.now_us()) : on;
-    checks.push_back({devices->light->name(), "switch on and off", bool(off), off ? "" : off.error().message});
+    checks.push_back(
+        {devices->light->name(), "switch on and off", bool(off), off ? "" : off.error().message});
   }
 
   bool all = true;
@@ -356,12 +366,14 @@ Expected<CommandArgs> CommandArgs::parse(const std::vector<std::string>& args,
   CommandArgs parsed;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
-    if (a.rfind("--", 0) != 0) return make_error(ErrorCode::kInvalidArgument, "unexpected argument '" + a + "'");
+    if (a.rfind("--", 0) != 0)
+      return make_error(ErrorCode::kInvalidArgument, "unexpected argument '" + a + "'");
     const std::string name = a.substr(2);
     if (std::find(flags.begin(), flags.end(), name) != flags.end()) {
       parsed.values_[name] = "true";
     } else if (std::find(value_options.begin(), value_options.end(), name) != value_options.end()) {
-      if (i + 1 >= args.size()) return make_error(ErrorCode::kInvalidArgument, a + " needs a value");
+      if (i + 1 >= args.size())
+        return make_error(ErrorCode::kInvalidArgument, a + " needs a value");
       parsed.values_[name] = args[++i];
     } else {
       return make_error(ErrorCode::kInvalidArgument, "unknown option '" + a + "'");
@@ -375,13 +387,15 @@ std::string CommandArgs::get(const std::string& name, const std::string& fallbac
   return it == values_.end() ? fallback : it->second;
 }
 
-Expected<std::uint64_t> CommandArgs::get_count(const std::string& name, std::uint64_t fallback) const {
+Expected<std::uint64_t> CommandArgs::get_count(const std::string& name,
+                                               std::uint64_t fallback) const {
   if (!has(name)) return fallback;
   const std::string v = get(name);
   char* end = nullptr;
   const unsigned long long n = std::strtoull(v.c_str(), &end, 10);
   if (v.empty() || *end != '\0' || v[0] == '-') {
-    return make_error(ErrorCode::kInvalidArgument, "--" + name + " needs a whole number, got '" + v + "'");
+    return make_error(ErrorCode::kInvalidArgument,
+                      "--" + name + " needs a whole number, got '" + v + "'");
   }
   return static_cast<std::uint64_t>(n);
 }
@@ -392,7 +406,8 @@ Expected<double> CommandArgs::get_seconds(const std::string& name, double fallba
   char* end = nullptr;
   const double s = std::strtod(v.c_str(), &end);
   if (v.empty() || *end != '\0' || !(s > 0) || s > 3600) {
-    return make_error(ErrorCode::kInvalidArgument, "--" + name + " needs seconds in (0, 3600], got '" + v + "'");
+    return make_error(ErrorCode::kInvalidArgument,
+                      "--" + name + " needs seconds in (0, 3600], got '" + v + "'");
   }
   return s;
 }

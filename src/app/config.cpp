@@ -7,14 +7,21 @@ namespace vtol {
 void describe(config::Schema& s, Config& c) {
   s.child("camera", "The camera: device backend, lens and mounting", [&c](config::Schema& cam) {
     describe(cam, c.camera);
-    cam.child("lens", "Lens model (intrinsics)", [&c](config::Schema& lens) { describe(lens, c.lens); });
-    cam.child("mount", "Camera pose on the airframe", [&c](config::Schema& m) { describe(m, c.mount); });
+    cam.child("lens", "Lens model (intrinsics)",
+              [&c](config::Schema& lens) { describe(lens, c.lens); });
+    cam.child("mount", "Camera pose on the airframe",
+              [&c](config::Schema& m) { describe(m, c.mount); });
   });
-  s.child("adc", "The ADC the sonars are read through", [&c](config::Schema& a) { describe(a, c.adc); });
-  s.child("sonars", "Sonar legs and their valid range", [&c](config::Schema& so) { describe(so, c.sonars); });
-  s.child("serial", "Byte link to the flight controller", [&c](config::Schema& se) { describe(se, c.serial); });
-  s.child("mavlink", "MAVLink identities and link timing", [&c](config::Schema& m) { describe(m, c.mavlink); });
-  s.child("status_light", "The status LED", [&c](config::Schema& l) { describe(l, c.status_light); });
+  s.child("adc", "The ADC the sonars are read through",
+          [&c](config::Schema& a) { describe(a, c.adc); });
+  s.child("sonars", "Sonar legs and their valid range",
+          [&c](config::Schema& so) { describe(so, c.sonars); });
+  s.child("serial", "Byte link to the flight controller",
+          [&c](config::Schema& se) { describe(se, c.serial); });
+  s.child("mavlink", "MAVLink identities and link timing",
+          [&c](config::Schema& m) { describe(m, c.mavlink); });
+  s.child("status_light", "The status LED",
+          [&c](config::Schema& l) { describe(l, c.status_light); });
   s.child("loop", "The real-time loop", [&c](config::Schema& l) { describe(l, c.loop); });
   s.child("supervisor", "Initialisation and fault reporting",
           [&c](config::Schema& su) { describe(su, c.supervisor); });
@@ -29,7 +36,8 @@ void describe(config::Schema& s, Config& c) {
 
 Expected<Config> load_config(const std::string& path) {
   Config config;
-  Status status = config::load_xml_file(path, kConfigRoot, [&config](config::Schema& s) { describe(s, config); });
+  Status status = config::load_xml_file(path, kConfigRoot,
+                                        [&config](config::Schema& s) { describe(s, config); });
   if (!status) return status.error();
   return config;
 }
@@ -41,7 +49,8 @@ std::string print_config(const Config& config) {
 
 std::string config_reference_markdown() {
   Config defaults;
-  return config::reference_markdown(kConfigRoot, [&defaults](config::Schema& s) { describe(s, defaults); });
+  return config::reference_markdown(kConfigRoot,
+                                    [&defaults](config::Schema& s) { describe(s, defaults); });
 }
 
 }  // namespace vtol

@@ -3,8 +3,8 @@
 #include <tinyxml2.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -25,14 +25,22 @@ struct UnitEntry {
 std::vector<UnitEntry> units_of(Dimension dim) {
   constexpr double kDeg = M_PI / 180.0;
   switch (dim) {
-    case Dimension::kLength: return {{"m", 1.0}, {"cm", 0.01}, {"mm", 0.001}};
-    case Dimension::kAngle: return {{"deg", kDeg}, {"rad", 1.0}};
-    case Dimension::kFrequency: return {{"Hz", 1.0}, {"kHz", 1000.0}};
-    case Dimension::kSpeed: return {{"m/s", 1.0}, {"cm/s", 0.01}};
-    case Dimension::kAngularRate: return {{"deg/s", kDeg}, {"rad/s", 1.0}};
-    case Dimension::kPixels: return {{"px", 1.0}};
-    case Dimension::kPixelsPerRadian: return {{"px/rad", 1.0}};
-    case Dimension::kRatio: return {{"", 1.0}};
+    case Dimension::kLength:
+      return {{"m", 1.0}, {"cm", 0.01}, {"mm", 0.001}};
+    case Dimension::kAngle:
+      return {{"deg", kDeg}, {"rad", 1.0}};
+    case Dimension::kFrequency:
+      return {{"Hz", 1.0}, {"kHz", 1000.0}};
+    case Dimension::kSpeed:
+      return {{"m/s", 1.0}, {"cm/s", 0.01}};
+    case Dimension::kAngularRate:
+      return {{"deg/s", kDeg}, {"rad/s", 1.0}};
+    case Dimension::kPixels:
+      return {{"px", 1.0}};
+    case Dimension::kPixelsPerRadian:
+      return {{"px/rad", 1.0}};
+    case Dimension::kRatio:
+      return {{"", 1.0}};
   }
   return {};
 }
@@ -68,17 +76,18 @@ Expected<double> parse_with_units(const std::string& text, const std::vector<Uni
   double number = 0;
   std::string suffix;
   if (!split_number(text, number, suffix)) {
-    return make_error(ErrorCode::kInvalidArgument, "expected " + std::string(what) + ", got \"" + text + "\"");
+    return make_error(ErrorCode::kInvalidArgument,
+                      "expected " + std::string(what) + ", got \"" + text + "\"");
   }
   for (const auto& u : units) {
     if (suffix == u.suffix) return number * u.to_si;
   }
   if (suffix.empty()) {
-    return make_error(ErrorCode::kInvalidArgument, "\"" + text + "\" needs a unit (" + unit_list(units) + ")");
+    return make_error(ErrorCode::kInvalidArgument,
+                      "\"" + text + "\" needs a unit (" + unit_list(units) + ")");
   }
-  const std::string allowed = units.size() == 1 && units[0].suffix[0] == '\0'
-                                  ? "a plain number"
-                                  : unit_list(units);
+  const std::string allowed =
+      units.size() == 1 && units[0].suffix[0] == '\0' ? "a plain number" : unit_list(units);
   return make_error(ErrorCode::kInvalidArgument,
                     "wrong unit '" + suffix + "' in \"" + text + "\" (expected " + allowed + ")");
 }
@@ -93,14 +102,22 @@ std::string shortest(double v) {
 
 std::string dimension_name(Dimension dim) {
   switch (dim) {
-    case Dimension::kLength: return "length";
-    case Dimension::kAngle: return "angle";
-    case Dimension::kFrequency: return "frequency";
-    case Dimension::kSpeed: return "speed";
-    case Dimension::kAngularRate: return "angular rate";
-    case Dimension::kPixels: return "pixels";
-    case Dimension::kPixelsPerRadian: return "pixels per radian";
-    case Dimension::kRatio: return "number";
+    case Dimension::kLength:
+      return "length";
+    case Dimension::kAngle:
+      return "angle";
+    case Dimension::kFrequency:
+      return "frequency";
+    case Dimension::kSpeed:
+      return "speed";
+    case Dimension::kAngularRate:
+      return "angular rate";
+    case Dimension::kPixels:
+      return "pixels";
+    case Dimension::kPixelsPerRadian:
+      return "pixels per radian";
+    case Dimension::kRatio:
+      return "number";
   }
   return "number";
 }
@@ -126,8 +143,8 @@ class Loader final : public Schema {
     Expected<double> parsed = parse_quantity(raw, dim);
     if (!parsed) return fail(attr, parsed.error().message);
     if (*parsed < min || *parsed > max) {
-      return fail(attr, "\"" + std::string(raw) + "\" is out of range [" + format_quantity(min, dim) +
-                            ", " + format_quantity(max, dim) + "]");
+      return fail(attr, "\"" + std::string(raw) + "\" is out of range [" +
+                            format_quantity(min, dim) + ", " + format_quantity(max, dim) + "]");
     }
     value = *parsed;
   }
@@ -143,8 +160,8 @@ class Loader final : public Schema {
       return fail(attr, "expected an integer, got \"" + std::string(raw) + "\"");
     }
     if (parsed < min || parsed > max) {
-      return fail(attr, "\"" + std::string(raw) + "\" is out of range [" + std::to_string(min) + ", " +
-                            std::to_string(max) + "]");
+      return fail(attr, "\"" + std::string(raw) + "\" is out of range [" + std::to_string(min) +
+                            ", " + std::to_string(max) + "]");
     }
     value = static_cast<int>(parsed);
   }
@@ -203,8 +220,9 @@ class Loader final : public Schema {
     const tinyxml2::XMLElement* found = element_->FirstChildElement(element);
     if (found == nullptr) return;
     if (found->NextSiblingElement(element) != nullptr) {
-      error_at(found->NextSiblingElement(element)->GetLineNum(),
-               "<" + std::string(element) + "> may appear only once inside <" + element_->Name() + ">");
+      error_at(
+          found->NextSiblingElement(element)->GetLineNum(),
+          "<" + std::string(element) + "> may appear only once inside <" + element_->Name() + ">");
     }
     visit(found, body);
   }
@@ -213,7 +231,8 @@ class Loader final : public Schema {
             const ListAccess& access) override {
     known_children_.insert(element);
     std::vector<const tinyxml2::XMLElement*> found;
-    for (auto* e = element_->FirstChildElement(element); e != nullptr; e = e->NextSiblingElement(element)) {
+    for (auto* e = element_->FirstChildElement(element); e != nullptr;
+         e = e->NextSiblingElement(element)) {
       found.push_back(e);
     }
     if (!found.empty()) {
@@ -225,13 +244,15 @@ class Loader final : public Schema {
     const std::size_t n = access.size();
     if (n < min_count || n > max_count) {
       error_at(element_->GetLineNum(), "<" + std::string(element_->Name()) + "> needs between " +
-                                           std::to_string(min_count) + " and " + std::to_string(max_count) +
-                                           " <" + element + "> elements, has " + std::to_string(n));
+                                           std::to_string(min_count) + " and " +
+                                           std::to_string(max_count) + " <" + element +
+                                           "> elements, has " + std::to_string(n));
     }
   }
 
   void require(bool condition, const std::string& what) override {
-    if (!condition) error_at(element_->GetLineNum(), "<" + std::string(element_->Name()) + ">: " + what);
+    if (!condition)
+      error_at(element_->GetLineNum(), "<" + std::string(element_->Name()) + ">: " + what);
   }
 
   // Reports attributes and child elements that nothing asked for: typos are errors.
@@ -239,15 +260,18 @@ class Loader final : public Schema {
     std::vector<std::string> known(known_attrs_.begin(), known_attrs_.end());
     for (const auto* a = element_->FirstAttribute(); a != nullptr; a = a->Next()) {
       if (known_attrs_.count(a->Name()) == 0) {
-        error_at(a->GetLineNum(), "<" + std::string(element_->Name()) + "> has unknown attribute '" +
-                                      a->Name() + "' (known: " + (known.empty() ? "none" : join(known, ", ")) + ")");
+        error_at(a->GetLineNum(),
+                 "<" + std::string(element_->Name()) + "> has unknown attribute '" + a->Name() +
+                     "' (known: " + (known.empty() ? "none" : join(known, ", ")) + ")");
       }
     }
     std::vector<std::string> known_elements(known_children_.begin(), known_children_.end());
     for (const auto* e = element_->FirstChildElement(); e != nullptr; e = e->NextSiblingElement()) {
       if (known_children_.count(e->Name()) == 0) {
-        error_at(e->GetLineNum(), "unknown element <" + std::string(e->Name()) + "> inside <" + element_->Name() +
-                                      "> (known: " + (known_elements.empty() ? "none" : join(known_elements, ", ")) + ")");
+        error_at(e->GetLineNum(),
+                 "unknown element <" + std::string(e->Name()) + "> inside <" + element_->Name() +
+                     "> (known: " + (known_elements.empty() ? "none" : join(known_elements, ", ")) +
+                     ")");
       }
     }
   }
@@ -286,9 +310,11 @@ class Loader final : public Schema {
 // Printer: writes every value, defaults included.
 class Printer final : public Schema {
  public:
-  Printer(tinyxml2::XMLDocument& doc, tinyxml2::XMLElement* element) : doc_(doc), element_(element) {}
+  Printer(tinyxml2::XMLDocument& doc, tinyxml2::XMLElement* element)
+      : doc_(doc), element_(element) {}
 
-  void number(const char* attr, double& value, Dimension dim, double, double, const char*) override {
+  void number(const char* attr, double& value, Dimension dim, double, double,
+              const char*) override {
     element_->SetAttribute(attr, format_quantity(value, dim).c_str());
   }
   void integer(const char* attr, int& value, int, int, const char*) override {
@@ -300,7 +326,8 @@ class Printer final : public Schema {
   void text(const char* attr, std::string& value, const char*) override {
     element_->SetAttribute(attr, value.c_str());
   }
-  void choice(const char* attr, std::string& value, const std::vector<std::string>&, const char*) override {
+  void choice(const char* attr, std::string& value, const std::vector<std::string>&,
+              const char*) override {
     element_->SetAttribute(attr, value.c_str());
   }
   void path(const char* attr, std::string& value, const char*) override {
@@ -314,7 +341,8 @@ class Printer final : public Schema {
     Printer nested(doc_, e);
     body(nested);
   }
-  void list(const char* element, const char*, std::size_t, std::size_t, const ListAccess& access) override {
+  void list(const char* element, const char*, std::size_t, std::size_t,
+            const ListAccess& access) override {
     for (std::size_t i = 0; i < access.size(); ++i) {
       tinyxml2::XMLElement* e = element_->InsertNewChildElement(element);
       Printer nested(doc_, e);
@@ -331,24 +359,31 @@ class Printer final : public Schema {
 // Documenter: one Markdown row per attribute, grouped by element path.
 class Documenter final : public Schema {
  public:
-  Documenter(std::string element_path, std::ostringstream& out) : path_(std::move(element_path)), out_(out) {}
+  Documenter(std::string element_path, std::ostringstream& out)
+      : path_(std::move(element_path)), out_(out) {}
 
-  void number(const char* attr, double& value, Dimension dim, double min, double max, const char* doc) override {
+  void number(const char* attr, double& value, Dimension dim, double min, double max,
+              const char* doc) override {
     const auto units = units_of(dim);
-    const std::string type = dim == Dimension::kRatio ? "number" : dimension_name(dim) + " (" + unit_list(units) + ")";
-    row(attr, type, format_quantity(min, dim) + " … " + format_quantity(max, dim), format_quantity(value, dim), doc);
+    const std::string type =
+        dim == Dimension::kRatio ? "number" : dimension_name(dim) + " (" + unit_list(units) + ")";
+    row(attr, type, format_quantity(min, dim) + " … " + format_quantity(max, dim),
+        format_quantity(value, dim), doc);
   }
   void integer(const char* attr, int& value, int min, int max, const char* doc) override {
-    row(attr, "integer", std::to_string(min) + " … " + std::to_string(max), std::to_string(value), doc);
+    row(attr, "integer", std::to_string(min) + " … " + std::to_string(max), std::to_string(value),
+        doc);
   }
-  void duration(const char* attr, TimeUs& value, TimeUs min_us, TimeUs max_us, const char* doc) override {
-    row(attr, "duration (" + unit_list(kDurationUnits) + ")", format_duration(min_us) + " … " + format_duration(max_us),
-        format_duration(value), doc);
+  void duration(const char* attr, TimeUs& value, TimeUs min_us, TimeUs max_us,
+                const char* doc) override {
+    row(attr, "duration (" + unit_list(kDurationUnits) + ")",
+        format_duration(min_us) + " … " + format_duration(max_us), format_duration(value), doc);
   }
   void text(const char* attr, std::string& value, const char* doc) override {
     row(attr, "text", "", value, doc);
   }
-  void choice(const char* attr, std::string& value, const std::vector<std::string>& options, const char* doc) override {
+  void choice(const char* attr, std::string& value, const std::vector<std::string>& options,
+              const char* doc) override {
     row(attr, "one of", join(options, ", "), value, doc);
   }
   void path(const char* attr, std::string& value, const char* doc) override {
@@ -357,7 +392,8 @@ class Documenter final : public Schema {
   void flag(const char* attr, bool& value, const char* doc) override {
     row(attr, "true/false", "", value ? "true" : "false", doc);
   }
-  void child(const char* element, const char* doc, const std::function<void(Schema&)>& body) override {
+  void child(const char* element, const char* doc,
+             const std::function<void(Schema&)>& body) override {
     const std::string nested_path = path_ + "/" + element;
     out_ << "| `" << nested_path << "` | | element | optional, once | | " << doc << " |\n";
     Documenter nested(nested_path, out_);
@@ -366,16 +402,16 @@ class Documenter final : public Schema {
   void list(const char* element, const char* doc, std::size_t min_count, std::size_t max_count,
             const ListAccess& access) override {
     const std::string nested_path = path_ + "/" + element;
-    out_ << "| `" << nested_path << "` | | element | " << min_count << " … " << max_count << " times | "
-         << access.size() << " | " << doc << " |\n";
+    out_ << "| `" << nested_path << "` | | element | " << min_count << " … " << max_count
+         << " times | " << access.size() << " | " << doc << " |\n";
     if (access.size() == 0) access.resize(1);  // documents a default item; this runs on a copy
     Documenter nested(nested_path, out_);
     access.describe_item(0, nested);
   }
 
  private:
-  void row(const char* attr, const std::string& type, const std::string& range, const std::string& def,
-           const char* doc) {
+  void row(const char* attr, const std::string& type, const std::string& range,
+           const std::string& def, const char* doc) {
     out_ << "| `" << path_ << "` | `" << attr << "` | " << type << " | " << range << " | "
          << (def.empty() ? "" : "`" + def + "`") << " | " << doc << " |\n";
   }
@@ -387,7 +423,9 @@ class Documenter final : public Schema {
 }  // namespace
 
 Expected<double> parse_quantity(const std::string& text, Dimension dim) {
-  return parse_with_units(text, units_of(dim), dimension_name(dim) == "number" ? "a number" : ("a " + dimension_name(dim)).c_str());
+  return parse_with_units(
+      text, units_of(dim),
+      dimension_name(dim) == "number" ? "a number" : ("a " + dimension_name(dim)).c_str());
 }
 
 Expected<TimeUs> parse_duration(const std::string& text) {
@@ -410,18 +448,21 @@ std::string format_duration(TimeUs value_us) {
   return std::to_string(value_us / kUsPerSecond) + "s";
 }
 
-Status load_xml_text(const std::string& text, const std::string& display_name, const std::string& base_dir,
-                     const char* root_element, const DescribeRoot& describe_root) {
+Status load_xml_text(const std::string& text, const std::string& display_name,
+                     const std::string& base_dir, const char* root_element,
+                     const DescribeRoot& describe_root) {
   tinyxml2::XMLDocument doc;
   if (doc.Parse(text.c_str(), text.size()) != tinyxml2::XML_SUCCESS) {
-    return make_error(ErrorCode::kInvalidArgument, display_name + ":" + std::to_string(doc.ErrorLineNum()) +
+    return make_error(ErrorCode::kInvalidArgument, display_name + ":" +
+                                                       std::to_string(doc.ErrorLineNum()) +
                                                        ": malformed XML: " + doc.ErrorStr());
   }
   const tinyxml2::XMLElement* root = doc.RootElement();
   if (root == nullptr || std::string(root->Name()) != root_element) {
     return make_error(ErrorCode::kInvalidArgument,
-                      display_name + ":" + std::to_string(root ? root->GetLineNum() : 1) + ": the root element must be <" +
-                          root_element + ">" + (root ? std::string(", not <") + root->Name() + ">" : std::string()));
+                      display_name + ":" + std::to_string(root ? root->GetLineNum() : 1) +
+                          ": the root element must be <" + root_element + ">" +
+                          (root ? std::string(", not <") + root->Name() + ">" : std::string()));
   }
   std::vector<std::string> errors;
   Loader loader(display_name, base_dir, root, errors);
@@ -430,12 +471,14 @@ Status load_xml_text(const std::string& text, const std::string& display_name, c
   return ok_status();
 }
 
-Status load_xml_file(const std::string& path, const char* root_element, const DescribeRoot& describe_root) {
+Status load_xml_file(const std::string& path, const char* root_element,
+                     const DescribeRoot& describe_root) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return make_error(ErrorCode::kNotFound, path + ": cannot open the configuration file");
   std::ostringstream buffer;
   buffer << in.rdbuf();
-  const std::string base_dir = std::filesystem::absolute(path).parent_path().lexically_normal().string();
+  const std::string base_dir =
+      std::filesystem::absolute(path).parent_path().lexically_normal().string();
   return load_xml_text(buffer.str(), path, base_dir, root_element, describe_root);
 }
 

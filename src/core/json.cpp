@@ -10,11 +10,21 @@ std::string json_quote(const std::string& text) {
   std::string out = "\"";
   for (const char c : text) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           char buf[8];
@@ -46,7 +56,9 @@ JsonObject& JsonObject::field(const char* k, const std::string& value) {
   body_ += json_quote(value);
   return *this;
 }
-JsonObject& JsonObject::field(const char* k, const char* value) { return field(k, std::string(value)); }
+JsonObject& JsonObject::field(const char* k, const char* value) {
+  return field(k, std::string(value));
+}
 JsonObject& JsonObject::field(const char* k, double value) {
   key(k);
   body_ += json_number(value);

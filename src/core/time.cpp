@@ -12,8 +12,12 @@ TimeUs read_clock(clockid_t id) {
 }
 }  // namespace
 
-TimeUs MonotonicClock::now_us() const { return read_clock(CLOCK_MONOTONIC); }
+TimeUs MonotonicClock::now_us() const {
+  return read_clock(CLOCK_MONOTONIC);
+}
 
-TimeUs wall_clock_epoch_us() { return read_clock(CLOCK_REALTIME); }
+TimeUs wall_clock_epoch_us() {
+  return read_clock(CLOCK_REALTIME);
+}
 
 }  // namespace vtol

@@ -1,87 +1,39 @@
 // The ADC CSV format (documented in hal/adc_backends.hpp) and the "csv" ADC backend that
 // replays it.
 #include <algorithm>
-#include <charconv>
-#include <fstream>
-#include <sstream>
-#include <string_view>
 
+#include "vtolpilot/core/csv.hpp"
 #include "vtolpilot/hal/adc_backends.hpp"
 #include "vtolpilot/hal/backends.hpp"
 
 namespace vtol {
 
-namespace {
-
-template <class Int>
-bool parse_int(std::string_view field, Int& out) {
-  if (field.empty()) return false;
-  const char* end = field.data() + field.size();
-  const auto [ptr, ec] = std::from_chars(field.data(), end, out);
-  return ec == std::errc() && ptr == end;
-}
-
-Error row_error(const std::string& source, int line_no, const std::string& what) {
-  return make_error(ErrorCode::kInvalidArgument,
-                    source + ": line " + std::to_string(line_no) + ": " + what);
-}
-
-}  // namespace
-
 Expected<std::vector<AdcSample>> parse_adc_csv(const std::string& text, const std::string& source) {
+  csv::LineReader reader(text, source);
+  if (Status header = reader.read_header(kAdcCsvHeader); !header) return header.error();
   std::vector<AdcSample> samples;
-  bool header_seen = false;
-  int line_no = 0;
-  std::size_t pos = 0;
-  while (pos < text.size()) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string::npos) end = text.size();
-    std::string_view line(text.data() + pos, end - pos);
-    pos = end + 1;
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    if (!header_seen) {
-      if (line != kAdcCsvHeader) {
-        return row_error(source, line_no,
-                         "expected the header '" + std::string(kAdcCsvHeader) + "', found '" +
-                             std::string(line) + "'");
-      }
-      header_seen = true;
-      continue;
-    }
-    if (line.empty()) continue;
-    if (std::count(line.begin(), line.end(), ',') != kAdcMaxChannels) {
-      return row_error(
-          source, line_no,
-          "expected " + std::to_string(kAdcMaxChannels + 1) + " fields (t_us and 8 channels)");
+  while (const std::optional<std::string_view> row = reader.next_row()) {
+    const std::vector<std::string_view> fields = csv::split(*row);
+    if (fields.size() != kAdcMaxChannels + 1) {
+      return reader.error("expected " + std::to_string(kAdcMaxChannels + 1) +
+                          " fields (t_us and 8 channels)");
     }
     AdcSample sample;
-    std::size_t comma = line.find(',');
-    if (!parse_int(line.substr(0, comma), sample.t_us)) {
-      return row_error(source, line_no, "t_us is not an integer");
-    }
+    if (!csv::parse_int(fields[0], sample.t_us)) return reader.error("t_us is not an integer");
     for (int channel = 0; channel < kAdcMaxChannels; ++channel) {
-      const std::size_t start = comma + 1;
-      comma = line.find(',', start);
-      const std::string_view field = line.substr(
-          start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+      const std::string_view field = fields[static_cast<std::size_t>(channel) + 1];
       if (field.empty()) continue;  // channel not read
       int counts = 0;
-      if (!parse_int(field, counts) || counts < 0 || counts > kAdcMaxCounts) {
-        return row_error(source, line_no,
-                         "ch" + std::to_string(channel) + " is not a count in 0..1023");
+      if (!csv::parse_int(field, counts) || counts < 0 || counts > kAdcMaxCounts) {
+        return reader.error("ch" + std::to_string(channel) + " is not a count in 0..1023");
       }
       sample.counts[static_cast<std::size_t>(channel)] = static_cast<std::uint16_t>(counts);
       sample.valid_mask = static_cast<std::uint8_t>(sample.valid_mask | (1U << channel));
     }
     if (!samples.empty() && sample.t_us <= samples.back().t_us) {
-      return row_error(source, line_no, "t_us does not increase");
+      return reader.error("t_us does not increase");
     }
     samples.push_back(sample);
-  }
-  if (!header_seen) {
-    return make_error(ErrorCode::kInvalidArgument,
-                      source + ": empty, expected the header '" + kAdcCsvHeader + "'");
   }
   return samples;
 }
@@ -146,11 +98,9 @@ class CsvAdc final : public Adc {
     if (channel_mask_ == 0) {
       return make_error(ErrorCode::kInvalidArgument, name() + ": channel_mask enables nothing");
     }
-    std::ifstream in(path_, std::ios::binary);
-    if (!in) return make_error(ErrorCode::kNotFound, name() + ": cannot read " + path_);
-    std::ostringstream text;
-    text << in.rdbuf();
-    auto samples = parse_adc_csv(text.str(), path_);
+    const Expected<std::string> text = csv::read_file(path_);
+    if (!text) return make_error(text.error().code, name() + ": " + text.error().message);
+    auto samples = parse_adc_csv(*text, path_);
     if (!samples) return samples.error();
     samples_ = std::move(samples.value());
     opened_ = true;

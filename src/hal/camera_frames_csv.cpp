@@ -1,78 +1,31 @@
-// frames.csv parsing and formatting (the format is documented in hal/camera_backends.hpp).
-#include <charconv>
-#include <string_view>
-
+// frames.csv parsing and formatting (the format is documented in hal/camera_backends.hpp), and the
+// base of the cameras that replay it.
+#include "vtolpilot/core/csv.hpp"
 #include "vtolpilot/hal/camera_backends.hpp"
 
 namespace vtol {
 
-namespace {
-
-template <class Int>
-bool parse_int(std::string_view field, Int& out) {
-  if (field.empty()) return false;
-  const char* end = field.data() + field.size();
-  const auto [ptr, ec] = std::from_chars(field.data(), end, out);
-  return ec == std::errc() && ptr == end;
-}
-
-Error row_error(const std::string& source, int line_no, const std::string& what) {
-  return make_error(ErrorCode::kInvalidArgument,
-                    source + ": line " + std::to_string(line_no) + ": " + what);
-}
-
-}  // namespace
-
 Expected<std::vector<FrameRecord>> parse_frames_csv(const std::string& text,
                                                     const std::string& source) {
+  csv::LineReader reader(text, source);
+  if (Status header = reader.read_header(kFramesCsvHeader); !header) return header.error();
   std::vector<FrameRecord> records;
-  bool header_seen = false;
-  int line_no = 0;
-  std::size_t pos = 0;
-  while (pos < text.size()) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string::npos) end = text.size();
-    std::string_view line(text.data() + pos, end - pos);
-    pos = end + 1;
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    if (!header_seen) {
-      if (line != kFramesCsvHeader) {
-        return row_error(source, line_no,
-                         "expected the header '" + std::string(kFramesCsvHeader) + "', found '" +
-                             std::string(line) + "'");
-      }
-      header_seen = true;
-      continue;
-    }
-    if (line.empty()) continue;  // a trailing blank line is harmless
-    const std::size_t comma1 = line.find(',');
-    const std::size_t comma2 =
-        comma1 == std::string_view::npos ? comma1 : line.find(',', comma1 + 1);
-    if (comma2 == std::string_view::npos) return row_error(source, line_no, "expected 3 fields");
+  while (const std::optional<std::string_view> row = reader.next_row()) {
+    const std::vector<std::string_view> fields = csv::split(*row, 3);
+    if (fields.size() != 3) return reader.error("expected 3 fields");
     FrameRecord record;
-    if (!parse_int(line.substr(0, comma1), record.index)) {
-      return row_error(source, line_no, "index is not a non-negative integer");
+    if (!csv::parse_int(fields[0], record.index)) {
+      return reader.error("index is not a non-negative integer");
     }
-    if (!parse_int(line.substr(comma1 + 1, comma2 - comma1 - 1), record.t_us)) {
-      return row_error(source, line_no, "t_us is not an integer");
-    }
-    record.file = std::string(line.substr(comma2 + 1));
-    if (record.file.empty()) return row_error(source, line_no, "file is empty");
+    if (!csv::parse_int(fields[1], record.t_us)) return reader.error("t_us is not an integer");
+    record.file = std::string(fields[2]);
+    if (record.file.empty()) return reader.error("file is empty");
     if (!records.empty()) {
       // Replay relies on time moving forward; equal stamps would give dt = 0 downstream.
-      if (record.index <= records.back().index) {
-        return row_error(source, line_no, "index does not increase");
-      }
-      if (record.t_us <= records.back().t_us) {
-        return row_error(source, line_no, "t_us does not increase");
-      }
+      if (record.index <= records.back().index) return reader.error("index does not increase");
+      if (record.t_us <= records.back().t_us) return reader.error("t_us does not increase");
     }
     records.push_back(std::move(record));
-  }
-  if (!header_seen) {
-    return make_error(ErrorCode::kInvalidArgument,
-                      source + ": empty, expected the header '" + kFramesCsvHeader + "'");
   }
   return records;
 }
@@ -80,6 +33,44 @@ Expected<std::vector<FrameRecord>> parse_frames_csv(const std::string& text,
 std::string format_frames_csv_row(const FrameRecord& record) {
   return std::to_string(record.index) + "," + std::to_string(record.t_us) + "," + record.file +
          "\n";
+}
+
+std::string frame_size_text(int width_px, int height_px) {
+  return std::to_string(width_px) + "x" + std::to_string(height_px);
+}
+
+RecordedCamera::RecordedCamera(const CameraOptions& options, const Clock& clock,
+                               const std::string& default_csv_path)
+    : Camera("camera", HealthOptions{options.timeout_us, options.max_consecutive_failures}),
+      options_(options),
+      clock_(clock),
+      csv_path_(options.timestamps.empty() ? default_csv_path : options.timestamps) {}
+
+Expected<std::vector<FrameRecord>> RecordedCamera::read_records() const {
+  const Expected<std::string> text = csv::read_file(csv_path_);
+  if (!text) return make_error(text.error().code, name() + ": " + text.error().message);
+  return parse_frames_csv(*text, csv_path_);
+}
+
+Expected<Frame> RecordedCamera::deliver(const cv::Mat& image, const FrameRecord& record,
+                                        const std::string& what) {
+  if (image.cols != options_.width_px || image.rows != options_.height_px) {
+    return fail(ErrorCode::kInvalidArgument,
+                what + " is " + frame_size_text(image.cols, image.rows) + ", expected " +
+                    frame_size_text(options_.width_px, options_.height_px));
+  }
+  Frame frame;
+  frame.image = image;
+  frame.t_capture_us = record.t_us;
+  frame.sequence = sequence_++;
+  mutable_health().on_success(frame.t_capture_us);
+  return frame;
+}
+
+Error RecordedCamera::fail(ErrorCode code, const std::string& message) {
+  Error error = make_error(code, name() + ": " + message);
+  mutable_health().on_failure(clock_.now_us(), error);
+  return error;
 }
 
 }  // namespace vtol

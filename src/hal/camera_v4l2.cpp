@@ -33,10 +33,6 @@ CaptureTime choose_capture_time(double buffer_timestamp_ms, TimeUs after_grab_us
 
 namespace {
 
-std::string size_text(int width_px, int height_px) {
-  return std::to_string(width_px) + "x" + std::to_string(height_px);
-}
-
 class V4l2Camera final : public Camera {
  public:
   V4l2Camera(const CameraOptions& options, const Clock& clock)
@@ -64,8 +60,8 @@ class V4l2Camera final : public Camera {
     }
     if (image.cols != options_.width_px || image.rows != options_.height_px) {
       return fail(after_us, ErrorCode::kProtocol,
-                  options_.device + " delivered " + size_text(image.cols, image.rows) +
-                      ", expected " + size_text(options_.width_px, options_.height_px));
+                  options_.device + " delivered " + frame_size_text(image.cols, image.rows) +
+                      ", expected " + frame_size_text(options_.width_px, options_.height_px));
     }
     const CaptureTime capture =
         choose_capture_time(capture_.get(cv::CAP_PROP_POS_MSEC), after_us, rate_hz_);
@@ -87,7 +83,8 @@ class V4l2Camera final : public Camera {
     // OpenCV's V4L2 backend waits 10 s for a frame of a stalled camera unless this variable
     // says otherwise; it is read at the first capture, and there is no per-capture setting.
     // Whole seconds, at least 1; a value the operator set is kept.
-    const long select_timeout_s = std::max(1L, static_cast<long>(std::ceil(us_to_s(options_.timeout_us))));
+    const long select_timeout_s =
+        std::max(1L, static_cast<long>(std::ceil(us_to_s(options_.timeout_us))));
     setenv("OPENCV_VIDEOIO_V4L_SELECT_TIMEOUT", std::to_string(select_timeout_s).c_str(), 0);
     try {
       if (!capture_.open(options_.device, cv::CAP_V4L2)) {
@@ -106,8 +103,8 @@ class V4l2Camera final : public Camera {
         capture_.release();
         return make_error(ErrorCode::kUnsupported,
                           name() + ": " + options_.device + ": requested " +
-                              size_text(options_.width_px, options_.height_px) +
-                              ", driver granted " + size_text(width_px, height_px));
+                              frame_size_text(options_.width_px, options_.height_px) +
+                              ", driver granted " + frame_size_text(width_px, height_px));
       }
       const double granted_hz = capture_.get(cv::CAP_PROP_FPS);
       rate_hz_ = granted_hz > 0.0 ? granted_hz : options_.rate_hz;

@@ -4,11 +4,16 @@ namespace vtol {
 
 const char* to_string(DeviceStatus status) {
   switch (status) {
-    case DeviceStatus::kNotOpened: return "not-opened";
-    case DeviceStatus::kOk: return "ok";
-    case DeviceStatus::kNoData: return "no-data";
-    case DeviceStatus::kTimeout: return "timeout";
-    case DeviceStatus::kFailed: return "failed";
+    case DeviceStatus::kNotOpened:
+      return "not-opened";
+    case DeviceStatus::kOk:
+      return "ok";
+    case DeviceStatus::kNoData:
+      return "no-data";
+    case DeviceStatus::kTimeout:
+      return "timeout";
+    case DeviceStatus::kFailed:
+      return "failed";
   }
   return "unknown";
 }

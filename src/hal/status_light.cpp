@@ -4,11 +4,16 @@ namespace vtol {
 
 const char* to_string(LightPattern pattern) {
   switch (pattern) {
-    case LightPattern::kOff: return "off";
-    case LightPattern::kBooting: return "booting";
-    case LightPattern::kReady: return "ready";
-    case LightPattern::kEngaged: return "engaged";
-    case LightPattern::kFault: return "fault";
+    case LightPattern::kOff:
+      return "off";
+    case LightPattern::kBooting:
+      return "booting";
+    case LightPattern::kReady:
+      return "ready";
+    case LightPattern::kEngaged:
+      return "engaged";
+    case LightPattern::kFault:
+      return "fault";
   }
   return "unknown";
 }
@@ -16,11 +21,16 @@ const char* to_string(LightPattern pattern) {
 bool light_is_on(LightPattern pattern, TimeUs now_us) {
   const TimeUs phase_ms = (now_us / 1000) % 1000;  // every pattern repeats each second
   switch (pattern) {
-    case LightPattern::kOff: return false;
-    case LightPattern::kReady: return true;
-    case LightPattern::kBooting: return phase_ms < 500;                     // 1 Hz
-    case LightPattern::kEngaged: return (phase_ms / 125) % 2 == 0;          // 4 Hz
-    case LightPattern::kFault: return phase_ms < 100 || (phase_ms >= 200 && phase_ms < 300);
+    case LightPattern::kOff:
+      return false;
+    case LightPattern::kReady:
+      return true;
+    case LightPattern::kBooting:
+      return phase_ms < 500;  // 1 Hz
+    case LightPattern::kEngaged:
+      return (phase_ms / 125) % 2 == 0;  // 4 Hz
+    case LightPattern::kFault:
+      return phase_ms < 100 || (phase_ms >= 200 && phase_ms < 300);
   }
   return false;
 }

@@ -4,7 +4,8 @@ namespace vtol {
 
 FcLink::FcLink(const MavlinkOptions& options)
     : options_(options),
-      encoder_(static_cast<std::uint8_t>(options.system_id), static_cast<std::uint8_t>(options.component_id)) {}
+      encoder_(static_cast<std::uint8_t>(options.system_id),
+               static_cast<std::uint8_t>(options.component_id)) {}
 
 void FcLink::on_frame(const mavlink::Frame& frame, TimeUs now_us) {
   if (frame.system_id != options_.fc_system_id || frame.component_id != options_.fc_component_id) {

@@ -9,11 +9,16 @@ namespace vtol {
 
 const char* to_string(StopReason reason) {
   switch (reason) {
-    case StopReason::kNone: return "none";
-    case StopReason::kRequested: return "stop requested";
-    case StopReason::kEndOfRecording: return "end of recording";
-    case StopReason::kTickLimit: return "tick limit";
-    case StopReason::kRecorderFailed: return "recorder failed";
+    case StopReason::kNone:
+      return "none";
+    case StopReason::kRequested:
+      return "stop requested";
+    case StopReason::kEndOfRecording:
+      return "end of recording";
+    case StopReason::kTickLimit:
+      return "tick limit";
+    case StopReason::kRecorderFailed:
+      return "recorder failed";
   }
   return "unknown";
 }
@@ -36,13 +41,16 @@ void Loop::log(const std::string& line) const {
 void Loop::start() {
   const TimeUs now_us = now();
   opened_ = true;
-  for (Device* device : std::initializer_list<Device*>{&devices_.camera, &devices_.adc, &devices_.serial,
-                                                        &devices_.light}) {
+  for (Device* device : std::initializer_list<Device*>{&devices_.camera, &devices_.adc,
+                                                       &devices_.serial, &devices_.light}) {
     Status status = device->open(now_us);
     if (device == &devices_.camera) camera_opened_ = bool(status);
+    if (device == &devices_.adc) adc_opened_ = bool(status);
+    if (device == &devices_.serial) serial_opened_ = bool(status);
     if (!status) {
       opened_ = false;
-      open_failure_ += (open_failure_.empty() ? "" : "; ") + device->name() + ": " + status.error().message;
+      open_failure_ +=
+          (open_failure_.empty() ? "" : "; ") + device->name() + ": " + status.error().message;
       log("open " + device->name() + " failed: " + status.error().message);
     }
   }
@@ -51,7 +59,7 @@ void Loop::start() {
 }
 
 void Loop::send(TimeUs now_us, const std::vector<std::uint8_t>& frame) {
-  if (frame.empty()) return;
+  if (frame.empty() || !serial_opened_) return;
   // A failed write is counted by the serial device's health; the loop carries on.
   (void)devices_.serial.write(now_us, frame.data(), frame.size());
   if (services_.recorder != nullptr) (void)services_.recorder->link_frame(now_us, frame);
@@ -100,7 +108,7 @@ bool Loop::tick() {
   // 2. ADC at its own rate.
   bool adc_new = false;
   const TimeUs adc_period_us = s_to_us(1.0 / config_.adc.rate_hz);
-  if (!next_adc_us_ || now_us + config_.loop.adc_poll_margin_us >= *next_adc_us_) {
+  if (adc_opened_ && (!next_adc_us_ || now_us + config_.loop.adc_poll_margin_us >= *next_adc_us_)) {
     Expected<AdcSample> sample = devices_.adc.read(now_us);
     if (sample) {
       last_adc_ = *sample;
@@ -108,8 +116,9 @@ bool Loop::tick() {
       adc_new = true;
       if (services_.recorder != nullptr) (void)services_.recorder->adc(*sample);
     }
-    next_adc_us_ = next_adc_us_ && now_us - *next_adc_us_ < adc_period_us ? *next_adc_us_ + adc_period_us
-                                                                          : now_us + adc_period_us;
+    next_adc_us_ = next_adc_us_ && now_us - *next_adc_us_ < adc_period_us
+                       ? *next_adc_us_ + adc_period_us
+                       : now_us + adc_period_us;
   }
   const TimeUs t_rx = prof.now_us();
   timing.at(Stage::kAdc).add(t_rx - t_adc);
@@ -117,7 +126,7 @@ bool Loop::tick() {
   // 3. Everything the flight controller sent since the last tick.
   rx_buffer_.clear();
   rx_frames_.clear();
-  if (devices_.serial.read(now_us, rx_buffer_)) {
+  if (serial_opened_ && devices_.serial.read(now_us, rx_buffer_)) {
     parser_.push(rx_buffer_.data(), rx_buffer_.size(), rx_frames_);
   }
   for (const mavlink::Frame& f : rx_frames_) {
@@ -153,7 +162,8 @@ bool Loop::tick() {
   timing.at(Stage::kDecide).add(t_tx - t_decide);
 
   // 5. Tell the flight controller; show the state.
-  for (const std::vector<std::uint8_t>& out : fc_link_.poll(now_us, decision.mav_state)) send(now_us, out);
+  for (const std::vector<std::uint8_t>& out : fc_link_.poll(now_us, decision.mav_state))
+    send(now_us, out);
   (void)devices_.light.show(decision.light, now_us);
   const TimeUs t_record = prof.now_us();
   timing.at(Stage::kLinkTx).add(t_record - t_tx);
@@ -162,7 +172,9 @@ bool Loop::tick() {
   JsonObject line;
   line.field("tick", summary_.ticks).field("t_us", now_us);
   if (frame) {
-    line.field("frame", JsonObject().field("seq", frame->sequence).field("t_capture_us", frame->t_capture_us));
+    line.field(
+        "frame",
+        JsonObject().field("seq", frame->sequence).field("t_capture_us", frame->t_capture_us));
   } else {
     line.null_field("frame");
   }
@@ -179,7 +191,8 @@ bool Loop::tick() {
   } else {
     link.null_field("heartbeat_age_us");
   }
-  link.field("rx_frames", parser_.stats().frames_ok).field("crc_errors", parser_.stats().crc_errors);
+  link.field("rx_frames", parser_.stats().frames_ok)
+      .field("crc_errors", parser_.stats().crc_errors);
   line.field("link", link);
   if (adc_new) {
     std::vector<double> ranges;
@@ -188,14 +201,18 @@ bool Loop::tick() {
       ranges.push_back(r.valid() ? r.range_m : std::numeric_limits<double>::quiet_NaN());
       statuses.push_back(to_string(r.status));
     }
-    line.field("sonar", JsonObject().field("t_us", last_adc_->t_us).field("range_m", ranges).field("status", statuses));
+    line.field("sonar", JsonObject()
+                            .field("t_us", last_adc_->t_us)
+                            .field("range_m", ranges)
+                            .field("status", statuses));
   }
   if (!events.empty()) line.field("events", events);
 
   if (services_.recorder != nullptr) {
     Status recorded = frame ? services_.recorder->frame(*frame) : ok_status();
     if (recorded) recorded = services_.recorder->decision(line.str());
-    if (recorded) recorded = services_.recorder->flush_if_due(now_us, config_.loop.flush_interval_us);
+    if (recorded)
+      recorded = services_.recorder->flush_if_due(now_us, config_.loop.flush_interval_us);
     if (!recorded) {
       log("recording failed: " + recorded.error().message);
       summary_.reason = StopReason::kRecorderFailed;

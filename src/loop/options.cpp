@@ -7,7 +7,8 @@ using config::Dimension;
 void describe(config::Schema& s, LoopOptions& o) {
   s.choice("clock", o.clock, {"monotonic", "replay"},
            "monotonic: real time; replay: time follows the frames, as fast as the CPU allows");
-  s.duration("adc_margin", o.adc_poll_margin_us, 0, 100'000, "Read the ADC when it falls due within this margin");
+  s.duration("adc_margin", o.adc_poll_margin_us, 0, 100'000,
+             "Read the ADC when it falls due within this margin");
   s.duration("flush_interval", o.flush_interval_us, 10'000, 10 * kUsPerSecond,
              "Logs are flushed at least this often");
 }
@@ -15,15 +16,18 @@ void describe(config::Schema& s, LoopOptions& o) {
 void describe(config::Schema& s, MavlinkOptions& o) {
   s.integer("system_id", o.system_id, 1, 255, "Our MAVLink system id (usually the vehicle's)");
   s.integer("component_id", o.component_id, 1, 255, "Our component id (191 = onboard computer)");
-  s.integer("fc_system_id", o.fc_system_id, 1, 255, "Flight controller system id; others are ignored");
+  s.integer("fc_system_id", o.fc_system_id, 1, 255,
+            "Flight controller system id; others are ignored");
   s.integer("fc_component_id", o.fc_component_id, 1, 255, "Flight controller component id");
-  s.number("heartbeat_rate", o.heartbeat_rate_hz, Dimension::kFrequency, 0.2, 10, "Our HEARTBEAT rate");
+  s.number("heartbeat_rate", o.heartbeat_rate_hz, Dimension::kFrequency, 0.2, 10,
+           "Our HEARTBEAT rate");
   s.duration("link_timeout", o.link_timeout_us, 500'000, 60 * kUsPerSecond,
              "No flight-controller heartbeat for this long means the link is lost");
 }
 
 void describe(config::Schema& s, RecordOptions& o) {
-  s.choice("frames", o.frames, {"jpg", "png"}, "Recorded frame format: jpg (small) or png (lossless)");
+  s.choice("frames", o.frames, {"jpg", "png"},
+           "Recorded frame format: jpg (small) or png (lossless)");
   s.integer("jpeg_quality", o.jpeg_quality, 50, 100, "JPEG quality of recorded frames");
 }
 

@@ -14,7 +14,9 @@ SystemdNotifier::SystemdNotifier() {
   if (sd_watchdog_enabled(0, &usec) > 0) watchdog_interval_us_ = static_cast<TimeUs>(usec);
 }
 
-void SystemdNotifier::ready() { sd_notify(0, "READY=1"); }
+void SystemdNotifier::ready() {
+  sd_notify(0, "READY=1");
+}
 
 void SystemdNotifier::watchdog(TimeUs now_us) {
   if (watchdog_interval_us_ == 0) return;
@@ -25,9 +27,13 @@ void SystemdNotifier::watchdog(TimeUs now_us) {
   petted_ = true;
 }
 
-void SystemdNotifier::status(const std::string& text) { sd_notifyf(0, "STATUS=%s", text.c_str()); }
+void SystemdNotifier::status(const std::string& text) {
+  sd_notifyf(0, "STATUS=%s", text.c_str());
+}
 
-void SystemdNotifier::stopping() { sd_notify(0, "STOPPING=1"); }
+void SystemdNotifier::stopping() {
+  sd_notify(0, "STOPPING=1");
+}
 
 SignalStop::SignalStop() {
   sigset_t mask;

@@ -6,10 +6,14 @@ namespace vtol {
 
 const char* to_string(SupervisorState state) {
   switch (state) {
-    case SupervisorState::kInitialising: return "initialising";
-    case SupervisorState::kStandby: return "standby";
-    case SupervisorState::kDegraded: return "degraded";
-    case SupervisorState::kFault: return "fault";
+    case SupervisorState::kInitialising:
+      return "initialising";
+    case SupervisorState::kStandby:
+      return "standby";
+    case SupervisorState::kDegraded:
+      return "degraded";
+    case SupervisorState::kFault:
+      return "fault";
   }
   return "unknown";
 }
@@ -58,7 +62,8 @@ SupervisorOutput Supervisor::step(const SupervisorInput& in) {
         state_ = SupervisorState::kStandby;
       } else if (state_ == SupervisorState::kStandby || now_problems != degraded_reason_) {
         if (state_ == SupervisorState::kDegraded) {
-          out.messages.push_back({mavlink::kMavSeverityWarning, "vtolpilot degraded: " + now_problems});
+          out.messages.push_back(
+              {mavlink::kMavSeverityWarning, "vtolpilot degraded: " + now_problems});
         }
         state_ = SupervisorState::kDegraded;
       }
@@ -76,7 +81,8 @@ SupervisorOutput Supervisor::step(const SupervisorInput& in) {
         out.messages.push_back({mavlink::kMavSeverityInfo, "vtolpilot ready"});
         break;
       case SupervisorState::kDegraded:
-        out.messages.push_back({mavlink::kMavSeverityWarning, "vtolpilot degraded: " + degraded_reason_});
+        out.messages.push_back(
+            {mavlink::kMavSeverityWarning, "vtolpilot degraded: " + degraded_reason_});
         break;
       case SupervisorState::kFault:
         out.messages.push_back({mavlink::kMavSeverityCritical, "vtolpilot " + fault_reason_});
@@ -85,7 +91,8 @@ SupervisorOutput Supervisor::step(const SupervisorInput& in) {
       case SupervisorState::kInitialising:
         break;
     }
-  } else if (state_ == SupervisorState::kFault && in.now_us - last_fault_announce_us_ >= options_.fault_repeat_us) {
+  } else if (state_ == SupervisorState::kFault &&
+             in.now_us - last_fault_announce_us_ >= options_.fault_repeat_us) {
     out.messages.push_back({mavlink::kMavSeverityCritical, "vtolpilot " + fault_reason_});
     last_fault_announce_us_ = in.now_us;
   }

@@ -10,14 +10,22 @@ namespace vtol {
 
 const char* to_string(Stage stage) {
   switch (stage) {
-    case Stage::kGrab: return "grab";
-    case Stage::kAdc: return "adc";
-    case Stage::kLinkRx: return "link_rx";
-    case Stage::kDecide: return "decide";
-    case Stage::kLinkTx: return "link_tx";
-    case Stage::kRecord: return "record";
-    case Stage::kWork: return "work";
-    case Stage::kCount: break;
+    case Stage::kGrab:
+      return "grab";
+    case Stage::kAdc:
+      return "adc";
+    case Stage::kLinkRx:
+      return "link_rx";
+    case Stage::kDecide:
+      return "decide";
+    case Stage::kLinkTx:
+      return "link_tx";
+    case Stage::kRecord:
+      return "record";
+    case Stage::kWork:
+      return "work";
+    case Stage::kCount:
+      break;
   }
   return "unknown";
 }
@@ -28,7 +36,9 @@ int bucket_of(TimeUs us) {
   if (us <= 1) return 0;
   return static_cast<int>(std::ceil(std::log10(static_cast<double>(us)) * kPerDecade));
 }
-double bucket_upper_us(int bucket) { return std::pow(10.0, bucket / kPerDecade); }
+double bucket_upper_us(int bucket) {
+  return std::pow(10.0, bucket / kPerDecade);
+}
 }  // namespace
 
 void DurationStats::add(TimeUs duration_us) {
@@ -56,18 +66,20 @@ double DurationStats::quantile_us(double q) const {
 std::string TimingReport::table() const {
   std::string out;
   char line[160];
-  std::snprintf(line, sizeof line, "%-8s %8s %10s %10s %10s %10s\n", "stage", "count", "mean_ms", "p50_ms", "p99_ms",
-                "max_ms");
+  std::snprintf(line, sizeof line, "%-8s %8s %10s %10s %10s %10s\n", "stage", "count", "mean_ms",
+                "p50_ms", "p99_ms", "max_ms");
   out += line;
   for (std::size_t i = 0; i < stages.size(); ++i) {
     const DurationStats& s = stages[i];
-    std::snprintf(line, sizeof line, "%-8s %8llu %10.3f %10.3f %10.3f %10.3f\n", to_string(static_cast<Stage>(i)),
-                  static_cast<unsigned long long>(s.count()), s.mean_us() / 1e3, s.quantile_us(0.5) / 1e3,
-                  s.quantile_us(0.99) / 1e3, static_cast<double>(s.max_us()) / 1e3);
+    std::snprintf(line, sizeof line, "%-8s %8llu %10.3f %10.3f %10.3f %10.3f\n",
+                  to_string(static_cast<Stage>(i)), static_cast<unsigned long long>(s.count()),
+                  s.mean_us() / 1e3, s.quantile_us(0.5) / 1e3, s.quantile_us(0.99) / 1e3,
+                  static_cast<double>(s.max_us()) / 1e3);
     out += line;
   }
-  std::snprintf(line, sizeof line, "budget %.3f ms, overruns %llu of %llu ticks\n", static_cast<double>(budget_us) / 1e3,
-                static_cast<unsigned long long>(overruns), static_cast<unsigned long long>(at(Stage::kWork).count()));
+  std::snprintf(line, sizeof line, "budget %.3f ms, overruns %llu of %llu ticks\n",
+                static_cast<double>(budget_us) / 1e3, static_cast<unsigned long long>(overruns),
+                static_cast<unsigned long long>(at(Stage::kWork).count()));
   out += line;
   return out;
 }
@@ -76,12 +88,13 @@ std::string TimingReport::json() const {
   JsonObject stages_json;
   for (std::size_t i = 0; i < stages.size(); ++i) {
     const DurationStats& s = stages[i];
-    stages_json.field(to_string(static_cast<Stage>(i)), JsonObject()
-                                                            .field("count", s.count())
-                                                            .field("mean_ms", s.mean_us() / 1e3)
-                                                            .field("p50_ms", s.quantile_us(0.5) / 1e3)
-                                                            .field("p99_ms", s.quantile_us(0.99) / 1e3)
-                                                            .field("max_ms", static_cast<double>(s.max_us()) / 1e3));
+    stages_json.field(to_string(static_cast<Stage>(i)),
+                      JsonObject()
+                          .field("count", s.count())
+                          .field("mean_ms", s.mean_us() / 1e3)
+                          .field("p50_ms", s.quantile_us(0.5) / 1e3)
+                          .field("p99_ms", s.quantile_us(0.99) / 1e3)
+                          .field("max_ms", static_cast<double>(s.max_us()) / 1e3));
   }
   return JsonObject()
       .field("budget_ms", static_cast<double>(budget_us) / 1e3)

@@ -13,7 +13,9 @@
 namespace vtol {
 
 namespace {
-Error io_error(const std::string& what) { return make_error(ErrorCode::kIo, what + ": " + std::strerror(errno)); }
+Error io_error(const std::string& what) {
+  return make_error(ErrorCode::kIo, what + ": " + std::strerror(errno));
+}
 }  // namespace
 
 Status write_flight_meta(const std::string& dir, const FlightMeta& meta) {
@@ -33,7 +35,8 @@ Expected<FlightMeta> read_flight_meta(const std::string& dir) {
   const std::string path = FlightPaths{dir}.meta();
   tinyxml2::XMLDocument doc;
   if (doc.LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS) {
-    return make_error(ErrorCode::kNotFound, path + ": not a flight directory (" + doc.ErrorStr() + ")");
+    return make_error(ErrorCode::kNotFound,
+                      path + ": not a flight directory (" + doc.ErrorStr() + ")");
   }
   const tinyxml2::XMLElement* root = doc.RootElement();
   FlightMeta meta;
@@ -41,11 +44,13 @@ Expected<FlightMeta> read_flight_meta(const std::string& dir) {
   if (root == nullptr || std::strcmp(root->Name(), "flight") != 0 ||
       root->QueryIntAttribute("format_version", &meta.format_version) != tinyxml2::XML_SUCCESS ||
       root->QueryInt64Attribute("epoch_offset_us", &offset) != tinyxml2::XML_SUCCESS) {
-    return make_error(ErrorCode::kInvalidArgument, path + ": needs <flight format_version=… epoch_offset_us=…>");
+    return make_error(ErrorCode::kInvalidArgument,
+                      path + ": needs <flight format_version=… epoch_offset_us=…>");
   }
   if (meta.format_version != kFlightFormatVersion) {
-    return make_error(ErrorCode::kUnsupported, path + ": format version " + std::to_string(meta.format_version) +
-                                                   ", this build reads " + std::to_string(kFlightFormatVersion));
+    return make_error(ErrorCode::kUnsupported,
+                      path + ": format version " + std::to_string(meta.format_version) +
+                          ", this build reads " + std::to_string(kFlightFormatVersion));
   }
   meta.epoch_offset_us = offset;
   if (const char* p = root->Attribute("producer")) meta.producer = p;
@@ -53,9 +58,9 @@ Expected<FlightMeta> read_flight_meta(const std::string& dir) {
   return meta;
 }
 
-Expected<std::unique_ptr<FlightRecorder>> FlightRecorder::open(const std::string& dir, const RecordOptions& options,
-                                                               RecorderContents contents, const FlightMeta& meta,
-                                                               const std::string& effective_config_xml) {
+Expected<std::unique_ptr<FlightRecorder>> FlightRecorder::open(
+    const std::string& dir, const RecordOptions& options, RecorderContents contents,
+    const FlightMeta& meta, const std::string& effective_config_xml) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) return make_error(ErrorCode::kIo, "cannot create " + dir + ": " + ec.message());
@@ -89,7 +94,9 @@ FlightRecorder::~FlightRecorder() {
   if (decisions_ != nullptr) std::fclose(decisions_);
 }
 
-Status FlightRecorder::frame(const Frame& frame) { return frames_ ? frames_->write(frame) : ok_status(); }
+Status FlightRecorder::frame(const Frame& frame) {
+  return frames_ ? frames_->write(frame) : ok_status();
+}
 
 Status FlightRecorder::adc(const AdcSample& sample) {
   // A recording replayed faster than it was sampled hands out the same row twice: keep one.

@@ -17,7 +17,8 @@ void describe(config::Schema& s, SonarOptions& o) {
   s.number("max_range", o.max_range_m, Dimension::kLength, 0.1, 10, "Longest valid range");
   s.number("per_count", o.m_per_count, Dimension::kLength, 0.0001, 1, "Range per ADC count");
   s.list("sonar", "One sonar leg", 1, kAdcMaxChannels,
-         config::list_of(o.legs, [](config::Schema& item, SonarLegOptions& leg) { describe(item, leg); }));
+         config::list_of(o.legs,
+                         [](config::Schema& item, SonarLegOptions& leg) { describe(item, leg); }));
   s.require(o.min_range_m < o.max_range_m, "min_range must be below max_range");
   for (std::size_t i = 0; i < o.legs.size(); ++i) {
     for (std::size_t j = i + 1; j < o.legs.size(); ++j) {
@@ -30,10 +31,14 @@ void describe(config::Schema& s, SonarOptions& o) {
 
 const char* to_string(SonarStatus status) {
   switch (status) {
-    case SonarStatus::kOk: return "ok";
-    case SonarStatus::kNoReading: return "no-reading";
-    case SonarStatus::kBelowRange: return "below-range";
-    case SonarStatus::kAboveRange: return "above-range";
+    case SonarStatus::kOk:
+      return "ok";
+    case SonarStatus::kNoReading:
+      return "no-reading";
+    case SonarStatus::kBelowRange:
+      return "below-range";
+    case SonarStatus::kAboveRange:
+      return "above-range";
   }
   return "unknown";
 }

@@ -8,7 +8,8 @@
 namespace vtol {
 
 Eigen::Matrix3d rotation_ned_body(double roll_rad, double pitch_rad, double yaw_rad) {
-  return (Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch_rad, Eigen::Vector3d::UnitY()) *
+  return (Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(pitch_rad, Eigen::Vector3d::UnitY()) *
           Eigen::AngleAxisd(roll_rad, Eigen::Vector3d::UnitX()))
       .toRotationMatrix();
 }
@@ -22,7 +23,8 @@ Eigen::Matrix3d rotation_body_camera(const CameraMountOptions& mount) {
   return rotation_ned_body(mount.roll_rad, mount.pitch_rad, mount.yaw_rad) * looking_down;
 }
 
-bool equidistant_ray(const LensOptions& lens, double u_px, double v_px, Eigen::Vector3d& ray_camera) {
+bool equidistant_ray(const LensOptions& lens, double u_px, double v_px,
+                     Eigen::Vector3d& ray_camera) {
   const double dx = u_px - lens.cx_px;
   const double dy = v_px - lens.cy_px;
   const double r = std::hypot(dx, dy);
@@ -41,7 +43,8 @@ namespace {
 
 // Integer hash → [0, 1): deterministic value noise without any global generator.
 double hash01(std::int64_t x, std::int64_t y, std::uint32_t seed) {
-  std::uint64_t h = static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ULL ^ static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4FULL ^
+  std::uint64_t h = static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ULL ^
+                    static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4FULL ^
                     (static_cast<std::uint64_t>(seed) << 32);
   h ^= h >> 33;
   h *= 0xFF51AFD7ED558CCDULL;
@@ -65,7 +68,8 @@ double value_noise(double x, double y, std::uint32_t seed) {
 cv::Vec3b ground_colour(double north_m, double east_m, const SceneOptions& scene) {
   double n = 0, amplitude = 0.5, scale = 1.0 / scene.texture_scale_m;
   for (int octave = 0; octave < 3; ++octave) {
-    n += amplitude * value_noise(north_m * scale, east_m * scale, scene.texture_seed + static_cast<std::uint32_t>(octave));
+    n += amplitude * value_noise(north_m * scale, east_m * scale,
+                                 scene.texture_seed + static_cast<std::uint32_t>(octave));
     amplitude *= 0.5;
     scale *= 2.3;
   }
@@ -76,11 +80,11 @@ cv::Vec3b ground_colour(double north_m, double east_m, const SceneOptions& scene
 
 }  // namespace
 
-cv::Mat render_view(const SceneOptions& scene, const LensOptions& lens, const CameraMountOptions& mount,
-                    const VehiclePose& pose) {
+cv::Mat render_view(const SceneOptions& scene, const LensOptions& lens,
+                    const CameraMountOptions& mount, const VehiclePose& pose) {
   cv::Mat image(scene.height_px, scene.width_px, CV_8UC3, cv::Scalar(0, 0, 0));
-  const Eigen::Matrix3d R_ned_camera = rotation_ned_body(pose.roll_rad, pose.pitch_rad, pose.yaw_rad) *
-                                       rotation_body_camera(mount);
+  const Eigen::Matrix3d R_ned_camera =
+      rotation_ned_body(pose.roll_rad, pose.pitch_rad, pose.yaw_rad) * rotation_body_camera(mount);
   const Eigen::Vector3d p_camera_ned =
       pose.p_ned_m + rotation_ned_body(pose.roll_rad, pose.pitch_rad, pose.yaw_rad) *
                          Eigen::Vector3d(mount.x_m, mount.y_m, mount.z_m);

@@ -18,7 +18,8 @@ void describe(config::Schema& s, LensOptions& o) {
   s.number("k2", o.k2, Dimension::kRatio, -10, 10, "Kannala–Brandt θ⁵ coefficient");
   s.number("k3", o.k3, Dimension::kRatio, -10, 10, "Kannala–Brandt θ⁷ coefficient");
   s.number("k4", o.k4, Dimension::kRatio, -10, 10, "Kannala–Brandt θ⁹ coefficient");
-  s.number("fov", o.fov_rad, Dimension::kAngle, 10 * M_PI / 180, 240 * M_PI / 180, "Full field of view");
+  s.number("fov", o.fov_rad, Dimension::kAngle, 10 * M_PI / 180, 240 * M_PI / 180,
+           "Full field of view");
 }
 
 void describe(config::Schema& s, CameraMountOptions& o) {

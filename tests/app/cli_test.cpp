@@ -7,9 +7,15 @@
 namespace vtol {
 namespace {
 
-std::string vtolpilot(const std::string& args) { return test::binary_path() + " " + args; }
-std::string config(const std::string& name) { return test::source_dir() + "/config/" + name; }
-std::string sample_flight() { return test::data_dir() + "/flights/sample"; }
+std::string vtolpilot(const std::string& args) {
+  return test::binary_path() + " " + args;
+}
+std::string config(const std::string& name) {
+  return test::source_dir() + "/config/" + name;
+}
+std::string sample_flight() {
+  return test::data_dir() + "/flights/sample";
+}
 
 TEST(Cli, NoArgumentsIsAUsageError) {
   const auto r = test::run_command(vtolpilot(""));
@@ -18,7 +24,8 @@ TEST(Cli, NoArgumentsIsAUsageError) {
 }
 
 TEST(Cli, BadArgumentsGiveOneLineAndExit2) {
-  for (const char* args : {"fly", "run --bogus", "replay --config", "run --config x.xml --max-ticks -3"}) {
+  for (const char* args :
+       {"fly", "run --bogus", "replay --config", "run --config x.xml --max-ticks -3"}) {
     const auto r = test::run_command(vtolpilot(args));
     EXPECT_EQ(r.exit_code, 2) << args;
     EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << args << ": " << r.output;
@@ -29,14 +36,16 @@ TEST(Cli, EveryCommandHasHelp) {
   for (const char* command : {"run", "record", "replay", "selftest", "config", "version"}) {
     const auto r = test::run_command(vtolpilot(std::string(command) + " --help"));
     EXPECT_EQ(r.exit_code, 0) << command;
-    EXPECT_NE(r.output.find(std::string("usage: vtolpilot ") + command), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(std::string("usage: vtolpilot ") + command), std::string::npos)
+        << r.output;
   }
 }
 
 TEST(Cli, VersionNamesRevisionBuildAndArchitecture) {
   const auto r = test::run_command(vtolpilot("version"));
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* key : {"vtolpilot ", "git revision: ", "build type: ", "target architecture: "}) {
+  for (const char* key :
+       {"vtolpilot ", "git revision: ", "build type: ", "target architecture: "}) {
     EXPECT_NE(r.output.find(key), std::string::npos) << r.output;
   }
 }
@@ -44,17 +53,22 @@ TEST(Cli, VersionNamesRevisionBuildAndArchitecture) {
 TEST(Cli, MalformedConfigExits2NamingTheLine) {
   // GIVEN a config with an out-of-range value on line 3
   test::TempDir dir;
-  test::write_file(dir.file("bad.xml"), "<vtolpilot>\n  <camera type=\"images\"/>\n  <adc rate=\"-5Hz\"/>\n</vtolpilot>\n");
+  test::write_file(
+      dir.file("bad.xml"),
+      "<vtolpilot>\n  <camera type=\"images\"/>\n  <adc rate=\"-5Hz\"/>\n</vtolpilot>\n");
   // WHEN the daemon is started on it THEN exit 2 and the error names file, line and attribute
   const auto r = test::run_command(vtolpilot("run --config " + dir.file("bad.xml")));
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find(dir.file("bad.xml") + ":3: <adc> attribute 'rate'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(dir.file("bad.xml") + ":3: <adc> attribute 'rate'"), std::string::npos)
+      << r.output;
 }
 
 TEST(Cli, ConfigPrintFillsEveryDefault) {
-  const auto r = test::run_command(vtolpilot("config --config " + config("replay.xml") + " --print"));
+  const auto r =
+      test::run_command(vtolpilot("config --config " + config("replay.xml") + " --print"));
   EXPECT_EQ(r.exit_code, 0);
-  EXPECT_NE(r.output.find("<mavlink system_id=\"1\" component_id=\"191\""), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("<mavlink system_id=\"1\" component_id=\"191\""), std::string::npos)
+      << r.output;
   EXPECT_NE(r.output.find("<supervisor init_timeout=\"5s\""), std::string::npos) << r.output;
 }
 
@@ -71,10 +85,12 @@ TEST(Cli, SelftestPassesOnTheReplayConfig) {
 TEST(Cli, SelftestFailsWhenADeviceIsMissing) {
   // GIVEN a camera directory that does not exist
   test::TempDir dir;
-  test::write_file(dir.file("missing.xml"),
-                   "<vtolpilot><camera type=\"images\" path=\"nowhere\"/><adc type=\"csv\" path=\"none.csv\"/>"
-                   "<serial type=\"tlog\" path=\"none.tlog\"/><loop clock=\"replay\"/></vtolpilot>");
-  const auto r = test::run_command(vtolpilot("selftest --config " + dir.file("missing.xml") + " --timeout 0.1"));
+  test::write_file(
+      dir.file("missing.xml"),
+      "<vtolpilot><camera type=\"images\" path=\"nowhere\"/><adc type=\"csv\" path=\"none.csv\"/>"
+      "<serial type=\"tlog\" path=\"none.tlog\"/><loop clock=\"replay\"/></vtolpilot>");
+  const auto r = test::run_command(
+      vtolpilot("selftest --config " + dir.file("missing.xml") + " --timeout 0.1"));
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("FAIL"), std::string::npos);
   EXPECT_NE(r.output.find("selftest FAILED"), std::string::npos);
@@ -83,7 +99,8 @@ TEST(Cli, SelftestFailsWhenADeviceIsMissing) {
 TEST(Replay, IsDeterministic) {
   // GIVEN the sample flight WHEN replayed twice
   test::TempDir a, b;
-  const std::string args = "replay --config " + config("replay.xml") + " --flight " + sample_flight() + " --out ";
+  const std::string args =
+      "replay --config " + config("replay.xml") + " --flight " + sample_flight() + " --out ";
   const auto ra = test::run_command(vtolpilot(args + a.path()));
   const auto rb = test::run_command(vtolpilot(args + b.path()));
   ASSERT_EQ(ra.exit_code, 0) << ra.output;
@@ -101,10 +118,12 @@ TEST(Replay, ReproducesTheRecordedDecisions) {
   // GIVEN the sample flight, recorded by `vtolpilot record` (tools/make-sample-flight.sh)
   // WHEN replayed THEN the loop decides exactly what it decided while recording (golden file)
   test::TempDir out;
-  const auto r = test::run_command(vtolpilot("replay --config " + config("replay.xml") + " --flight " +
-                                             sample_flight() + " --out " + out.path()));
+  const auto r =
+      test::run_command(vtolpilot("replay --config " + config("replay.xml") + " --flight " +
+                                  sample_flight() + " --out " + out.path()));
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(test::read_file(out.file("decisions.jsonl")), test::read_file(sample_flight() + "/decisions.jsonl"))
+  EXPECT_EQ(test::read_file(out.file("decisions.jsonl")),
+            test::read_file(sample_flight() + "/decisions.jsonl"))
       << "the loop's decisions changed: if intended, regenerate with tools/make-sample-flight.sh";
   EXPECT_NE(r.output.find("final state: standby"), std::string::npos) << r.output;
 }
@@ -112,11 +131,13 @@ TEST(Replay, ReproducesTheRecordedDecisions) {
 TEST(Replay, RecordThenReplayRoundTrip) {
   // GIVEN a run of the loop on the fake devices, recorded
   test::TempDir rec, out;
-  const auto recorded = test::run_command(vtolpilot("run --config " + config("replay.xml") + " --record " + rec.path()));
+  const auto recorded = test::run_command(
+      vtolpilot("run --config " + config("replay.xml") + " --record " + rec.path()));
   ASSERT_EQ(recorded.exit_code, 0) << recorded.output;
   // WHEN that recording is replayed
-  const auto replayed = test::run_command(vtolpilot("replay --config " + config("replay.xml") + " --flight " +
-                                                    rec.path() + " --out " + out.path()));
+  const auto replayed =
+      test::run_command(vtolpilot("replay --config " + config("replay.xml") + " --flight " +
+                                  rec.path() + " --out " + out.path()));
   ASSERT_EQ(replayed.exit_code, 0) << replayed.output;
   // THEN the replay decides and sends exactly what the recorded run did
   const std::string decisions = test::read_file(rec.file("decisions.jsonl"));
@@ -126,7 +147,8 @@ TEST(Replay, RecordThenReplayRoundTrip) {
 }
 
 TEST(Replay, MissingFlightDirectoryIsAnError) {
-  const auto r = test::run_command(vtolpilot("replay --config " + config("replay.xml") + " --flight /nonexistent"));
+  const auto r = test::run_command(
+      vtolpilot("replay --config " + config("replay.xml") + " --flight /nonexistent"));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("not a flight directory"), std::string::npos) << r.output;
 }

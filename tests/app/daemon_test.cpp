@@ -64,9 +64,13 @@ TEST(Daemon, NotifiesSystemdAndStopsCleanlyOnSigterm) {
   test::TempDir dir;
   test::write_file(dir.file("daemon.xml"),
                    "<vtolpilot><camera type=\"images\" path=\"missing\" rate=\"20Hz\"/>"
-                   "<adc type=\"csv\" path=\"" + test::data_dir() + "/flights/sample/adc.csv\"/>"
-                   "<serial type=\"tlog\" path=\"" + test::data_dir() + "/flights/sample/flight.tlog\"/>"
-                   "<status_light type=\"memory\"/></vtolpilot>");
+                   "<adc type=\"csv\" path=\"" +
+                       test::data_dir() +
+                       "/flights/sample/adc.csv\"/>"
+                       "<serial type=\"tlog\" path=\"" +
+                       test::data_dir() +
+                       "/flights/sample/flight.tlog\"/>"
+                       "<status_light type=\"memory\"/></vtolpilot>");
   NotifySocket notify(dir.file("notify"));
   ASSERT_TRUE(notify.bound());
   const std::string notify_env = "NOTIFY_SOCKET=" + dir.file("notify");
@@ -78,15 +82,17 @@ TEST(Daemon, NotifiesSystemdAndStopsCleanlyOnSigterm) {
   std::vector<char*> envp;
   for (auto& s : env_strings) envp.push_back(s.data());
   envp.push_back(nullptr);
-  std::vector<std::string> arg_strings = {test::binary_path(), "run", "--config", dir.file("daemon.xml"),
-                                          "--record", dir.file("flight")};
+  std::vector<std::string> arg_strings = {test::binary_path(),    "run",      "--config",
+                                          dir.file("daemon.xml"), "--record", dir.file("flight")};
   std::vector<char*> argv;
   for (auto& s : arg_strings) argv.push_back(s.data());
   argv.push_back(nullptr);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, dir.file("stdout").c_str(), O_WRONLY | O_CREAT, 0644);
-  posix_spawn_file_actions_addopen(&actions, 2, dir.file("stderr").c_str(), O_WRONLY | O_CREAT, 0644);
+  posix_spawn_file_actions_addopen(&actions, 1, dir.file("stdout").c_str(), O_WRONLY | O_CREAT,
+                                   0644);
+  posix_spawn_file_actions_addopen(&actions, 2, dir.file("stderr").c_str(), O_WRONLY | O_CREAT,
+                                   0644);
 
   // WHEN the daemon starts
   pid_t pid = 0;

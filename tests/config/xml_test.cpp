@@ -65,14 +65,16 @@ TEST(ConfigXml, MalformedXmlNamesTheLine) {
 }
 
 TEST(ConfigXml, WrongRootElement) {
-  EXPECT_NE(error_of("<autopilot/>").find("test.xml:1: the root element must be <vtolpilot>"), std::string::npos);
+  EXPECT_NE(error_of("<autopilot/>").find("test.xml:1: the root element must be <vtolpilot>"),
+            std::string::npos);
 }
 
 TEST(ConfigXml, UnknownElementIsAnError) {
   // GIVEN a typo in an element name on line 2
   const std::string e = error_of("<vtolpilot>\n  <camer type=\"v4l2\"/>\n</vtolpilot>");
   // THEN it is reported at line 2 with the known names
-  EXPECT_NE(e.find("test.xml:2: unknown element <camer> inside <vtolpilot>"), std::string::npos) << e;
+  EXPECT_NE(e.find("test.xml:2: unknown element <camer> inside <vtolpilot>"), std::string::npos)
+      << e;
   EXPECT_NE(e.find("camera"), std::string::npos) << e;
 }
 
@@ -91,7 +93,8 @@ TEST(ConfigXml, OutOfRangeValue) {
 TEST(ConfigXml, WrongUnitIsAnError) {
   // GIVEN a length given in seconds
   const std::string e = error_of("<vtolpilot>\n  <sonars min_range=\"20s\"/>\n</vtolpilot>");
-  EXPECT_NE(e.find("test.xml:2: <sonars> attribute 'min_range': wrong unit 's'"), std::string::npos) << e;
+  EXPECT_NE(e.find("test.xml:2: <sonars> attribute 'min_range': wrong unit 's'"), std::string::npos)
+      << e;
 }
 
 TEST(ConfigXml, MissingUnitIsAnError) {
@@ -101,18 +104,22 @@ TEST(ConfigXml, MissingUnitIsAnError) {
 }
 
 TEST(ConfigXml, NotANumber) {
-  EXPECT_NE(error_of("<vtolpilot><mavlink system_id=\"one\"/></vtolpilot>").find("expected an integer"),
+  EXPECT_NE(
+      error_of("<vtolpilot><mavlink system_id=\"one\"/></vtolpilot>").find("expected an integer"),
+      std::string::npos);
+  EXPECT_NE(error_of("<vtolpilot><loop clock=\"wall\"/></vtolpilot>")
+                .find("is not one of: monotonic, replay"),
             std::string::npos);
-  EXPECT_NE(error_of("<vtolpilot><loop clock=\"wall\"/></vtolpilot>").find("is not one of: monotonic, replay"),
-            std::string::npos);
-  EXPECT_NE(error_of("<vtolpilot><status_light active_low=\"yes\"/></vtolpilot>").find("expected true or false"),
+  EXPECT_NE(error_of("<vtolpilot><status_light active_low=\"yes\"/></vtolpilot>")
+                .find("expected true or false"),
             std::string::npos);
 }
 
 TEST(ConfigXml, EveryErrorIsReported) {
   // GIVEN three mistakes on three lines WHEN loaded THEN three lines of errors
   const std::string e = error_of(
-      "<vtolpilot>\n  <adc rat=\"1Hz\"/>\n  <mavlink system_id=\"0\"/>\n  <loop clock=\"x\"/>\n</vtolpilot>");
+      "<vtolpilot>\n  <adc rat=\"1Hz\"/>\n  <mavlink system_id=\"0\"/>\n  <loop "
+      "clock=\"x\"/>\n</vtolpilot>");
   EXPECT_EQ(std::count(e.begin(), e.end(), '\n'), 2) << e;
   EXPECT_NE(e.find(":2:"), std::string::npos);
   EXPECT_NE(e.find(":3:"), std::string::npos);
@@ -130,10 +137,12 @@ TEST(ConfigXml, CrossFieldRules) {
                 .find("test.xml:2: <sonars>: min_range must be below max_range"),
             std::string::npos);
   // GIVEN two sonars on one channel
-  EXPECT_NE(error_of("<vtolpilot><sonars><sonar name=\"a\" channel=\"1\"/><sonar name=\"b\" channel=\"1\"/>"
-                     "</sonars></vtolpilot>")
-                .find("share ADC channel 1"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(
+          "<vtolpilot><sonars><sonar name=\"a\" channel=\"1\"/><sonar name=\"b\" channel=\"1\"/>"
+          "</sonars></vtolpilot>")
+          .find("share ADC channel 1"),
+      std::string::npos);
   // GIVEN a sonar on a channel the ADC does not convert
   EXPECT_NE(error_of("<vtolpilot><adc channel_mask=\"0x03\"/></vtolpilot>").find("does not enable"),
             std::string::npos);
@@ -142,9 +151,10 @@ TEST(ConfigXml, CrossFieldRules) {
 TEST(ConfigXml, ListReplacesDefaults) {
   // GIVEN two sonar legs WHEN loaded THEN exactly those two replace the four defaults
   Config c;
-  ASSERT_TRUE(load_text("<vtolpilot><sonars><sonar name=\"l\" channel=\"0\" x=\"10cm\"/>"
-                        "<sonar name=\"r\" channel=\"2\"/></sonars></vtolpilot>",
-                        c));
+  ASSERT_TRUE(
+      load_text("<vtolpilot><sonars><sonar name=\"l\" channel=\"0\" x=\"10cm\"/>"
+                "<sonar name=\"r\" channel=\"2\"/></sonars></vtolpilot>",
+                c));
   ASSERT_EQ(c.sonars.legs.size(), 2u);
   EXPECT_EQ(c.sonars.legs[0].name, "l");
   EXPECT_DOUBLE_EQ(c.sonars.legs[0].x_m, 0.1);
@@ -154,9 +164,10 @@ TEST(ConfigXml, ListReplacesDefaults) {
 TEST(ConfigXml, PrintedConfigLoadsBackIdentically) {
   // GIVEN a configuration with non-default values
   Config original;
-  ASSERT_TRUE(load_text("<vtolpilot><camera rate=\"12.5Hz\"><lens fov=\"160deg\"/></camera>"
-                        "<adc address=\"0x21\"/><mavlink link_timeout=\"1500ms\"/></vtolpilot>",
-                        original));
+  ASSERT_TRUE(
+      load_text("<vtolpilot><camera rate=\"12.5Hz\"><lens fov=\"160deg\"/></camera>"
+                "<adc address=\"0x21\"/><mavlink link_timeout=\"1500ms\"/></vtolpilot>",
+                original));
   // WHEN printed and loaded again
   const std::string printed = print_config(original);
   Config reloaded;

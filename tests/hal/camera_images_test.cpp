@@ -5,12 +5,14 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "support/hal_test_support.hpp"
 #include "support/test_support.hpp"
 #include "vtolpilot/hal/backends.hpp"
 
 namespace vtol {
 namespace {
 
+using test::open_camera;
 using test::TempDir;
 using test::write_file;
 
@@ -23,21 +25,7 @@ cv::Mat pattern_image(int width_px, int height_px, int seed) {
 }
 
 CameraOptions images_options(const std::string& dir) {
-  CameraOptions options;
-  options.type = "images";
-  options.path = dir;
-  options.width_px = 32;
-  options.height_px = 24;
-  return options;
-}
-
-std::unique_ptr<Camera> open_camera(const CameraOptions& options, const Clock& clock) {
-  auto camera = make_camera(options, clock);
-  EXPECT_TRUE(camera.has_value());
-  if (!camera) return nullptr;
-  const Status opened = camera.value()->open(clock.now_us());
-  EXPECT_TRUE(opened.has_value()) << (opened ? "" : opened.error().message);
-  return std::move(camera.value());
+  return test::file_camera_options("images", dir, 32, 24);
 }
 
 bool same_pixels(const cv::Mat& a, const cv::Mat& b) {

@@ -3,12 +3,14 @@
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "support/hal_test_support.hpp"
 #include "support/test_support.hpp"
 #include "vtolpilot/hal/backends.hpp"
 
 namespace vtol {
 namespace {
 
+using test::open_camera;
 using test::TempDir;
 using test::write_file;
 
@@ -42,21 +44,7 @@ std::string csv_for(const std::string& video_name, int rows) {
 }
 
 CameraOptions video_options(const std::string& path) {
-  CameraOptions options;
-  options.type = "video";
-  options.path = path;
-  options.width_px = kWidthPx;
-  options.height_px = kHeightPx;
-  return options;
-}
-
-std::unique_ptr<Camera> open_camera(const CameraOptions& options, const Clock& clock) {
-  auto camera = make_camera(options, clock);
-  EXPECT_TRUE(camera.has_value());
-  if (!camera) return nullptr;
-  const Status opened = camera.value()->open(clock.now_us());
-  EXPECT_TRUE(opened.has_value()) << (opened ? "" : opened.error().message);
-  return opened ? std::move(camera.value()) : nullptr;
+  return test::file_camera_options("video", path, kWidthPx, kHeightPx);
 }
 
 TEST(VideoCamera, PairsFrameIWithCsvRowIThenEndOfStream) {

@@ -2,25 +2,25 @@
 // backend opens the slave by name like a UART, the test plays the flight controller on the
 // master end.
 #include <fcntl.h>
-#include <poll.h>
 #include <pty.h>
 #include <termios.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
 
-#include <sched.h>
-#include <chrono>
 #include <string>
 #include <vector>
 
+#include "support/hal_test_support.hpp"
 #include "vtolpilot/hal/backends.hpp"
 #include "vtolpilot/hal/serial_backends.hpp"
 
 namespace vtol {
 namespace {
 
-using Bytes = std::vector<std::uint8_t>;
+using test::Bytes;
+using test::read_fd;
+using test::read_link;
 
 // A pty pair owned by the test.
 struct PtyPair {
@@ -47,33 +47,6 @@ Bytes all_byte_values() {
   const Bytes specials = {'\r', '\n', 0x03, 0x13, 0x11, 0x7F, 0x1B, 0x04, 0x1A, 0x00, 0xFF};
   bytes.insert(bytes.end(), specials.begin(), specials.end());
   return bytes;
-}
-
-// Reads from the link until n bytes arrived or 5 s passed (pty transfer is asynchronous).
-Bytes read_link(SerialLink& link, std::size_t n, TimeUs now_us) {
-  Bytes got;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-  while (got.size() < n && std::chrono::steady_clock::now() < deadline) {
-    Expected<std::size_t> r = link.read(now_us, got);
-    if (!r) break;
-    if (*r == 0) sched_yield();
-  }
-  return got;
-}
-
-// Reads from an fd until n bytes arrived or 5 s passed.
-Bytes read_fd(int fd, std::size_t n) {
-  Bytes got;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-  while (got.size() < n && std::chrono::steady_clock::now() < deadline) {
-    pollfd p{fd, POLLIN, 0};
-    if (::poll(&p, 1, 100) <= 0) continue;
-    std::uint8_t buf[1024];
-    const ssize_t k = ::read(fd, buf, sizeof buf);
-    if (k <= 0) break;
-    got.insert(got.end(), buf, buf + k);
-  }
-  return got;
 }
 
 void write_fd(int fd, const Bytes& bytes) {

@@ -1,7 +1,6 @@
 // The "pty" backend: an external program (here the test, with plain open(2)) connects through
 // the symlink the backend makes.
 #include <fcntl.h>
-#include <poll.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -12,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "support/hal_test_support.hpp"
 #include "support/test_support.hpp"
 #include "vtolpilot/hal/backends.hpp"
 #include "vtolpilot/hal/serial_backends.hpp"
@@ -19,37 +19,14 @@
 namespace vtol {
 namespace {
 
-using Bytes = std::vector<std::uint8_t>;
+using test::Bytes;
+using test::read_fd;
+using test::read_link;
 
 std::string link_target(const std::string& path) {
   char buf[4096];
   const ssize_t n = ::readlink(path.c_str(), buf, sizeof buf - 1);
   return n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
-}
-
-Bytes read_link(SerialLink& link, std::size_t n) {
-  Bytes got;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-  while (got.size() < n && std::chrono::steady_clock::now() < deadline) {
-    Expected<std::size_t> r = link.read(1000, got);
-    if (!r) break;
-    if (*r == 0) sched_yield();
-  }
-  return got;
-}
-
-Bytes read_fd(int fd, std::size_t n) {
-  Bytes got;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-  while (got.size() < n && std::chrono::steady_clock::now() < deadline) {
-    pollfd p{fd, POLLIN, 0};
-    if (::poll(&p, 1, 100) <= 0) continue;
-    std::uint8_t buf[1024];
-    const ssize_t k = ::read(fd, buf, sizeof buf);
-    if (k <= 0) break;
-    got.insert(got.end(), buf, buf + k);
-  }
-  return got;
 }
 
 SerialOptions pty_options(const std::string& device) {
@@ -83,7 +60,7 @@ TEST(PtyLink, SimulatorConnectsThroughTheSymlinkAndBytesFlowBothWays) {
   // AND sends every byte value
   ASSERT_EQ(::write(sim, bytes.data(), bytes.size()), static_cast<ssize_t>(bytes.size()));
   // THEN the backend reads them unchanged (raw mode) and the link is healthy
-  EXPECT_EQ(read_link(*link, bytes.size()), bytes);
+  EXPECT_EQ(read_link(*link, bytes.size(), 1000), bytes);
   EXPECT_EQ(link->health().status(1000), DeviceStatus::kOk);
   // WHEN the backend writes THEN the simulator reads the same bytes
   ASSERT_TRUE(link->write(1000, bytes.data(), bytes.size()));

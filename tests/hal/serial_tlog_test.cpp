@@ -6,8 +6,8 @@
 
 #include "support/test_support.hpp"
 #include "vtolpilot/hal/backends.hpp"
-#include "vtolpilot/link/mavlink.hpp"
 #include "vtolpilot/hal/serial_backends.hpp"
+#include "vtolpilot/link/mavlink.hpp"
 #include "vtolpilot/link/tlog.hpp"
 
 namespace vtol {

@@ -32,7 +32,8 @@ class ScriptedCamera final : public Camera {
 
  protected:
   Status do_open() override {
-    return open_ok_ ? ok_status() : Status(make_error(ErrorCode::kNotFound, "/dev/video9: no such device"));
+    return open_ok_ ? ok_status()
+                    : Status(make_error(ErrorCode::kNotFound, "/dev/video9: no such device"));
   }
 
  private:
@@ -48,7 +49,8 @@ class ScriptedAdc final : public Adc {
     ++reads;
     AdcSample s;
     s.t_us = now_us;
-    for (int ch = 0; ch < 4; ++ch) s.counts[static_cast<std::size_t>(ch)] = static_cast<std::uint16_t>(100 + ch);
+    for (int ch = 0; ch < 4; ++ch)
+      s.counts[static_cast<std::size_t>(ch)] = static_cast<std::uint16_t>(100 + ch);
     s.valid_mask = 0x0F;
     mutable_health().on_success(now_us);
     return s;
@@ -127,8 +129,9 @@ struct Rig {
     config.loop.clock = "replay";
   }
   LoopSummary run(StopSource& stop, FlightRecorder* recorder = nullptr) {
-    Loop loop(config, LoopDevices{camera, adc, serial, light}, LoopTime{clock, &clock, profiler, {}},
-              LoopServices{notifier, stop, recorder, [this](const std::string& l) { log.push_back(l); }});
+    Loop loop(
+        config, LoopDevices{camera, adc, serial, light}, LoopTime{clock, &clock, profiler, {}},
+        LoopServices{notifier, stop, recorder, [this](const std::string& l) { log.push_back(l); }});
     return loop.run();
   }
   Config config;
@@ -241,7 +244,8 @@ TEST(Loop, RecordsOneDecisionPerTick) {
   Rig rig(12);
   RecordOptions options;
   options.frames = "png";
-  auto recorder = FlightRecorder::open(dir.path(), options, RecorderContents{}, FlightMeta{}, "<vtolpilot/>");
+  auto recorder =
+      FlightRecorder::open(dir.path(), options, RecorderContents{}, FlightMeta{}, "<vtolpilot/>");
   ASSERT_TRUE(recorder) << recorder.error().message;
   NeverStop never;
   const LoopSummary s = rig.run(never, recorder->get());
@@ -253,7 +257,8 @@ TEST(Loop, RecordsOneDecisionPerTick) {
   EXPECT_FALSE(test::read_file(FlightPaths{dir.path()}.frames_csv()).empty());
   EXPECT_FALSE(test::read_file(FlightPaths{dir.path()}.adc()).empty());
   EXPECT_FALSE(test::read_file(FlightPaths{dir.path()}.tlog()).empty());
-  EXPECT_NE(test::read_file(FlightPaths{dir.path()}.timing()).find("\"overruns\""), std::string::npos);
+  EXPECT_NE(test::read_file(FlightPaths{dir.path()}.timing()).find("\"overruns\""),
+            std::string::npos);
 }
 
 }  // namespace

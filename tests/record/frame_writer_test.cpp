@@ -4,6 +4,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "support/hal_test_support.hpp"
 #include "support/test_support.hpp"
 #include "vtolpilot/hal/backends.hpp"
 #include "vtolpilot/record/frame_writer.hpp"
@@ -27,18 +28,10 @@ Frame noise_frame(std::uint64_t sequence, TimeUs t_us) {
   return frame;
 }
 
+// The frames directory replayed as an "images" camera, opened (clocks here start at 0).
 std::unique_ptr<Camera> replay(const std::string& frames_dir, const Clock& clock) {
-  CameraOptions options;
-  options.type = "images";
-  options.path = frames_dir;
-  options.width_px = kWidthPx;
-  options.height_px = kHeightPx;
-  auto camera = make_camera(options, clock);
-  EXPECT_TRUE(camera.has_value());
-  if (!camera) return nullptr;
-  const Status opened = camera.value()->open(0);
-  EXPECT_TRUE(opened.has_value()) << (opened ? "" : opened.error().message);
-  return opened ? std::move(camera.value()) : nullptr;
+  return test::open_camera(test::file_camera_options("images", frames_dir, kWidthPx, kHeightPx),
+                           clock);
 }
 
 TEST(FrameWriter, PngRoundTripThroughTheImagesCameraIsBitExact) {

@@ -8,7 +8,9 @@
 namespace vtol {
 namespace {
 
-bool is_pad(const cv::Vec3b& px) { return px[2] > 150 && px[1] < 80 && px[0] < 80; }
+bool is_pad(const cv::Vec3b& px) {
+  return px[2] > 150 && px[1] < 80 && px[0] < 80;
+}
 
 TEST(Scene, PadStraightBelowIsCentredWithTheModelRadius) {
   // GIVEN the vehicle level 5 m above the pad centre
@@ -45,7 +47,8 @@ TEST(Scene, PadAheadAppearsTowardsTheTopOfTheImage) {
 }
 
 TEST(Scene, OutsideTheFieldOfViewIsBlack) {
-  const cv::Mat img = render_view(SceneOptions{}, LensOptions{}, CameraMountOptions{}, VehiclePose{});
+  const cv::Mat img =
+      render_view(SceneOptions{}, LensOptions{}, CameraMountOptions{}, VehiclePose{});
   EXPECT_EQ(img.at<cv::Vec3b>(0, 0), cv::Vec3b(0, 0, 0));  // corner: θ > 87.5°
 }
 

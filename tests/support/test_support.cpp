@@ -42,14 +42,21 @@ CommandResult run_command(const std::string& command_line) {
   if (pipe == nullptr) return result;
   std::array<char, 4096> chunk{};
   std::size_t n = 0;
-  while ((n = fread(chunk.data(), 1, chunk.size(), pipe)) > 0) result.output.append(chunk.data(), n);
+  while ((n = fread(chunk.data(), 1, chunk.size(), pipe)) > 0)
+    result.output.append(chunk.data(), n);
   const int status = pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
 }
 
-std::string binary_path() { return VTOL_BINARY; }
-std::string source_dir() { return VTOL_SOURCE_DIR; }
-std::string data_dir() { return VTOL_TEST_DATA_DIR; }
+std::string binary_path() {
+  return VTOL_BINARY;
+}
+std::string source_dir() {
+  return VTOL_SOURCE_DIR;
+}
+std::string data_dir() {
+  return VTOL_TEST_DATA_DIR;
+}
 
 }  // namespace vtol::test

@@ -24,7 +24,8 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
 class CommandArgs {
  public:
   // value_options take a value, flags do not; anything else is an error naming it.
-  static Expected<CommandArgs> parse(const std::vector<std::string>& args, const std::vector<std::string>& value_options,
+  static Expected<CommandArgs> parse(const std::vector<std::string>& args,
+                                     const std::vector<std::string>& value_options,
                                      const std::vector<std::string>& flags);
   bool has(const std::string& name) const { return values_.count(name) != 0; }
   std::string get(const std::string& name, const std::string& fallback = "") const;

@@ -15,14 +15,14 @@ namespace vtol::config {
 // Physical dimension of a number. Values are stored in SI (angles in radians); the XML must
 // carry a unit suffix so that "5" can never silently mean 5 cm.
 enum class Dimension {
-  kLength,          // m, cm, mm
-  kAngle,           // deg, rad
-  kFrequency,       // Hz
-  kSpeed,           // m/s, cm/s
-  kAngularRate,     // deg/s, rad/s
-  kPixels,          // px
-  kPixelsPerRadian, // px/rad
-  kRatio,           // a plain number (gains, fractions)
+  kLength,           // m, cm, mm
+  kAngle,            // deg, rad
+  kFrequency,        // Hz
+  kSpeed,            // m/s, cm/s
+  kAngularRate,      // deg/s, rad/s
+  kPixels,           // px
+  kPixelsPerRadian,  // px/rad
+  kRatio,            // a plain number (gains, fractions)
 };
 
 // Accessor for a repeated child element (a list of legs, profiles...).
@@ -65,8 +65,9 @@ class Schema {
 
 template <class T, class DescribeFn>
 ListAccess list_of(std::vector<T>& items, DescribeFn describe_item) {
-  return ListAccess{[&items] { return items.size(); }, [&items](std::size_t n) { items.resize(n); },
-                    [&items, describe_item](std::size_t i, Schema& s) { describe_item(s, items[i]); }};
+  return ListAccess{
+      [&items] { return items.size(); }, [&items](std::size_t n) { items.resize(n); },
+      [&items, describe_item](std::size_t i, Schema& s) { describe_item(s, items[i]); }};
 }
 
 }  // namespace vtol::config

@@ -15,7 +15,9 @@ class JsonObject {
   JsonObject& field(const char* key, double value);
   JsonObject& field(const char* key, std::int64_t value);
   JsonObject& field(const char* key, std::uint64_t value);
-  JsonObject& field(const char* key, int value) { return field(key, static_cast<std::int64_t>(value)); }
+  JsonObject& field(const char* key, int value) {
+    return field(key, static_cast<std::int64_t>(value));
+  }
   JsonObject& field(const char* key, bool value);
   JsonObject& field(const char* key, const JsonObject& value);
   JsonObject& field(const char* key, const std::vector<double>& values);

@@ -9,7 +9,9 @@ namespace vtol {
 using TimeUs = std::int64_t;  // microseconds on the monotonic clock (or simulated time)
 
 constexpr TimeUs kUsPerSecond = 1'000'000;
-constexpr double us_to_s(TimeUs t_us) { return static_cast<double>(t_us) * 1e-6; }
+constexpr double us_to_s(TimeUs t_us) {
+  return static_cast<double>(t_us) * 1e-6;
+}
 constexpr TimeUs s_to_us(double t_s) {
   return static_cast<TimeUs>(t_s * 1e6 + (t_s >= 0 ? 0.5 : -0.5));
 }

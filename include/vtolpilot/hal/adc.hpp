@@ -13,7 +13,7 @@ constexpr int kAdcMaxChannels = 8;
 struct AdcSample {
   TimeUs t_us = 0;
   std::array<std::uint16_t, kAdcMaxChannels> counts{};  // 10-bit conversion results
-  std::uint8_t valid_mask = 0;                           // bit c set: counts[c] was read
+  std::uint8_t valid_mask = 0;                          // bit c set: counts[c] was read
   bool valid(int channel) const { return (valid_mask >> channel) & 1U; }
 };
 

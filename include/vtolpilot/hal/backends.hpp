@@ -14,26 +14,26 @@
 namespace vtol {
 
 struct CameraOptions {
-  std::string type = "v4l2";          // v4l2 | video | images
-  std::string device = "/dev/video0"; // v4l2: device node
+  std::string type = "v4l2";           // v4l2 | video | images
+  std::string device = "/dev/video0";  // v4l2: device node
   int width_px = 640;
   int height_px = 480;
   double rate_hz = 30.0;
-  std::string fourcc = "MJPG";        // v4l2: pixel format requested from the driver
-  std::string path;                   // video: the file; images: the directory
-  std::string timestamps;             // fakes: frames CSV (default: frames.csv beside path)
+  std::string fourcc = "MJPG";  // v4l2: pixel format requested from the driver
+  std::string path;             // video: the file; images: the directory
+  std::string timestamps;       // fakes: frames CSV (default: frames.csv beside path)
   TimeUs timeout_us = 1 * kUsPerSecond;
   int max_consecutive_failures = 5;
 };
 void describe(config::Schema& s, CameraOptions& o);
 
 struct AdcOptions {
-  std::string type = "ad7997";        // ad7997 | csv
-  std::string bus = "/dev/i2c-1";     // ad7997: the I2C bus device
-  int address = 0x23;                 // ad7997: 7-bit address (0x21..0x24 by AS pin and part)
-  int channel_mask = 0x0F;            // channels to convert, bit c = channel c (0..7)
-  double rate_hz = 20.0;              // how often the loop reads it
-  std::string path;                   // csv: the recording (t_us,ch0..ch7)
+  std::string type = "ad7997";     // ad7997 | csv
+  std::string bus = "/dev/i2c-1";  // ad7997: the I2C bus device
+  int address = 0x23;              // ad7997: 7-bit address (0x21..0x24 by AS pin and part)
+  int channel_mask = 0x0F;         // channels to convert, bit c = channel c (0..7)
+  double rate_hz = 20.0;           // how often the loop reads it
+  std::string path;                // csv: the recording (t_us,ch0..ch7)
   TimeUs timeout_us = 500'000;
   int max_consecutive_failures = 5;
 };
@@ -43,20 +43,20 @@ struct SerialOptions {
   std::string type = "serial";        // serial | tlog | pty
   std::string device = "/dev/ttyO2";  // serial: the tty; pty: where to link the slave end
   int baud = 57600;
-  std::string path;                   // tlog: a recorded flight.tlog to replay
-  int replay_system_id = 1;           // tlog: replay only frames sent by this system id
-  int replay_component_id = 1;        // ... and this component (the companion may share the id)
-  TimeUs tlog_epoch_offset_us = 0;    // tlog: epoch minus monotonic time of the recording
+  std::string path;                 // tlog: a recorded flight.tlog to replay
+  int replay_system_id = 1;         // tlog: replay only frames sent by this system id
+  int replay_component_id = 1;      // ... and this component (the companion may share the id)
+  TimeUs tlog_epoch_offset_us = 0;  // tlog: epoch minus monotonic time of the recording
   TimeUs timeout_us = 3 * kUsPerSecond;
   int max_consecutive_failures = 5;
 };
 void describe(config::Schema& s, SerialOptions& o);
 
 struct StatusLightOptions {
-  std::string type = "none";          // sysfs | memory | none
-  std::string path;                   // sysfs: a LED brightness file or a GPIO value file
+  std::string type = "none";  // sysfs | memory | none
+  std::string path;           // sysfs: a LED brightness file or a GPIO value file
   bool active_low = false;
-  int max_brightness = 1;             // value written for "on"
+  int max_brightness = 1;  // value written for "on"
 };
 void describe(config::Schema& s, StatusLightOptions& o);
 

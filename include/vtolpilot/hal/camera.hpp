@@ -11,8 +11,8 @@
 namespace vtol {
 
 struct Frame {
-  cv::Mat image;            // BGR 8-bit, as delivered
-  TimeUs t_capture_us = 0;  // exposure time on the monotonic clock (or the recording's clock)
+  cv::Mat image;               // BGR 8-bit, as delivered
+  TimeUs t_capture_us = 0;     // exposure time on the monotonic clock (or the recording's clock)
   std::uint64_t sequence = 0;  // counts frames delivered by this camera, from 0
 };
 

@@ -1,5 +1,6 @@
 // Camera backends behind make_camera(), the frames.csv format the file fakes read and
-// FrameWriter writes, and the pure capture-timestamp choice of the V4L2 backend.
+// FrameWriter writes, the base the two file fakes share, and the pure capture-timestamp choice of
+// the V4L2 backend.
 //
 // frames.csv (UTF-8 text, '\n' line ends; '\r\n' is accepted on reading):
 //   index,t_us,file            <- header, exactly this
@@ -18,11 +19,10 @@
 
 #include "vtolpilot/core/expected.hpp"
 #include "vtolpilot/core/time.hpp"
+#include "vtolpilot/hal/backends.hpp"
 #include "vtolpilot/hal/camera.hpp"
 
 namespace vtol {
-
-struct CameraOptions;
 
 inline constexpr const char* kFramesCsvName = "frames.csv";
 inline constexpr const char* kFramesCsvHeader = "index,t_us,file";
@@ -38,6 +38,36 @@ Expected<std::vector<FrameRecord>> parse_frames_csv(const std::string& text,
                                                     const std::string& source);
 // One row with its trailing '\n'.
 std::string format_frames_csv_row(const FrameRecord& record);
+
+// "640x480", for messages about frame sizes.
+std::string frame_size_text(int width_px, int height_px);
+
+// Base of the "images" and "video" cameras, which replay frames.csv rows: what their grabs
+// share (the size check, the frame stamped with its recorded time, the failure count).
+class RecordedCamera : public Camera {
+ protected:
+  // default_csv_path: where frames.csv is when options.timestamps does not say.
+  RecordedCamera(const CameraOptions& options, const Clock& clock,
+                 const std::string& default_csv_path);
+
+  // Reads and parses csv_path(); a failure is returned with the camera's name.
+  Expected<std::vector<FrameRecord>> read_records() const;
+  // Delivers image as the frame of record, or fails when its size is not the configured one
+  // ("<what> is WxH, expected WxH"). A success is stamped with the frame's own time: on replayed
+  // time the clock only moves after the grab.
+  Expected<Frame> deliver(const cv::Mat& image, const FrameRecord& record, const std::string& what);
+  // A failed grab: counted by the health record, returned with the camera's name.
+  Error fail(ErrorCode code, const std::string& message);
+
+  const CameraOptions& options() const { return options_; }
+  const std::string& csv_path() const { return csv_path_; }
+
+ private:
+  CameraOptions options_;
+  const Clock& clock_;
+  std::string csv_path_;
+  std::uint64_t sequence_ = 0;
+};
 
 // The capture time the V4L2 backend stamps on a frame.
 struct CaptureTime {

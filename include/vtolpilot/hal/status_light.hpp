@@ -7,10 +7,10 @@ namespace vtol {
 
 enum class LightPattern {
   kOff,
-  kBooting,   // slow blink: initialising
-  kReady,     // steady on: initialised, standing by
-  kEngaged,   // fast blink: the autopilot is commanding the vehicle
-  kFault,     // double flash: initialisation or self-check failed; never engages
+  kBooting,  // slow blink: initialising
+  kReady,    // steady on: initialised, standing by
+  kEngaged,  // fast blink: the autopilot is commanding the vehicle
+  kFault,    // double flash: initialisation or self-check failed; never engages
 };
 
 const char* to_string(LightPattern pattern);

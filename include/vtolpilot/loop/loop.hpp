@@ -46,7 +46,7 @@ struct LoopTime {
 struct LoopServices {
   ServiceNotifier& notifier;
   StopSource& stop;
-  FlightRecorder* recorder = nullptr;  // optional
+  FlightRecorder* recorder = nullptr;           // optional
   std::function<void(const std::string&)> log;  // human log: state changes, not every frame
 };
 
@@ -93,7 +93,9 @@ class Loop {
   FcLink fc_link_;
   mavlink::Parser parser_;
   bool opened_ = false;
-  bool camera_opened_ = false;
+  bool camera_opened_ = false;  // devices that failed to open are not touched again
+  bool adc_opened_ = false;
+  bool serial_opened_ = false;
   std::string open_failure_;
   std::optional<TimeUs> next_adc_us_;
   std::optional<TimeUs> next_idle_tick_us_;

@@ -23,14 +23,14 @@ enum class SupervisorState {
 const char* to_string(SupervisorState state);
 
 struct SupervisorOptions {
-  TimeUs init_timeout_us = 5 * kUsPerSecond;  // every device must be healthy by then
-  TimeUs fault_repeat_us = 10 * kUsPerSecond; // re-announce a fault for late listeners
+  TimeUs init_timeout_us = 5 * kUsPerSecond;   // every device must be healthy by then
+  TimeUs fault_repeat_us = 10 * kUsPerSecond;  // re-announce a fault for late listeners
 };
 
 struct SupervisorInput {
   TimeUs now_us = 0;
-  bool devices_opened = false;    // every device's open() succeeded
-  std::string open_failure;       // why not, when not
+  bool devices_opened = false;  // every device's open() succeeded
+  std::string open_failure;     // why not, when not
   DeviceStatus camera = DeviceStatus::kNotOpened;
   DeviceStatus adc = DeviceStatus::kNotOpened;
   DeviceStatus serial = DeviceStatus::kNotOpened;

@@ -20,7 +20,9 @@ class DurationStats {
  public:
   void add(TimeUs duration_us);
   std::uint64_t count() const { return count_; }
-  double mean_us() const { return count_ ? static_cast<double>(sum_us_) / static_cast<double>(count_) : 0.0; }
+  double mean_us() const {
+    return count_ ? static_cast<double>(sum_us_) / static_cast<double>(count_) : 0.0;
+  }
   TimeUs max_us() const { return max_us_; }
   // Upper edge of the bucket holding the q-quantile (q in [0, 1]).
   double quantile_us(double q) const;
@@ -35,8 +37,9 @@ class DurationStats {
 
 struct TimingReport {
   std::array<DurationStats, static_cast<std::size_t>(Stage::kCount)> stages;
-  TimeUs budget_us = 0;        // one period of the loop
-  std::uint64_t overruns = 0;  // ticks whose work (everything but waiting for the frame) exceeded it
+  TimeUs budget_us = 0;  // one period of the loop
+  std::uint64_t overruns =
+      0;  // ticks whose work (everything but waiting for the frame) exceeded it
 
   DurationStats& at(Stage s) { return stages[static_cast<std::size_t>(s)]; }
   const DurationStats& at(Stage s) const { return stages[static_cast<std::size_t>(s)]; }

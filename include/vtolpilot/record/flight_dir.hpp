@@ -58,8 +58,10 @@ class AdcWriter;
 // killed process loses at most that much.
 class FlightRecorder {
  public:
-  static Expected<std::unique_ptr<FlightRecorder>> open(const std::string& dir, const RecordOptions& options,
-                                                        RecorderContents contents, const FlightMeta& meta,
+  static Expected<std::unique_ptr<FlightRecorder>> open(const std::string& dir,
+                                                        const RecordOptions& options,
+                                                        RecorderContents contents,
+                                                        const FlightMeta& meta,
                                                         const std::string& effective_config_xml);
   ~FlightRecorder();
 

@@ -22,9 +22,9 @@ struct SonarLegOptions {
 void describe(config::Schema& s, SonarLegOptions& o);
 
 struct SonarOptions {
-  double min_range_m = 0.20;       // MB1210 minimum reported range
-  double max_range_m = 7.00;       // analog full scale at 5 V
-  double m_per_count = 0.01;       // 1 cm per count with Vcc-referenced ADC
+  double min_range_m = 0.20;  // MB1210 minimum reported range
+  double max_range_m = 7.00;  // analog full scale at 5 V
+  double m_per_count = 0.01;  // 1 cm per count with Vcc-referenced ADC
   // One per leg of the source design's 81 cm frame (legs at ±0.20 m, 0.25 m below the centre).
   std::vector<SonarLegOptions> legs = {
       {"front_right", 0, 0.20, 0.20, 0.25},

@@ -28,8 +28,8 @@ struct SceneOptions {
   int height_px = 480;
   Eigen::Vector2d pad_ne_m = Eigen::Vector2d::Zero();  // pad centre on the ground (north, east)
   double pad_radius_m = 0.75;
-  cv::Scalar pad_bgr{40, 40, 200};   // the source design's red disc
-  double texture_scale_m = 0.15;     // size of the ground texture's finest blobs
+  cv::Scalar pad_bgr{40, 40, 200};  // the source design's red disc
+  double texture_scale_m = 0.15;    // size of the ground texture's finest blobs
   std::uint32_t texture_seed = 1;
 };
 
@@ -41,10 +41,11 @@ Eigen::Matrix3d rotation_body_camera(const CameraMountOptions& mount);
 // Unit ray in the camera frame for pixel (u, v) under the equidistant model r = k·θ, without
 // tan(θ), valid to the edge of the field of view; false beyond it. Pixel centres sit at
 // integer coordinates (the OpenCV convention).
-bool equidistant_ray(const LensOptions& lens, double u_px, double v_px, Eigen::Vector3d& ray_camera);
+bool equidistant_ray(const LensOptions& lens, double u_px, double v_px,
+                     Eigen::Vector3d& ray_camera);
 
 // The BGR image the camera sees. Pixels outside the field of view are black.
-cv::Mat render_view(const SceneOptions& scene, const LensOptions& lens, const CameraMountOptions& mount,
-                    const VehiclePose& pose);
+cv::Mat render_view(const SceneOptions& scene, const LensOptions& lens,
+                    const CameraMountOptions& mount, const VehiclePose& pose);
 
 }  // namespace vtol

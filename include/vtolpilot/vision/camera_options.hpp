@@ -13,7 +13,7 @@ struct LensOptions {
   double k_px_per_rad = 203.0;        // equidistant scale: image radius per radian off-axis
   double cx_px = 320.0;               // principal point
   double cy_px = 240.0;
-  double fx_px = 203.0;               // kannala-brandt focal lengths
+  double fx_px = 203.0;  // kannala-brandt focal lengths
   double fy_px = 203.0;
   double k1 = 0.0, k2 = 0.0, k3 = 0.0, k4 = 0.0;  // kannala-brandt distortion coefficients
   double fov_rad = 175.0 * 3.14159265358979323846 / 180.0;  // full field of view

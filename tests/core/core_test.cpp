@@ -1,0 +1,115 @@
+// Core utilities: CSV reading, the JSON line writer, durations and Expected.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "support/test_support.hpp"
+#include "vtolpilot/core/csv.hpp"
+#include "vtolpilot/core/expected.hpp"
+#include "vtolpilot/core/json.hpp"
+#include "vtolpilot/core/time.hpp"
+
+namespace vtol {
+namespace {
+
+TEST(Csv, ReadsHeaderThenRowsSkippingBlankLines) {
+  // GIVEN a CSV with CRLF line ends and a blank line
+  const std::string text = "a,b\r\n1,2\r\n\r\n3,4,5\n";
+  csv::LineReader reader(text, "t.csv");
+  ASSERT_TRUE(reader.read_header("a,b"));
+  // WHEN rows are read THEN the blank line is skipped and line ends removed
+  EXPECT_EQ(reader.next_row(), std::optional<std::string_view>("1,2"));
+  EXPECT_EQ(reader.next_row(), std::optional<std::string_view>("3,4,5"));
+  EXPECT_EQ(reader.next_row(), std::nullopt);
+  // AND errors name the file and the last line read
+  EXPECT_EQ(reader.error("bad").message, "t.csv: line 4: bad");
+}
+
+TEST(Csv, WrongHeaderIsAnError) {
+  csv::LineReader reader("x,y\n", "t.csv");
+  Status s = reader.read_header("a,b");
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.error().message.find("t.csv: line 1"), std::string::npos) << s.error().message;
+  csv::LineReader empty("", "e.csv");
+  EXPECT_FALSE(empty.read_header("a,b"));
+}
+
+TEST(Csv, SplitKeepsCommasInTheLastField) {
+  const auto fields = csv::split("1,2,a,b.png", 3);
+  ASSERT_EQ(fields.size(), 3u);
+  EXPECT_EQ(fields[2], "a,b.png");
+  EXPECT_EQ(csv::split("").size(), 1u);
+  EXPECT_EQ(csv::split("1,,3").at(1), "");
+}
+
+TEST(Csv, ParseIntIsStrict) {
+  int v = 0;
+  EXPECT_TRUE(csv::parse_int("-12", v));
+  EXPECT_EQ(v, -12);
+  unsigned u = 0;
+  EXPECT_FALSE(csv::parse_int("-1", u));
+  EXPECT_FALSE(csv::parse_int("12 ", v));
+  EXPECT_FALSE(csv::parse_int("+3", v));
+  EXPECT_FALSE(csv::parse_int("", v));
+  std::uint8_t small = 0;
+  EXPECT_FALSE(csv::parse_int("256", small));
+}
+
+TEST(Csv, ReadFileNamesAMissingFile) {
+  Expected<std::string> r = csv::read_file("/nonexistent/x.csv");
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::kNotFound);
+  test::TempDir dir;
+  test::write_file(dir.file("a.csv"), "h\n");
+  EXPECT_EQ(*csv::read_file(dir.file("a.csv")), "h\n");
+}
+
+TEST(Json, WritesOneLineObjects) {
+  const std::string s = JsonObject()
+                            .field("n", 3)
+                            .field("x", 0.1)
+                            .field("ok", true)
+                            .field("name", "a\"b\\c\n")
+                            .field("nan", std::nan(""))
+                            .field("list", std::vector<double>{1.5, 2})
+                            .null_field("none")
+                            .field("inner", JsonObject().field("k", std::string("v")))
+                            .str();
+  EXPECT_EQ(
+      s,
+      "{\"n\":3,\"x\":0.1,\"ok\":true,\"name\":\"a\\\"b\\\\c\\n\",\"nan\":null,\"list\":[1.5,2],"
+      "\"none\":null,\"inner\":{\"k\":\"v\"}}");
+}
+
+TEST(Json, NumbersRoundTrip) {
+  // Shortest round-trip form: equal doubles print equal bytes, different ones differ.
+  EXPECT_EQ(json_number(4.3100000000000005), "4.3100000000000005");
+  EXPECT_EQ(json_number(4.31), "4.31");
+  EXPECT_EQ(json_number(-0.5), "-0.5");
+}
+
+TEST(Time, SecondsConversionsRound) {
+  EXPECT_EQ(s_to_us(1.5), 1'500'000);
+  EXPECT_EQ(s_to_us(-0.0000015), -2);
+  EXPECT_DOUBLE_EQ(us_to_s(250'000), 0.25);
+  SimClock clock(10);
+  clock.advance_us(5);
+  EXPECT_EQ(clock.now_us(), 15);
+  MonotonicClock mono;
+  EXPECT_GT(mono.now_us(), 0);
+}
+
+TEST(Expected, HoldsValueOrError) {
+  Expected<int> good = 4;
+  ASSERT_TRUE(good);
+  EXPECT_EQ(*good, 4);
+  Expected<int> bad = make_error(ErrorCode::kTimeout, "slow");
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().code, ErrorCode::kTimeout);
+  EXPECT_STREQ(to_string(ErrorCode::kEndOfStream), "end of stream");
+  Status fine = ok_status();
+  EXPECT_TRUE(fine);
+}
+
+}  // namespace
+}  // namespace vtol
