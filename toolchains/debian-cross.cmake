@@ -63,4 +63,8 @@ endif()
 
 # ctest (and gtest_discover_tests) run the target binaries through qemu-user, which loads the
 # target's dynamic linker and libraries from VTOL_SYSROOT.
+# An absolute path, so that tests can also posix_spawn() it without a PATH search.
+if(EXISTS "/usr/bin/${VTOL_CROSS_QEMU}")
+  set(VTOL_CROSS_QEMU "/usr/bin/${VTOL_CROSS_QEMU}")
+endif()
 set(CMAKE_CROSSCOMPILING_EMULATOR "${VTOL_CROSS_QEMU};-L;${VTOL_SYSROOT}")

@@ -66,8 +66,9 @@ build_type="${BUILD_TYPE:-RelWithDebInfo}"
 jobs="${JOBS:-$(nproc)}"
 
 # What the target tree holds: the C/C++ runtime and every library CMakeLists.txt looks for.
+# (libstdc++-N-dev is added in setup_sysroot, N matching the cross compiler.)
 target_packages=(
-  libc6-dev libstdc++-12-dev
+  libc6-dev
   libopencv-dev libeigen3-dev libtinyxml2-dev libserial-dev libi2c-dev libsystemd-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
@@ -111,7 +112,9 @@ fix_tree() {
 }
 
 setup_sysroot() {
-  local stamp="$sysroot/.vtolpilot-sysroot" wanted
+  local stamp="$sysroot/.vtolpilot-sysroot" wanted gcc_major
+  gcc_major="$("$triplet-g++" -dumpversion | cut -d. -f1)"
+  target_packages=("libstdc++-$gcc_major-dev" "${target_packages[@]}")
   wanted="suite=$suite arch=$deb_arch packages=${target_packages[*]}"
   if [[ -f "$stamp" && "$(cat "$stamp")" == "$wanted" ]]; then
     log "target tree $sysroot is up to date"

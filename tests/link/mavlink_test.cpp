@@ -41,7 +41,8 @@ Bytes hand_v2(std::uint8_t seq, std::uint8_t sys, std::uint8_t comp, std::uint32
              static_cast<std::uint8_t>(id),
              static_cast<std::uint8_t>(id >> 8),
              static_cast<std::uint8_t>(id >> 16)};
-  f.insert(f.end(), payload.begin(), payload.end());
+  // Byte by byte: GCC 12 at -O3 warns falsely (-Warray-bounds) on a range insert here.
+  for (const std::uint8_t b : payload) f.push_back(b);
   const std::uint16_t crc = reference_crc(f, 1, f.size(), crc_extra);
   f.push_back(static_cast<std::uint8_t>(crc & 0xFF));
   f.push_back(static_cast<std::uint8_t>(crc >> 8));
