@@ -6,7 +6,14 @@ include(GoogleTest)
 add_library(vtolpilot_test_support STATIC support/test_support.cpp)
 target_include_directories(vtolpilot_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(vtolpilot_test_support PUBLIC vtolpilot_core)
+# In a cross build, tests that start the vtolpilot binary start it through the emulator ctest
+# runs the test binaries with (qemu-user); empty in a native build.
+set(VTOL_BINARY_LAUNCHER "")
+if(CMAKE_CROSSCOMPILING AND CMAKE_CROSSCOMPILING_EMULATOR)
+  list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " VTOL_BINARY_LAUNCHER)
+endif()
 target_compile_definitions(vtolpilot_test_support PRIVATE
+  VTOL_BINARY_LAUNCHER="${VTOL_BINARY_LAUNCHER}"
   VTOL_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
   VTOL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   VTOL_BINARY="$<TARGET_FILE:vtolpilot>")

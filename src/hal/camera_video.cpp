@@ -66,7 +66,9 @@ class VideoCamera final : public RecordedCamera {
       }
     }
     try {
-      capture_.open(options().path, cv::CAP_ANY);
+      // FFmpeg only: decoding is then the same on every machine, and OpenCV does not probe
+      // GStreamer (which loads plugins and leaks in them) or read "video.avi" as an image sequence.
+      capture_.open(options().path, cv::CAP_FFMPEG);
     } catch (const cv::Exception& e) {
       return make_error(ErrorCode::kProtocol,
                         name() + ": cannot open video " + options().path + ": " + e.what());

@@ -8,7 +8,7 @@ namespace vtol {
 namespace {
 
 std::string vtolpilot(const std::string& args) {
-  return test::binary_path() + " " + args;
+  return test::binary_command() + " " + args;
 }
 std::string config(const std::string& name) {
   return test::source_dir() + "/config/" + name;

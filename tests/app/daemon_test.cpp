@@ -82,8 +82,10 @@ TEST(Daemon, NotifiesSystemdAndStopsCleanlyOnSigterm) {
   std::vector<char*> envp;
   for (auto& s : env_strings) envp.push_back(s.data());
   envp.push_back(nullptr);
-  std::vector<std::string> arg_strings = {test::binary_path(),    "run",      "--config",
-                                          dir.file("daemon.xml"), "--record", dir.file("flight")};
+  std::vector<std::string> arg_strings = test::binary_argv();
+  for (const std::string& a : {std::string("run"), std::string("--config"), dir.file("daemon.xml"),
+                               std::string("--record"), dir.file("flight")})
+    arg_strings.push_back(a);
   std::vector<char*> argv;
   for (auto& s : arg_strings) argv.push_back(s.data());
   argv.push_back(nullptr);

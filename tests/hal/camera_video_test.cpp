@@ -25,7 +25,7 @@ cv::Scalar frame_colour(int i) {
 // Writes an MJPG .avi with `frames` frames; returns false if OpenCV cannot write it.
 bool write_video(const std::string& path, int frames, int width_px = kWidthPx,
                  int height_px = kHeightPx) {
-  cv::VideoWriter writer(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10.0,
+  cv::VideoWriter writer(path, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10.0,
                          cv::Size(width_px, height_px));
   if (!writer.isOpened()) return false;
   for (int i = 0; i < frames; ++i) {

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 namespace vtol::test {
 
@@ -47,6 +48,20 @@ CommandResult run_command(const std::string& command_line) {
   const int status = pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
+}
+
+std::vector<std::string> binary_argv() {
+  std::vector<std::string> words;
+  std::istringstream launcher(VTOL_BINARY_LAUNCHER);
+  for (std::string word; launcher >> word;) words.push_back(word);
+  words.push_back(VTOL_BINARY);
+  return words;
+}
+
+std::string binary_command() {
+  std::string command;
+  for (const std::string& word : binary_argv()) command += (command.empty() ? "" : " ") + word;
+  return command;
 }
 
 std::string binary_path() {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace vtol::test {
 
@@ -28,6 +29,11 @@ struct CommandResult {
 };
 // Runs a shell command line (for tests of the CLI binary), capturing its output.
 CommandResult run_command(const std::string& command_line);
+
+// The words that start the built binary: its path, behind the emulator in a cross build
+// ("/usr/bin/qemu-arm -L <tree> <path>"). binary_command() joins them for run_command().
+std::vector<std::string> binary_argv();
+std::string binary_command();
 
 // Path of the built binary, the source tree and the test data folder.
 std::string binary_path();
