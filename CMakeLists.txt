@@ -59,7 +59,7 @@ install(TARGETS vtolpilot RUNTIME DESTINATION bin)
 install(DIRECTORY config/ DESTINATION share/vtolpilot/config)
 install(FILES systemd/vtolpilot.service DESTINATION lib/systemd/system)
 install(FILES systemd/vtolpilot.sysusers DESTINATION lib/sysusers.d RENAME vtolpilot.conf)
-install(FILES systemd/60-vtolpilot-i2c.rules DESTINATION lib/udev/rules.d)
+install(FILES systemd/60-vtolpilot.rules DESTINATION lib/udev/rules.d)
 
 if(VTOL_BUILD_TESTS)
   enable_testing()

@@ -8,7 +8,7 @@
 #   --user U      ssh login; remote commands run through sudo unless U is root
 #   --port N      ssh port
 #   --config FILE installed as /etc/vtolpilot/vtolpilot.xml, replacing the board's. Without it
-#                 config/vtolpilot.xml is installed only where the board has no config yet.
+#                 config/pandaboard.xml is installed only where the board has no config yet.
 #   --binary FILE the vtolpilot binary to install (default build-<arch>/vtolpilot, built with
 #                 tools/cross-build.sh <arch> --no-test when missing)
 #   --arch A      armhf (default, Pandaboard) or aarch64
@@ -97,12 +97,12 @@ if [[ -z "$binary" ]]; then
 fi
 replace_config=1
 if [[ -z "$config" ]]; then
-  config="$repo/config/vtolpilot.xml"
+  config="$repo/config/pandaboard.xml"
   replace_config=0
 fi
 unit="$repo/systemd/vtolpilot.service"
 sysusers="$repo/systemd/vtolpilot.sysusers"
-udev_rule="$repo/systemd/60-vtolpilot-i2c.rules"
+udev_rule="$repo/systemd/60-vtolpilot.rules"
 doc="$repo/docs/deployment.md"
 if [[ $dry_run -eq 0 ]]; then
   for f in "$binary" "$config" "$unit" "$sysusers" "$udev_rule"; do
@@ -161,7 +161,7 @@ else
 fi
 remote_root install -D -m 0644 "$s/vtolpilot.sysusers" /etc/sysusers.d/vtolpilot.conf
 remote_root install -D -m 0644 "$s/vtolpilot.service" /etc/systemd/system/vtolpilot.service
-remote_root install -D -m 0644 "$s/60-vtolpilot-i2c.rules" /etc/udev/rules.d/60-vtolpilot-i2c.rules
+remote_root install -D -m 0644 "$s/60-vtolpilot.rules" /etc/udev/rules.d/60-vtolpilot.rules
 [[ -f "$doc" ]] && remote_root install -D -m 0644 "$s/deployment.md" /usr/local/share/doc/vtolpilot/deployment.md
 remote_root systemd-sysusers /etc/sysusers.d/vtolpilot.conf
 remote_root udevadm control --reload

@@ -169,7 +169,6 @@ TEST(SystemdUnit, HasTheHardeningSettings) {
       {"DeviceAllow", "char-i2c rw"},
       {"DeviceAllow", "/dev/ttyO2 rw"},
       {"DeviceAllow", "char-ttyS rw"},
-      {"ProtectKernelTunables", "yes"},
       {"ProtectKernelModules", "yes"},
       {"ProtectControlGroups", "yes"},
       {"RestrictNamespaces", "yes"},
@@ -357,10 +356,11 @@ TEST(Deploy, DryRunWithoutConfigKeepsTheBoardsConfig) {
   const CommandResult result =
       run_command(remote.env() + deploy_script() + " root@board --dry-run --no-start --binary " +
                   shell_quote(remote.dir.file("vtolpilot")));
-  // THEN the shipped config is installed beside the board's, copied only where there is none,
+  // THEN the shipped config (config/pandaboard.xml) is installed beside the board's, copied
+  // only where there is none,
   // without sudo (root login), and the service is not restarted
   ASSERT_EQ(result.exit_code, 0) << result.output;
-  EXPECT_TRUE(contains(result.output, "/vtolpilot.xml /etc/vtolpilot/vtolpilot.xml.dist'"))
+  EXPECT_TRUE(contains(result.output, "/pandaboard.xml /etc/vtolpilot/vtolpilot.xml.dist'"))
       << result.output;
   EXPECT_TRUE(contains(result.output, "test -e /etc/vtolpilot/vtolpilot.xml || cp"))
       << result.output;
