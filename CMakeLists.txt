@@ -24,7 +24,7 @@ if(VTOL_SANITIZE)
 endif()
 
 find_package(PkgConfig REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video calib3d)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
 pkg_check_modules(LIBSERIAL REQUIRED IMPORTED_TARGET libserial)
@@ -46,7 +46,7 @@ list(REMOVE_ITEM VTOL_CORE_SOURCES ${CMAKE_SOURCE_DIR}/src/main.cpp)
 add_library(vtolpilot_core STATIC ${VTOL_CORE_SOURCES} ${CMAKE_BINARY_DIR}/generated/build_info.cpp)
 target_include_directories(vtolpilot_core PUBLIC ${CMAKE_SOURCE_DIR}/include)
 target_link_libraries(vtolpilot_core PUBLIC
-  opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio Eigen3::Eigen
+  opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_video opencv_calib3d Eigen3::Eigen
   PkgConfig::TINYXML2 PkgConfig::LIBSERIAL PkgConfig::SYSTEMD ${I2C_LIBRARY} Threads::Threads)
 target_include_directories(vtolpilot_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 

@@ -8,6 +8,11 @@
 #include <ostream>
 #include <sstream>
 
+#include "vtolpilot/app/cmd_calibrate_camera.hpp"
+#include "vtolpilot/app/cmd_calibrate_hsv.hpp"
+#include "vtolpilot/app/cmd_detect.hpp"
+#include "vtolpilot/app/cmd_flow.hpp"
+#include "vtolpilot/app/cmd_padsize.hpp"
 #include "vtolpilot/core/build_info.hpp"
 #include "vtolpilot/loop/loop.hpp"
 #include "vtolpilot/record/flight_dir.hpp"
@@ -323,6 +328,37 @@ int cmd_version(const std::vector<std::string>& argv, std::ostream& out, std::os
   return kExitOk;
 }
 
+const char* const kUsageCalibrate =
+    "usage: vtolpilot calibrate camera --images DIR --board WxH --square M [--config FILE] [--out "
+    "FILE]\n"
+    "       vtolpilot calibrate hsv --input VIDEO|DIR --profile NAME [--roi x,y,w,h] [--config "
+    "FILE] [--out FILE]\n"
+    "camera: fisheye (Kannala-Brandt) calibration from chessboard images; writes the <camera> lens "
+    "block.\n"
+    "hsv: proposes colour thresholds for the pad from frames showing it; writes a named profile.\n";
+
+// `calibrate` has two subjects, each its own command.
+int cmd_calibrate(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  if (args.empty()) return usage_error(err, "calibrate", "say what to calibrate: camera or hsv");
+  const std::vector<std::string> rest(args.begin() + 1, args.end());
+  const bool help = help_requested(rest);
+  if (args[0] == "camera") {
+    if (help) {
+      out << kUsageCalibrateCamera;
+      return kExitOk;
+    }
+    return cmd_calibrate_camera(rest, out, err);
+  }
+  if (args[0] == "hsv") {
+    if (help) {
+      out << kUsageCalibrateHsv;
+      return kExitOk;
+    }
+    return cmd_calibrate_hsv(rest, out, err);
+  }
+  return usage_error(err, "calibrate", "unknown subject '" + args[0] + "' (camera or hsv)");
+}
+
 const std::vector<Command>& commands() {
   static const std::vector<Command> kCommands = {
       {"run", "the daemon: the loop on the configured devices",
@@ -352,6 +388,13 @@ const std::vector<Command>& commands() {
        "--print: the configuration with every default filled in (XML that loads back the same).\n"
        "--reference: the Markdown table of every element and attribute (docs/configuration.md).\n",
        cmd_config},
+      {"detect", "landing-pad detection over a video or an image directory", kUsageDetect,
+       cmd_detect},
+      {"flow", "optical flow, focus of expansion and time-to-contact over frames", kUsageFlow,
+       cmd_flow},
+      {"calibrate", "camera (fisheye) or pad-colour (HSV) calibration", kUsageCalibrate,
+       cmd_calibrate},
+      {"padsize", "the pad's apparent radius at heights and offsets", kUsagePadsize, cmd_padsize},
       {"version", "version, git revision, build type, target architecture",
        "usage: vtolpilot version\n", cmd_version},
   };
@@ -465,7 +508,10 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   for (const Command& c : commands()) {
     if (args[0] != c.name) continue;
     const std::vector<std::string> rest(args.begin() + 1, args.end());
-    if (help_requested(rest)) {
+    // `calibrate SUBJECT --help` is answered by the subject's own usage.
+    const bool has_subject =
+        c.handler == cmd_calibrate && !rest.empty() && rest[0].rfind("--", 0) != 0;
+    if (!has_subject && help_requested(rest)) {
       out << c.usage;
       return kExitOk;
     }

@@ -26,6 +26,10 @@ void describe(config::Schema& s, Config& c) {
   s.child("supervisor", "Initialisation and fault reporting",
           [&c](config::Schema& su) { describe(su, c.supervisor); });
   s.child("record", "Flight recording", [&c](config::Schema& r) { describe(r, c.record); });
+  s.child("detector", "Landing-pad detection (colour profiles, ROI, tracking)",
+          [&c](config::Schema& d) { describe(d, c.detector); });
+  s.child("flow", "Optical flow, focus of expansion and time-to-contact",
+          [&c](config::Schema& f) { describe(f, c.flow); });
   // Rules across elements, reported at the root element's line.
   for (const SonarLegOptions& leg : c.sonars.legs) {
     s.require((c.adc.channel_mask >> leg.channel) & 1,

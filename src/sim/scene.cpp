@@ -1,9 +1,14 @@
 #include "vtolpilot/sim/scene.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <optional>
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace vtol {
 
@@ -78,34 +83,251 @@ cv::Vec3b ground_colour(double north_m, double east_m, const SceneOptions& scene
                    cv::saturate_cast<uchar>(level * 0.85));
 }
 
+// Photo texture, tiled, nearest pixel (the photo is the ground, not a picture of it).
+cv::Vec3b photo_colour(double north_m, double east_m, const cv::Mat& photo, double m_per_px) {
+  auto wrap = [](double x, int n) {
+    const auto i = static_cast<long long>(std::floor(x));
+    const long long m = i % n;
+    return static_cast<int>(m < 0 ? m + n : m);
+  };
+  // North is image up on the photo: row decreases with north.
+  const int col = wrap(east_m / m_per_px, photo.cols);
+  const int row = wrap(-north_m / m_per_px, photo.rows);
+  return photo.at<cv::Vec3b>(row, col);
+}
+
+// A distractor with its trigonometry and bounding radius worked out once per frame.
+struct PreparedDistractor {
+  const RedDistractor* d;
+  double c, s, reach2_m2;
+};
+
+bool on_distractor(const PreparedDistractor& p, double north_m, double east_m) {
+  const RedDistractor& d = *p.d;
+  const double dn = north_m - d.ne_m.x(), de = east_m - d.ne_m.y();
+  const double r2 = dn * dn + de * de;
+  if (r2 > p.reach2_m2) return false;
+  if (d.shape == RedDistractor::Shape::kDisc) return true;
+  const double along = p.c * dn + p.s * de, across = -p.s * dn + p.c * de;
+  return std::abs(along) <= d.size_m && std::abs(across) <= d.half_width_m;
+}
+
+cv::Vec3b to_vec3b(const cv::Scalar& c) {
+  return cv::Vec3b(cv::saturate_cast<uchar>(c[0]), cv::saturate_cast<uchar>(c[1]),
+                   cv::saturate_cast<uchar>(c[2]));
+}
+
+struct CameraPose {
+  Eigen::Matrix3d R_ned_camera;
+  Eigen::Vector3d p_ned_m;
+};
+
+CameraPose camera_pose(const CameraMountOptions& mount, const VehiclePose& pose) {
+  const Eigen::Matrix3d R_ned_body = rotation_ned_body(pose.roll_rad, pose.pitch_rad, pose.yaw_rad);
+  return CameraPose{R_ned_body * rotation_body_camera(mount),
+                    pose.p_ned_m + R_ned_body * Eigen::Vector3d(mount.x_m, mount.y_m, mount.z_m)};
+}
+
+// Equidistant projection of a camera-frame direction; nullopt beyond the field of view.
+std::optional<Eigen::Vector2d> project_equidistant(const LensOptions& lens,
+                                                   const Eigen::Vector3d& ray) {
+  const double rho = std::hypot(ray.x(), ray.y());
+  const double theta = std::atan2(rho, ray.z());
+  if (theta > 0.5 * lens.fov_rad) return std::nullopt;
+  if (rho < 1e-15) return Eigen::Vector2d(lens.cx_px, lens.cy_px);
+  const double r = lens.k_px_per_rad * theta;
+  return Eigen::Vector2d(lens.cx_px + r * ray.x() / rho, lens.cy_px + r * ray.y() / rho);
+}
+
+void apply_photometry(const SceneOptions& scene, const LensOptions& lens, cv::Mat& image) {
+  const bool linear =
+      scene.illumination_gain != 1.0 || scene.illumination_offset != 0.0 || scene.vignetting != 0.0;
+  if (linear) {
+    // Gain, offset and vignetting in one pass; 8 bits out (saturated), as a sensor would.
+    const double r_edge2 = 0.25 * (static_cast<double>(image.cols) * image.cols +
+                                   static_cast<double>(image.rows) * image.rows);
+    const auto gain = static_cast<float>(scene.illumination_gain);
+    const auto offset = static_cast<float>(scene.illumination_offset);
+    for (int v = 0; v < image.rows; ++v) {
+      auto* row = image.ptr<cv::Vec3b>(v);
+      const double dv = v - lens.cy_px;
+      for (int u = 0; u < image.cols; ++u) {
+        const double du = u - lens.cx_px;
+        const auto vig = static_cast<float>(1.0 - scene.vignetting * (du * du + dv * dv) / r_edge2);
+        for (int c = 0; c < 3; ++c)
+          row[u][c] = cv::saturate_cast<uchar>((gain * row[u][c] + offset) * vig);
+      }
+    }
+  }
+  if (scene.blur_sigma_px > 0.0)
+    cv::GaussianBlur(image, image, cv::Size(0, 0), scene.blur_sigma_px);
+  if (scene.noise_sigma > 0.0) {
+    cv::Mat noise(image.size(), CV_16SC3), wide;
+    cv::RNG rng(scene.seed);
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, scene.noise_sigma);
+    image.convertTo(wide, CV_16SC3);
+    wide += noise;
+    wide.convertTo(image, CV_8UC3);  // saturates to 0..255
+  }
+}
+
 }  // namespace
+
+Status load_texture(SceneOptions& scene) {
+  if (scene.texture_path.empty()) return {};
+  cv::Mat photo = cv::imread(scene.texture_path, cv::IMREAD_COLOR);
+  if (photo.empty()) {
+    return make_error(ErrorCode::kNotFound, "cannot read texture image " + scene.texture_path);
+  }
+  scene.texture_image = photo;
+  return {};
+}
+
+void add_random_distractors(SceneOptions& scene, int count, const Eigen::Vector2d& centre_ne_m,
+                            double spread_m, std::uint64_t seed) {
+  cv::RNG rng(seed);
+  for (int i = 0; i < count; ++i) {
+    RedDistractor d;
+    const bool disc = i % 2 == 1;
+    d.shape = disc ? RedDistractor::Shape::kDisc : RedDistractor::Shape::kRectangle;
+    if (disc) {
+      d.size_m = scene.pad_radius_m * rng.uniform(0.05, 1.0 / 6.0);
+    } else {
+      d.half_width_m = scene.pad_radius_m * rng.uniform(0.08, 0.3);
+      d.size_m = d.half_width_m * rng.uniform(2.5, 5.0);
+      d.angle_rad = rng.uniform(0.0, CV_PI);
+    }
+    // Slightly different reds, as real tape, bags and roofs are.
+    d.bgr = cv::Scalar(rng.uniform(20, 70), rng.uniform(20, 70), rng.uniform(170, 230));
+    for (int attempt = 0; attempt < 20; ++attempt) {
+      d.ne_m = centre_ne_m +
+               Eigen::Vector2d(rng.uniform(-spread_m, spread_m), rng.uniform(-spread_m, spread_m));
+      const double clearance = scene.pad_radius_m + d.size_m + 0.1;
+      if (!scene.draw_pad || (d.ne_m - scene.pad_ne_m).norm() > clearance) break;
+    }
+    scene.distractors.push_back(d);
+  }
+}
 
 cv::Mat render_view(const SceneOptions& scene, const LensOptions& lens,
                     const CameraMountOptions& mount, const VehiclePose& pose) {
   cv::Mat image(scene.height_px, scene.width_px, CV_8UC3, cv::Scalar(0, 0, 0));
-  const Eigen::Matrix3d R_ned_camera =
-      rotation_ned_body(pose.roll_rad, pose.pitch_rad, pose.yaw_rad) * rotation_body_camera(mount);
-  const Eigen::Vector3d p_camera_ned =
-      pose.p_ned_m + rotation_ned_body(pose.roll_rad, pose.pitch_rad, pose.yaw_rad) *
-                         Eigen::Vector3d(mount.x_m, mount.y_m, mount.z_m);
+  const CameraPose cam = camera_pose(mount, pose);
+  cv::Mat photo = scene.texture_image;
+  if (photo.empty() && !scene.texture_path.empty()) {
+    photo = cv::imread(scene.texture_path, cv::IMREAD_COLOR);  // unreadable: procedural
+  }
   const double r2_pad = scene.pad_radius_m * scene.pad_radius_m;
-  const cv::Vec3b pad(static_cast<uchar>(scene.pad_bgr[0]), static_cast<uchar>(scene.pad_bgr[1]),
-                      static_cast<uchar>(scene.pad_bgr[2]));
+  const cv::Vec3b pad = to_vec3b(scene.pad_bgr);
+  std::vector<PreparedDistractor> distractors;
+  for (const RedDistractor& d : scene.distractors) {
+    const double reach =
+        d.shape == RedDistractor::Shape::kDisc ? d.size_m : std::hypot(d.size_m, d.half_width_m);
+    distractors.push_back({&d, std::cos(d.angle_rad), std::sin(d.angle_rad), reach * reach});
+  }
   for (int v = 0; v < image.rows; ++v) {
     auto* row = image.ptr<cv::Vec3b>(v);
     for (int u = 0; u < image.cols; ++u) {
       Eigen::Vector3d ray_camera;
       if (!equidistant_ray(lens, u, v, ray_camera)) continue;
-      const Eigen::Vector3d ray_ned = R_ned_camera * ray_camera;
+      const Eigen::Vector3d ray_ned = cam.R_ned_camera * ray_camera;
       if (ray_ned.z() <= 1e-6) continue;  // at or above the horizon: sky, left black
-      const double t = -p_camera_ned.z() / ray_ned.z();
-      const double north = p_camera_ned.x() + t * ray_ned.x();
-      const double east = p_camera_ned.y() + t * ray_ned.y();
+      const double t = -cam.p_ned_m.z() / ray_ned.z();
+      const double north = cam.p_ned_m.x() + t * ray_ned.x();
+      const double east = cam.p_ned_m.y() + t * ray_ned.y();
       const double dn = north - scene.pad_ne_m.x(), de = east - scene.pad_ne_m.y();
-      row[u] = dn * dn + de * de <= r2_pad ? pad : ground_colour(north, east, scene);
+      if (scene.draw_pad && dn * dn + de * de <= r2_pad) {
+        row[u] = pad;
+        continue;
+      }
+      bool covered = false;
+      for (const PreparedDistractor& d : distractors) {
+        if (on_distractor(d, north, east)) {
+          row[u] = to_vec3b(d.d->bgr);
+          covered = true;
+          break;
+        }
+      }
+      if (covered) continue;
+      row[u] = photo.empty() ? ground_colour(north, east, scene)
+                             : photo_colour(north, east, photo, scene.texture_m_per_px);
     }
   }
+  apply_photometry(scene, lens, image);
   return image;
+}
+
+GroundTruth scene_truth(const SceneOptions& scene, const LensOptions& lens,
+                        const CameraMountOptions& mount, const VehiclePose& pose) {
+  GroundTruth truth;
+  const CameraPose cam = camera_pose(mount, pose);
+  truth.height_m = -cam.p_ned_m.z();
+  truth.pad_drawn = scene.draw_pad;
+  if (!scene.draw_pad) return truth;
+  const Eigen::Matrix3d R_camera_ned = cam.R_ned_camera.transpose();
+  auto project = [&](double north, double east) -> std::optional<Eigen::Vector2d> {
+    const Eigen::Vector3d ray = R_camera_ned * (Eigen::Vector3d(north, east, 0) - cam.p_ned_m);
+    return project_equidistant(lens, ray);
+  };
+  auto on_sensor = [&](const Eigen::Vector2d& p) {
+    return p.x() >= -0.5 && p.y() >= -0.5 && p.x() < scene.width_px - 0.5 &&
+           p.y() < scene.height_px - 0.5;
+  };
+  const std::optional<Eigen::Vector2d> centre = project(scene.pad_ne_m.x(), scene.pad_ne_m.y());
+  if (!centre) return truth;
+  truth.u_px = centre->x();
+  truth.v_px = centre->y();
+  truth.centre_in_view = on_sensor(*centre);
+  constexpr int kRimSamples = 360;
+  bool whole = truth.centre_in_view;
+  double sum_r = 0.0;
+  int n = 0;
+  for (int i = 0; i < kRimSamples; ++i) {
+    const double a = 2.0 * CV_PI * i / kRimSamples;
+    const std::optional<Eigen::Vector2d> rim =
+        project(scene.pad_ne_m.x() + scene.pad_radius_m * std::cos(a),
+                scene.pad_ne_m.y() + scene.pad_radius_m * std::sin(a));
+    if (!rim) {
+      whole = false;
+      continue;
+    }
+    whole = whole && on_sensor(*rim);
+    sum_r += (*rim - *centre).norm();
+    truth.max_rim_offset_px =
+        std::max(truth.max_rim_offset_px, (*rim - Eigen::Vector2d(lens.cx_px, lens.cy_px)).norm());
+    ++n;
+  }
+  truth.radius_px = n > 0 ? sum_r / n : 0.0;
+  truth.whole_pad_in_view = whole && n == kRimSamples;
+  return truth;
+}
+
+RenderedFrame render_with_truth(const SceneOptions& scene, const LensOptions& lens,
+                                const CameraMountOptions& mount, const VehiclePose& pose) {
+  return RenderedFrame{render_view(scene, lens, mount, pose),
+                       scene_truth(scene, lens, mount, pose)};
+}
+
+Status write_frame_set(const std::string& dir, const std::vector<RenderedFrame>& frames) {
+  std::ofstream csv(dir + "/truth.csv");
+  if (!csv) return make_error(ErrorCode::kIo, "cannot write " + dir + "/truth.csv");
+  csv << "frame,file,pad,whole_pad_in_view,u_px,v_px,radius_px,height_m\n";
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%06zu.png", i);
+    if (!cv::imwrite(dir + "/" + name, frames[i].bgr)) {
+      return make_error(ErrorCode::kIo, "cannot write " + dir + "/" + name);
+    }
+    const GroundTruth& t = frames[i].truth;
+    char line[256];
+    std::snprintf(line, sizeof line, "%zu,%s,%d,%d,%.4f,%.4f,%.4f,%.4f\n", i, name,
+                  t.pad_drawn ? 1 : 0, t.whole_pad_in_view ? 1 : 0, t.u_px, t.v_px, t.radius_px,
+                  t.height_m);
+    csv << line;
+  }
+  csv.close();
+  if (!csv) return make_error(ErrorCode::kIo, "cannot write " + dir + "/truth.csv");
+  return {};
 }
 
 }  // namespace vtol

@@ -33,12 +33,23 @@ TEST(Cli, BadArgumentsGiveOneLineAndExit2) {
 }
 
 TEST(Cli, EveryCommandHasHelp) {
-  for (const char* command : {"run", "record", "replay", "selftest", "config", "version"}) {
+  for (const char* command : {"run", "record", "replay", "selftest", "config", "detect", "flow",
+                              "calibrate", "padsize", "version"}) {
     const auto r = test::run_command(vtolpilot(std::string(command) + " --help"));
     EXPECT_EQ(r.exit_code, 0) << command;
     EXPECT_NE(r.output.find(std::string("usage: vtolpilot ") + command), std::string::npos)
         << r.output;
   }
+}
+
+TEST(Cli, CalibrateSubjectsHaveTheirOwnHelp) {
+  for (const char* subject : {"camera", "hsv"}) {
+    const auto r = test::run_command(vtolpilot(std::string("calibrate ") + subject + " --help"));
+    EXPECT_EQ(r.exit_code, 0) << subject;
+    EXPECT_NE(r.output.find(std::string("calibrate ") + subject), std::string::npos) << r.output;
+  }
+  const auto bad = test::run_command(vtolpilot("calibrate lens"));
+  EXPECT_EQ(bad.exit_code, 2);
 }
 
 TEST(Cli, VersionNamesRevisionBuildAndArchitecture) {

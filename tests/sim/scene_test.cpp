@@ -3,6 +3,9 @@
 
 #include <cmath>
 
+#include <opencv2/imgcodecs.hpp>
+
+#include "support/test_support.hpp"
 #include "vtolpilot/sim/scene.hpp"
 
 namespace vtol {
@@ -59,6 +62,104 @@ TEST(Scene, RayHasUnitLengthUpToTheEdge) {
   EXPECT_NEAR(ray.norm(), 1.0, 1e-12);
   EXPECT_NEAR(std::acos(ray.z()), 1.5, 1e-12);
   EXPECT_FALSE(equidistant_ray(lens, 320 + 203 * 1.6, 240, ray));  // beyond 87.5°
+}
+
+TEST(Scene, TruthGivesCentreRadiusAndHeight) {
+  // GIVEN the pad 1 m east of a level vehicle at 4 m
+  SceneOptions scene;
+  scene.pad_ne_m = Eigen::Vector2d(0, 1);
+  VehiclePose pose;
+  pose.p_ned_m = Eigen::Vector3d(0, 0, -4);
+  const GroundTruth t = scene_truth(scene, LensOptions{}, CameraMountOptions{}, pose);
+  // THEN the centre lies right of the principal point at k·atan(1/4), fully in view
+  EXPECT_NEAR(t.u_px, 320 + 203 * std::atan(0.25), 1e-6);
+  EXPECT_NEAR(t.v_px, 240, 1e-6);
+  EXPECT_NEAR(t.height_m, 4.0, 1e-12);
+  EXPECT_TRUE(t.whole_pad_in_view);
+  EXPECT_NEAR(t.radius_px, 203 * std::atan(0.75 / 4), 2.0);
+  // AND a pad far ahead is not wholly in view
+  scene.pad_ne_m = Eigen::Vector2d(30, 0);  // ahead: beyond the top of the sensor
+  EXPECT_FALSE(scene_truth(scene, LensOptions{}, CameraMountOptions{}, pose).whole_pad_in_view);
+}
+
+TEST(Scene, PhotometryIsDeterministicGivenTheSeed) {
+  SceneOptions scene;
+  scene.noise_sigma = 5;
+  scene.blur_sigma_px = 1;
+  scene.vignetting = 0.3;
+  scene.illumination_gain = 0.8;
+  VehiclePose pose;
+  pose.p_ned_m = Eigen::Vector3d(0, 0, -3);
+  const cv::Mat a = render_view(scene, LensOptions{}, CameraMountOptions{}, pose);
+  const cv::Mat b = render_view(scene, LensOptions{}, CameraMountOptions{}, pose);
+  scene.seed = 2;
+  const cv::Mat c = render_view(scene, LensOptions{}, CameraMountOptions{}, pose);
+  EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0);
+  EXPECT_GT(cv::norm(a, c, cv::NORM_INF), 0.0);
+  // Vignetting darkens the rim relative to the centre.
+  scene.noise_sigma = 0;
+  scene.draw_pad = false;
+  const cv::Mat plain = render_view(SceneOptions{}, LensOptions{}, CameraMountOptions{}, pose);
+  const cv::Mat dark = render_view(scene, LensOptions{}, CameraMountOptions{}, pose);
+  EXPECT_LT(cv::mean(dark(cv::Rect(0, 200, 60, 80)))[1],
+            0.8 * cv::mean(plain(cv::Rect(0, 200, 60, 80)))[1]);
+}
+
+TEST(Scene, DistractorsAreRedButNotThePad) {
+  // GIVEN no pad and one red rectangle straight below
+  SceneOptions scene;
+  scene.draw_pad = false;
+  RedDistractor d;
+  d.size_m = 0.5;
+  d.half_width_m = 0.1;
+  scene.distractors.push_back(d);
+  VehiclePose pose;
+  pose.p_ned_m = Eigen::Vector3d(0, 0, -3);
+  const RenderedFrame f = render_with_truth(scene, LensOptions{}, CameraMountOptions{}, pose);
+  EXPECT_FALSE(f.truth.pad_drawn);
+  EXPECT_TRUE(is_pad(f.bgr.at<cv::Vec3b>(240, 320)));
+  // The rectangle runs north (image up), not east.
+  EXPECT_TRUE(is_pad(f.bgr.at<cv::Vec3b>(240 - 25, 320)));
+  EXPECT_FALSE(is_pad(f.bgr.at<cv::Vec3b>(240, 320 + 25)));
+  // AND random distractors keep clear of the pad
+  SceneOptions with_pad;
+  add_random_distractors(with_pad, 10, Eigen::Vector2d::Zero(), 2.0, 7);
+  ASSERT_EQ(with_pad.distractors.size(), 10u);
+  for (const RedDistractor& r : with_pad.distractors) {
+    EXPECT_GT(r.ne_m.norm(), with_pad.pad_radius_m + r.size_m);
+  }
+}
+
+TEST(Scene, PhotoTextureFromAFile) {
+  // GIVEN a two-colour photo on disk
+  test::TempDir dir;
+  cv::Mat photo(100, 100, CV_8UC3, cv::Scalar(200, 10, 10));
+  photo(cv::Rect(0, 0, 50, 100)).setTo(cv::Scalar(10, 200, 10));
+  ASSERT_TRUE(cv::imwrite(dir.file("ground.png"), photo));
+  SceneOptions scene;
+  scene.draw_pad = false;
+  scene.texture_path = dir.file("ground.png");
+  scene.texture_m_per_px = 0.05;  // 5 m tiles, west half green, east half blue
+  ASSERT_TRUE(load_texture(scene).has_value());
+  VehiclePose pose;
+  pose.p_ned_m = Eigen::Vector3d(-1.25, 1.25, -2);
+  const cv::Mat img = render_view(scene, LensOptions{}, CameraMountOptions{}, pose);
+  EXPECT_EQ(img.at<cv::Vec3b>(240, 320), cv::Vec3b(10, 200, 10));  // east 1.25 m: green half
+  scene.texture_path = dir.file("missing.png");
+  EXPECT_FALSE(load_texture(scene).has_value());
+}
+
+TEST(Scene, WritesFramesAndTruth) {
+  test::TempDir dir;
+  VehiclePose pose;
+  pose.p_ned_m = Eigen::Vector3d(0, 0, -3);
+  const RenderedFrame f =
+      render_with_truth(SceneOptions{}, LensOptions{}, CameraMountOptions{}, pose);
+  ASSERT_TRUE(write_frame_set(dir.path(), {f, f}).has_value());
+  const std::string csv = test::read_file(dir.file("truth.csv"));
+  EXPECT_EQ(csv.rfind("frame,file,pad,whole_pad_in_view,u_px,v_px,radius_px,height_m\n", 0), 0u);
+  EXPECT_NE(csv.find("1,frame_000001.png,1,1,320.0000,240.0000,"), std::string::npos);
+  EXPECT_FALSE(cv::imread(dir.file("frame_000001.png")).empty());
 }
 
 }  // namespace

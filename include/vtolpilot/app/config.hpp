@@ -8,6 +8,8 @@
 #include "vtolpilot/loop/supervisor.hpp"
 #include "vtolpilot/sense/sonar.hpp"
 #include "vtolpilot/vision/camera_options.hpp"
+#include "vtolpilot/vision/optical_flow.hpp"
+#include "vtolpilot/vision/pad_detector.hpp"
 
 namespace vtol {
 
@@ -25,6 +27,8 @@ struct Config {
   LoopOptions loop;
   SupervisorOptions supervisor;
   RecordOptions record;
+  DetectorOptions detector;
+  FlowOptions flow;
 };
 void describe(config::Schema& s, Config& c);
 

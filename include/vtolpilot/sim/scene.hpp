@@ -8,10 +8,13 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <opencv2/core/mat.hpp>
 
+#include "vtolpilot/core/expected.hpp"
 #include "vtolpilot/vision/camera_options.hpp"
 
 namespace vtol {
@@ -23,14 +26,67 @@ struct VehiclePose {
   double yaw_rad = 0.0;
 };
 
+// A red patch on the ground that is not the pad: a disc (size = radius) or a rectangle
+// (size = half length, half_width_m its half width) rotated by angle_rad about down.
+struct RedDistractor {
+  enum class Shape { kDisc, kRectangle };
+  Shape shape = Shape::kRectangle;
+  Eigen::Vector2d ne_m = Eigen::Vector2d::Zero();
+  double size_m = 0.3;
+  double half_width_m = 0.1;
+  double angle_rad = 0.0;
+  cv::Scalar bgr{40, 40, 200};
+};
+
 struct SceneOptions {
   int width_px = 640;
   int height_px = 480;
+  bool draw_pad = true;
   Eigen::Vector2d pad_ne_m = Eigen::Vector2d::Zero();  // pad centre on the ground (north, east)
   double pad_radius_m = 0.75;
   cv::Scalar pad_bgr{40, 40, 200};  // the source design's red disc
   double texture_scale_m = 0.15;    // size of the ground texture's finest blobs
   std::uint32_t texture_seed = 1;
+  // Ground photograph instead of the procedural texture: texture_image when set, else the file
+  // at texture_path (read on each render_view call; load_texture() reads it once), tiled.
+  std::string texture_path;
+  cv::Mat texture_image;
+  double texture_m_per_px = 0.01;  // ground size of one photo pixel
+  std::vector<RedDistractor> distractors;
+  // Photometry, applied in this order: out = gain·in + offset, times the vignetting factor
+  // 1 − vignetting·(r/r_edge)² (r from the principal point, r_edge = half the image diagonal),
+  // Gaussian blur (sigma in px, 0 = none), additive Gaussian noise (sigma in grey levels).
+  double illumination_gain = 1.0;
+  double illumination_offset = 0.0;
+  double vignetting = 0.0;
+  double blur_sigma_px = 0.0;
+  double noise_sigma = 0.0;
+  std::uint64_t seed = 1;  // noise generator seed: the same options give the same image
+};
+
+// Reads scene.texture_path into scene.texture_image (nothing to do when the path is empty).
+Status load_texture(SceneOptions& scene);
+
+// Adds `count` red distractors that are not the pad, placed uniformly in a square of
+// half-side spread_m around (north, east) centre_ne_m, avoiding the pad (when drawn): half
+// non-circular patches (rectangles of aspect ≥ 2.5), half small discs (radius ≤ pad/6).
+void add_random_distractors(SceneOptions& scene, int count, const Eigen::Vector2d& centre_ne_m,
+                            double spread_m, std::uint64_t seed);
+
+// What a rendered frame shows, from the same geometry as the renderer.
+struct GroundTruth {
+  bool pad_drawn = false;
+  bool centre_in_view = false;     // the pad centre projects onto the sensor
+  bool whole_pad_in_view = false;  // every rim point projects onto the sensor
+  double u_px = 0.0, v_px = 0.0;   // projection of the pad centre
+  double radius_px = 0.0;          // mean distance of the projected rim from (u, v)
+  double height_m = 0.0;           // camera height above the ground
+  double max_rim_offset_px = 0.0;  // largest distance of a rim point from the principal point
+};
+
+struct RenderedFrame {
+  cv::Mat bgr;
+  GroundTruth truth;
 };
 
 // Rotation taking body-frame vectors into NED (Z-Y-X yaw, pitch, roll).
@@ -47,5 +103,15 @@ bool equidistant_ray(const LensOptions& lens, double u_px, double v_px,
 // The BGR image the camera sees. Pixels outside the field of view are black.
 cv::Mat render_view(const SceneOptions& scene, const LensOptions& lens,
                     const CameraMountOptions& mount, const VehiclePose& pose);
+
+// The image and its ground truth; deterministic given the options (seed included).
+RenderedFrame render_with_truth(const SceneOptions& scene, const LensOptions& lens,
+                                const CameraMountOptions& mount, const VehiclePose& pose);
+GroundTruth scene_truth(const SceneOptions& scene, const LensOptions& lens,
+                        const CameraMountOptions& mount, const VehiclePose& pose);
+
+// Writes frames as DIR/frame_NNNNNN.png and DIR/truth.csv with the header
+// frame,file,pad,whole_pad_in_view,u_px,v_px,radius_px,height_m (DIR must exist).
+Status write_frame_set(const std::string& dir, const std::vector<RenderedFrame>& frames);
 
 }  // namespace vtol

@@ -1,0 +1,115 @@
+// Landing-pad detection: a red disc on the ground seen by the downward fisheye.
+//   1. search region: a window around the last detection (tracking) or the circular ROI;
+//   2. HSV threshold (hue wrap-around for red) ∧ circular ROI around the principal point (the
+//      rim of the fisheye is rejected), morphological open + close;
+//   3. Hough circles (HOUGH_GRADIENT on the smoothed mask) with radius bounds from the lens, the
+//      pad radius and the height when known (else the whole 0.5–10 m range);
+//   4. each candidate validated: colour fill inside the circle, circularity of its mask blob,
+//      consistency of its size with the predicted one;
+//   5. sub-pixel centre: the blob's contour is turned into rays, rotated into a virtual camera
+//      looking straight down (where the pad is an exact circle), fitted with a circle, and the
+//      fitted centre projected back. "Down" comes from the attitude when given, else the mount.
+// Pure: image, time stamp, optional height and attitude in; a result out (the caller measures
+// how long it took). The tracking state is the only memory.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core/mat.hpp>
+
+#include "vtolpilot/config/schema.hpp"
+#include "vtolpilot/core/time.hpp"
+#include "vtolpilot/vision/camera_model.hpp"
+#include "vtolpilot/vision/hsv.hpp"
+
+namespace vtol {
+
+struct DetectorOptions {
+  std::string hsv_profile = "indoor";  // the active profile, by name
+  std::vector<HsvProfile> hsv_profiles = default_hsv_profiles();
+  double pad_radius_m = 0.75;
+  double roi_radius_px = 235.0;  // circular ROI around the principal point
+  double min_height_m = 0.5;     // plausible heights when none is given
+  double max_height_m = 10.0;
+  double height_tolerance = 0.3;  // fraction: given height → radius bounds and consistency
+  int morph_kernel_px = 5;
+  double min_fill = 0.8;           // fraction of the circle covered by the mask
+  double max_fit_residual = 0.06;  // RMS circle-fit residual / radius (circularity)
+  double min_confidence = 0.5;
+  double track_window_radii = 2.5;  // tracking window half-size, in pad radii (+ 20 px)
+  double max_jump_px = 60.0;        // larger moves between tracked frames are rejected...
+  int jump_confirm_frames = 3;      // ...unless seen this many frames running
+  TimeUs track_timeout_us = 500'000;
+};
+void describe(config::Schema& s, DetectorOptions& o);
+
+struct PadDetection {
+  bool found = false;
+  double u_px = 0.0, v_px = 0.0;  // pad centre (projection of the pad's centre point)
+  double r_px = 0.0;              // mean distance of the blob contour from (u, v)
+  double confidence = 0.0;        // 0..1
+  double height_m = 0.0;          // height implied by the fitted size (0 when not found)
+  bool tracked = false;           // found in the tracking window
+  bool jump_rejected = false;     // a candidate was found but rejected as a jump
+  TimeUs t_us = 0;
+  std::vector<cv::Point> contour;  // the pad's mask outline (full-image coordinates)
+};
+
+class PadDetector {
+ public:
+  // Fails when the active profile is not among the profiles.
+  static Expected<PadDetector> create(const DetectorOptions& options, const LensOptions& lens,
+                                      const CameraMountOptions& mount, int width_px = 640,
+                                      int height_px = 480);
+
+  // height_m: camera height above the ground, when known (sonar). down_camera: the gravity
+  // direction in the camera frame (from the attitude), else the mount's straight down.
+  PadDetection detect(const cv::Mat& bgr, TimeUs t_us, const std::optional<double>& height_m,
+                      const std::optional<Eigen::Vector3d>& down_camera = std::nullopt);
+
+  // The colour ∧ ROI mask of the whole frame after morphology (for annotation and tools).
+  cv::Mat mask(const cv::Mat& bgr) const;
+  void reset_tracking() { track_ = Track{}; }
+
+  // Radius bounds in px for a height range, anywhere within the ROI.
+  std::pair<double, double> radius_bounds_px(double min_height_m, double max_height_m) const;
+
+  const DetectorOptions& options() const { return options_; }
+  const HsvProfile& profile() const { return profile_; }
+  const CameraModel& camera() const { return camera_; }
+
+ private:
+  PadDetector(const DetectorOptions& options, const HsvProfile& profile, const CameraModel& camera);
+
+  struct Candidate {
+    bool ok = false;
+    double u_px = 0, v_px = 0, r_px = 0, confidence = 0, height_m = 0;
+    std::vector<cv::Point> contour;
+  };
+  Candidate search(const cv::Mat& bgr, const cv::Rect& region,
+                   const std::optional<double>& height_m, const Eigen::Vector3d& down_camera) const;
+  void region_mask(const cv::Mat& bgr, const cv::Rect& region, cv::Mat& mask) const;
+  Candidate validate(const cv::Mat& mask, const cv::Rect& region, const cv::Vec3f& circle,
+                     const std::optional<double>& height_m,
+                     const Eigen::Vector3d& down_camera) const;
+
+  struct Track {
+    bool active = false;
+    TimeUs t_us = 0;
+    double u_px = 0, v_px = 0, r_px = 0;
+    int jump_count = 0;
+    double jump_u_px = 0, jump_v_px = 0;
+  };
+
+  DetectorOptions options_;
+  HsvProfile profile_;
+  CameraModel camera_;
+  cv::Mat roi_mask_;  // full frame, 255 inside the circular ROI
+  cv::Rect roi_rect_;
+  Track track_;
+};
+
+}  // namespace vtol

@@ -1,0 +1,262 @@
+#include "vtolpilot/app/cmd_flow.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <ostream>
+#include <sstream>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "vtolpilot/app/cli.hpp"
+#include "vtolpilot/core/json.hpp"
+#include "vtolpilot/hal/camera_backends.hpp"
+#include "vtolpilot/vision/optical_flow.hpp"
+
+namespace vtol {
+
+const char* const kUsageFlow =
+    "usage: vtolpilot flow --config FILE --input VIDEO|DIR [--json] [--annotate OUT]\n"
+    "\n"
+    "Runs the optical-flow stage (Lucas–Kanade, focus of expansion by the source design's\n"
+    "method and by robust least squares, divergence, time-to-contact) over a video or the\n"
+    "images of a directory in name order, with the <flow> and camera lens settings of FILE.\n"
+    "Frame times come from a frames.csv in DIR when there is one, else from the video's frame\n"
+    "rate or the configured camera rate. No body rates are available here: flow is not\n"
+    "derotated.\n"
+    "\n"
+    "  --json          one JSON object per frame: frame, file, t_us, tracked, foe_design\n"
+    "                  {valid,u,v}, foe_lsq {valid,u,v,inliers}, divergence (1/s), tau_s, ms\n"
+    "                  (null when not measurable)\n"
+    "  --annotate OUT  write each frame to the directory OUT (created) as PNG with the flow\n"
+    "                  vectors (green, drawn 4× long), the design FOE (yellow cross) and the\n"
+    "                  least-squares FOE (magenta circle)\n";
+
+namespace {
+
+int flow_usage_error(std::ostream& err, const std::string& message) {
+  err << "vtolpilot flow: " << message << " (see 'vtolpilot flow --help')\n";
+  return kExitUsage;
+}
+
+bool is_image_file(const std::filesystem::path& p) {
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  static const char* const kExtensions[] = {".png", ".jpg",  ".jpeg", ".bmp",
+                                            ".tif", ".tiff", ".pgm",  ".ppm"};
+  return std::any_of(std::begin(kExtensions), std::end(kExtensions),
+                     [&ext](const char* e) { return ext == e; });
+}
+
+// Frames of a directory (name order) or of a video, with their times.
+class FrameSource {
+ public:
+  static Expected<FrameSource> open(const std::string& input, double rate_hz) {
+    FrameSource s;
+    std::error_code ec;
+    if (std::filesystem::is_directory(input, ec)) {
+      for (const auto& entry : std::filesystem::directory_iterator(input, ec)) {
+        if (entry.is_regular_file() && is_image_file(entry.path()))
+          s.files_.push_back(entry.path().string());
+      }
+      std::sort(s.files_.begin(), s.files_.end());
+      if (s.files_.empty()) return make_error(ErrorCode::kNotFound, "no images in " + input);
+      const std::filesystem::path csv = std::filesystem::path(input) / "frames.csv";
+      if (std::filesystem::exists(csv, ec)) {
+        std::ifstream in(csv);
+        std::stringstream text;
+        text << in.rdbuf();
+        Expected<std::vector<FrameRecord>> rows = parse_frames_csv(text.str(), csv.string());
+        if (!rows) return rows.error();
+        for (const FrameRecord& r : *rows) s.times_[r.file] = r.t_us;
+      }
+    } else if (std::filesystem::is_regular_file(input, ec)) {
+      s.video_.emplace(input);
+      if (!s.video_->isOpened()) return make_error(ErrorCode::kIo, "cannot decode video " + input);
+      const double fps = s.video_->get(cv::CAP_PROP_FPS);
+      if (fps > 0 && fps < 1000) rate_hz = fps;
+      s.video_path_ = input;
+    } else {
+      return make_error(ErrorCode::kNotFound, input + ": no such file or directory");
+    }
+    s.period_us_ = static_cast<double>(kUsPerSecond) / rate_hz;
+    return s;
+  }
+
+  // False at the end. `file` is the image's name, or the video's for every frame of a video.
+  Expected<bool> next(cv::Mat& image, std::string& file, TimeUs& t_us) {
+    if (video_) {
+      if (!video_->read(image) || image.empty()) return false;
+      file = std::filesystem::path(video_path_).filename().string();
+    } else {
+      if (index_ >= files_.size()) return false;
+      image = cv::imread(files_[index_], cv::IMREAD_COLOR);
+      file = std::filesystem::path(files_[index_]).filename().string();
+      if (image.empty()) return make_error(ErrorCode::kIo, "cannot read image " + files_[index_]);
+    }
+    auto it = times_.find(file);
+    t_us = it != times_.end() && !video_
+               ? it->second
+               : static_cast<TimeUs>(static_cast<double>(index_) * period_us_ + 0.5);
+    ++index_;
+    return true;
+  }
+  std::size_t index() const { return index_; }
+  bool is_video() const { return video_.has_value(); }
+
+ private:
+  std::vector<std::string> files_;
+  std::map<std::string, TimeUs> times_;
+  std::optional<cv::VideoCapture> video_;
+  std::string video_path_;
+  double period_us_ = 1e5;
+  std::size_t index_ = 0;
+};
+
+JsonObject foe_json(const FoeEstimate& foe, bool with_inliers) {
+  JsonObject o;
+  o.field("valid", foe.valid);
+  if (foe.valid) {
+    o.field("u", foe.u_px).field("v", foe.v_px);
+  } else {
+    o.null_field("u").null_field("v");
+  }
+  if (with_inliers) o.field("inliers", foe.inliers);
+  return o;
+}
+
+void annotate(cv::Mat& image, const FlowResult& r) {
+  for (const FlowVector& f : r.vectors) {
+    const cv::Point2d p0(f.p0_px.x(), f.p0_px.y()), p1(f.p1_px.x(), f.p1_px.y());
+    cv::line(image, p1, p1 + 4 * (p1 - p0), cv::Scalar(0, 255, 0), 1, cv::LINE_AA);
+    cv::circle(image, p1, 1, cv::Scalar(0, 160, 0), cv::FILLED);
+  }
+  if (r.foe_design.valid) {
+    cv::drawMarker(image, cv::Point2d(r.foe_design.u_px, r.foe_design.v_px),
+                   cv::Scalar(0, 255, 255), cv::MARKER_CROSS, 24, 2);
+  }
+  if (r.foe_lsq.valid) {
+    cv::circle(image, cv::Point2d(r.foe_lsq.u_px, r.foe_lsq.v_px), 10, cv::Scalar(255, 0, 255), 2,
+               cv::LINE_AA);
+  }
+  char text[160];
+  std::snprintf(
+      text, sizeof text, "pts %d  tau %s", r.tracked,
+      r.divergence.valid ? (std::to_string(r.divergence.tau_s).substr(0, 6) + " s").c_str() : "-");
+  cv::putText(image, text, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.55,
+              cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+}
+
+}  // namespace
+
+int cmd_flow(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
+  Expected<CommandArgs> args = CommandArgs::parse(argv, {"config", "input", "annotate"}, {"json"});
+  if (!args) return flow_usage_error(err, args.error().message);
+  if (!args->has("config")) return flow_usage_error(err, "--config FILE is required");
+  if (!args->has("input")) return flow_usage_error(err, "--input VIDEO|DIR is required");
+  Expected<Config> config = load_config(args->get("config"));
+  if (!config) {
+    err << config.error().message << "\n";
+    return kExitUsage;
+  }
+  Expected<FrameSource> source = FrameSource::open(args->get("input"), config->camera.rate_hz);
+  if (!source) {
+    const bool missing = source.error().code == ErrorCode::kNotFound;
+    if (missing) return flow_usage_error(err, source.error().message);
+    err << "vtolpilot flow: " << source.error().message << "\n";
+    return kExitFailed;
+  }
+  const bool json = args->has("json");
+  const std::string annotate_dir = args->get("annotate");
+  if (!annotate_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(annotate_dir, ec);
+    if (ec) {
+      err << "vtolpilot flow: cannot create " << annotate_dir << ": " << ec.message() << "\n";
+      return kExitFailed;
+    }
+  }
+
+  FlowTracker tracker(config->flow, config->lens, config->mount);
+  const MonotonicClock clock;  // the command measures the pure stage; the stage reads no clock
+  cv::Mat image;
+  std::string file;
+  TimeUs t_us = 0;
+  std::size_t frames = 0;
+  double total_ms = 0;
+  while (true) {
+    Expected<bool> more = source->next(image, file, t_us);
+    if (!more) {
+      err << "vtolpilot flow: " << more.error().message << "\n";
+      return kExitFailed;
+    }
+    if (!*more) break;
+    const std::size_t frame = source->index() - 1;
+    const TimeUs start_us = clock.now_us();
+    const FlowResult r = tracker.track(image, t_us, std::nullopt);
+    const double ms = static_cast<double>(clock.now_us() - start_us) * 1e-3;
+    total_ms += ms;
+    ++frames;
+    if (json) {
+      JsonObject o;
+      o.field("frame", static_cast<std::uint64_t>(frame)).field("file", file).field("t_us", t_us);
+      o.field("tracked", r.tracked);
+      o.field("foe_design", foe_json(r.foe_design, false));
+      o.field("foe_lsq", foe_json(r.foe_lsq, true));
+      if (r.divergence.valid) {
+        o.field("divergence", r.divergence.divergence_per_s).field("tau_s", r.divergence.tau_s);
+      } else {
+        o.null_field("divergence").null_field("tau_s");
+      }
+      o.field("ms", ms);
+      out << o.str() << "\n";
+    } else {
+      char line[320];
+      auto foe_text = [](const FoeEstimate& f) {
+        char b[48];
+        if (f.valid)
+          std::snprintf(b, sizeof b, "(%.1f, %.1f)", f.u_px, f.v_px);
+        else
+          std::snprintf(b, sizeof b, "-");
+        return std::string(b);
+      };
+      std::snprintf(
+          line, sizeof line,
+          "frame %zu %s: %d points, FOE design %s, lsq %s (%d inliers), "
+          "divergence %s, tau %s, %.2f ms\n",
+          frame, file.c_str(), r.tracked, foe_text(r.foe_design).c_str(),
+          foe_text(r.foe_lsq).c_str(), r.foe_lsq.inliers,
+          r.divergence.valid ? std::to_string(r.divergence.divergence_per_s).c_str() : "-",
+          r.divergence.valid ? std::to_string(r.divergence.tau_s).c_str() : "-", ms);
+      out << line;
+    }
+    if (!annotate_dir.empty()) {
+      cv::Mat drawn = image.clone();
+      annotate(drawn, r);
+      char name[32];
+      std::snprintf(name, sizeof name, "%06zu", frame);
+      const std::string stem = source->is_video() ? std::string("frame_") + name
+                                                  : std::filesystem::path(file).stem().string();
+      const std::string path = (std::filesystem::path(annotate_dir) / (stem + ".png")).string();
+      if (!cv::imwrite(path, drawn)) {
+        err << "vtolpilot flow: cannot write " << path << "\n";
+        return kExitFailed;
+      }
+    }
+  }
+  if (!json) {
+    char line[128];
+    std::snprintf(line, sizeof line, "%zu frames, %.2f ms per frame\n", frames,
+                  frames ? total_ms / static_cast<double>(frames) : 0.0);
+    out << line;
+  }
+  return kExitOk;
+}
+
+}  // namespace vtol

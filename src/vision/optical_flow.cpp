@@ -1,0 +1,199 @@
+#include "vtolpilot/vision/optical_flow.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Geometry>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+
+namespace vtol {
+
+using config::Dimension;
+
+void describe(config::Schema& s, FlowOptions& o) {
+  s.integer("grid_step", o.grid_step_px, 4, 200, "Mesh spacing of the seed grid, pixels");
+  s.integer("max_points", o.max_points, 10, 5000,
+            "Points tracked at most; Shi–Tomasi corners top the grid up to this");
+  s.integer("min_distance", o.min_distance_px, 2, 100,
+            "Smallest spacing of seeds, pixels (Shi–Tomasi minDistance; 1 is pathologically slow)");
+  s.number("corner_quality", o.corner_quality, Dimension::kRatio, 0.0001, 1,
+           "Shi–Tomasi quality level");
+  s.number("reseed_fraction", o.reseed_fraction, Dimension::kRatio, 0, 1,
+           "Search for corners only when fewer than this fraction of max_points remain");
+  s.integer("window", o.window_px, 5, 101, "Lucas–Kanade window size, pixels");
+  s.integer("pyramid_levels", o.pyramid_levels, 0, 8,
+            "Lucas–Kanade pyramid levels above the image");
+  s.number("fb_max", o.fb_max_px, Dimension::kPixels, 0.01, 20,
+           "Largest forward–backward disagreement of a kept point");
+  s.number("max_ray_angle", o.max_ray_angle_rad, Dimension::kAngle, 1 * M_PI / 180, 85 * M_PI / 180,
+           "Points are tracked only within this angle off the optical axis");
+  s.duration("max_interval", o.max_interval_us, 1000, 10 * kUsPerSecond,
+             "A longer gap between frames restarts the tracks");
+  s.require(o.window_px % 2 == 1, "window must be odd");
+  s.child("foe", "Focus of expansion and time-to-contact",
+          [&o](config::Schema& f) { describe(f, o.foe); });
+}
+
+FlowTracker::FlowTracker(const FlowOptions& options, const LensOptions& lens,
+                         const CameraMountOptions& mount)
+    : options_(options),
+      lens_(lens),
+      mount_(mount),
+      r_camera_body_(flow_rotation_body_camera(mount).transpose()) {}
+
+void FlowTracker::reset() {
+  prev_pyramid_.clear();
+  points_.clear();
+  has_prev_ = false;
+  prev_t_us_ = 0;
+}
+
+void FlowTracker::build_usable_mask(cv::Size size) {
+  usable_mask_ = cv::Mat(size, CV_8U, cv::Scalar(0));
+  const int border = options_.window_px / 2 + 2;  // LK needs its window inside the image
+  for (int v = border; v < size.height - border; ++v) {
+    auto* row = usable_mask_.ptr<uchar>(v);
+    for (int u = border; u < size.width - border; ++u) {
+      Eigen::Vector2d xy;
+      if (flow_pixel_to_normalised(lens_, u, v, options_.max_ray_angle_rad, xy)) row[u] = 255;
+    }
+  }
+  usable_rect_ = cv::boundingRect(usable_mask_);
+  if (usable_rect_.empty()) usable_rect_ = cv::Rect(0, 0, size.width, size.height);
+}
+
+void FlowTracker::seed(const cv::Mat& grey, FlowResult& result) {
+  const int max_points = options_.max_points;
+  if (static_cast<int>(points_.size()) >= max_points) return;
+  cv::Mat free = usable_mask_.clone();
+  const int spacing = options_.min_distance_px;
+  for (const cv::Point2f& p : points_) cv::circle(free, p, spacing, cv::Scalar(0), cv::FILLED);
+  const std::size_t before = points_.size();
+  // The grid first: it covers the cone evenly, which both FOE methods need.
+  const int step = options_.grid_step_px;
+  for (int v = step / 2; v < free.rows; v += step) {
+    for (int u = step / 2; u < free.cols; u += step) {
+      if (static_cast<int>(points_.size()) >= max_points) break;
+      if (!free.at<uchar>(v, u)) continue;
+      const cv::Point2f p(static_cast<float>(u), static_cast<float>(v));
+      points_.push_back(p);
+      cv::circle(free, p, spacing, cv::Scalar(0), cv::FILLED);
+    }
+  }
+  // Then corners, which track better than grid nodes on weak texture, when the grid left room.
+  const int wanted = max_points - static_cast<int>(points_.size());
+  if (wanted > 0 && points_.size() < options_.reseed_fraction * max_points) {
+    // Only over the cone's bounding box: the corner response of the rest is wasted work.
+    std::vector<cv::Point2f> corners;
+    cv::goodFeaturesToTrack(grey(usable_rect_), corners, wanted, options_.corner_quality, spacing,
+                            free(usable_rect_), 5);
+    const cv::Point2f offset(static_cast<float>(usable_rect_.x),
+                             static_cast<float>(usable_rect_.y));
+    for (const cv::Point2f& c : corners) points_.push_back(c + offset);
+  }
+  result.seeded = static_cast<int>(points_.size() - before);
+}
+
+FlowResult FlowTracker::track(const cv::Mat& grey_or_bgr, TimeUs t_us,
+                              const std::optional<BodyRates>& rates) {
+  FlowResult result;
+  result.t_us = t_us;
+  if (grey_or_bgr.empty()) {
+    reset();
+    return result;
+  }
+  cv::Mat grey;
+  if (grey_or_bgr.channels() == 3) {
+    cv::cvtColor(grey_or_bgr, grey, cv::COLOR_BGR2GRAY);
+  } else if (grey_or_bgr.channels() == 4) {
+    cv::cvtColor(grey_or_bgr, grey, cv::COLOR_BGRA2GRAY);
+  } else {
+    grey = grey_or_bgr;
+  }
+  if (grey.depth() != CV_8U) grey.convertTo(grey, CV_8U);
+  if (usable_mask_.size() != grey.size()) {
+    reset();
+    build_usable_mask(grey.size());
+  }
+
+  const cv::Size window(options_.window_px, options_.window_px);
+  std::vector<cv::Mat> pyramid;
+  cv::buildOpticalFlowPyramid(grey, pyramid, window, options_.pyramid_levels, true);
+
+  const bool continuous = has_prev_ && t_us > prev_t_us_ &&
+                          t_us - prev_t_us_ <= options_.max_interval_us && !points_.empty();
+  if (!continuous) points_.clear();
+  if (continuous) {
+    result.dt_s = us_to_s(t_us - prev_t_us_);
+    const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 10, 0.03);
+    std::vector<cv::Point2f> next, back = points_;
+    std::vector<uchar> status, status_back;
+    std::vector<float> error;
+    cv::calcOpticalFlowPyrLK(prev_pyramid_, pyramid, points_, next, status, error, window,
+                             options_.pyramid_levels, criteria);
+    cv::calcOpticalFlowPyrLK(pyramid, prev_pyramid_, next, back, status_back, error, window,
+                             options_.pyramid_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
+
+    // The rotation over the interval, in the camera frame: a static point's ray turns by
+    // exp(−[ω]× dt), so rotating the previous ray that way leaves only translational flow.
+    Eigen::Matrix3d derotate = Eigen::Matrix3d::Identity();
+    if (rates) {
+      const Eigen::Vector3d w_camera =
+          r_camera_body_ * Eigen::Vector3d(rates->roll_rad_s, rates->pitch_rad_s, rates->yaw_rad_s);
+      const double angle = w_camera.norm() * result.dt_s;
+      if (angle > 0) derotate = Eigen::AngleAxisd(-angle, w_camera.normalized()).toRotationMatrix();
+      result.derotated = true;
+    }
+
+    std::vector<cv::Point2f> kept;
+    kept.reserve(points_.size());
+    result.vectors.reserve(points_.size());
+    for (std::size_t i = 0; i < points_.size(); ++i) {
+      const cv::Point2f& p0 = points_[i];
+      const cv::Point2f& p1 = next[i];
+      const bool ok = status[i] && status_back[i] && cv::norm(back[i] - p0) <= options_.fb_max_px;
+      const int u = static_cast<int>(std::lround(p1.x)), v = static_cast<int>(std::lround(p1.y));
+      const bool inside =
+          ok && u >= 0 && v >= 0 && u < grey.cols && v < grey.rows && usable_mask_.at<uchar>(v, u);
+      FlowVector f;
+      f.p0_px = Eigen::Vector2d(p0.x, p0.y);
+      f.p1_px = Eigen::Vector2d(p1.x, p1.y);
+      if (!inside || !flow_pixel_to_normalised(lens_, p0.x, p0.y, M_PI, f.x0) ||
+          !flow_pixel_to_normalised(lens_, p1.x, p1.y, M_PI, f.x1)) {
+        ++result.lost;
+        continue;
+      }
+      if (rates) {
+        const Eigen::Vector3d ray = derotate * Eigen::Vector3d(f.x0.x(), f.x0.y(), 1);
+        if (!(ray.z() > 0.02)) {  // turned past 89°: no normalised coordinates
+          ++result.lost;
+          continue;
+        }
+        f.x0 = ray.head<2>() / ray.z();
+      }
+      result.vectors.push_back(f);
+      kept.push_back(p1);
+    }
+    points_ = std::move(kept);
+    result.has_flow = true;
+    result.tracked = static_cast<int>(result.vectors.size());
+
+    const FoeOptions& fo = options_.foe;
+    result.foe_design = foe_design(result.vectors, lens_, grey.size(), fo);
+    result.foe_lsq = foe_least_squares(result.vectors, lens_, fo);
+    const FoeEstimate* foe = result.foe_lsq.valid      ? &result.foe_lsq
+                             : result.foe_design.valid ? &result.foe_design
+                                                       : nullptr;
+    if (foe)
+      result.divergence = estimate_divergence(result.vectors, foe->xy, result.dt_s, lens_, fo);
+  }
+
+  seed(grey, result);
+  prev_pyramid_ = std::move(pyramid);
+  prev_t_us_ = t_us;
+  has_prev_ = true;
+  return result;
+}
+
+}  // namespace vtol

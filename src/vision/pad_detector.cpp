@@ -1,0 +1,379 @@
+#include "vtolpilot/vision/pad_detector.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Dense>
+#include <opencv2/imgproc.hpp>
+
+namespace vtol {
+
+using config::Dimension;
+
+void describe(config::Schema& s, DetectorOptions& o) {
+  s.text("hsv", o.hsv_profile, "Name of the active <hsv_profile>");
+  s.list("hsv_profile", "Named colour thresholds (vtolpilot calibrate hsv writes them)", 1, 32,
+         config::list_of(o.hsv_profiles,
+                         [](config::Schema& item, HsvProfile& p) { describe(item, p); }));
+  s.number("pad_radius", o.pad_radius_m, Dimension::kLength, 0.05, 10, "Radius of the red pad");
+  s.number("roi_radius", o.roi_radius_px, Dimension::kPixels, 10, 8192,
+           "Circular region of interest around the principal point (rejects the fisheye rim)");
+  s.number("min_height", o.min_height_m, Dimension::kLength, 0.1, 100,
+           "Lowest plausible camera height when none is known");
+  s.number("max_height", o.max_height_m, Dimension::kLength, 0.2, 200,
+           "Highest plausible camera height when none is known");
+  s.require(o.min_height_m < o.max_height_m, "min_height must be below max_height");
+  s.number("height_tolerance", o.height_tolerance, Dimension::kRatio, 0.01, 1,
+           "Relative disagreement allowed between a known height and the pad's apparent size");
+  s.integer("morph_kernel", o.morph_kernel_px, 1, 31, "Morphology kernel size (px, odd)");
+  s.number("min_fill", o.min_fill, Dimension::kRatio, 0, 1,
+           "Fraction of the candidate circle the colour mask must cover");
+  s.number("max_fit_residual", o.max_fit_residual, Dimension::kRatio, 0.001, 1,
+           "Largest RMS circle-fit residual of the blob outline, relative to its radius");
+  s.number("min_confidence", o.min_confidence, Dimension::kRatio, 0, 1,
+           "Detections below this confidence are not reported");
+  s.number("track_window", o.track_window_radii, Dimension::kRatio, 1, 20,
+           "Half-size of the tracking window, in apparent pad radii (plus 20 px)");
+  s.number("max_jump", o.max_jump_px, Dimension::kPixels, 1, 8192,
+           "Largest plausible move of the pad between tracked frames");
+  s.integer("jump_confirm", o.jump_confirm_frames, 1, 100,
+            "Frames running a jumped-to pad must be seen before it is believed");
+  s.duration("track_timeout", o.track_timeout_us, 1'000, 60'000'000,
+             "Tracking is dropped after this long without a detection");
+  bool known = false;
+  for (const HsvProfile& p : o.hsv_profiles) known = known || p.name == o.hsv_profile;
+  s.require(known, "detector hsv='" + o.hsv_profile + "' names no <hsv_profile>");
+}
+
+namespace {
+
+struct CircleFit {
+  bool ok = false;
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  double radius = 0.0;
+  double rms_residual = 0.0;
+};
+
+// Algebraic (Kåsa) circle fit: x² + y² + D·x + E·y + F = 0 in the least-squares sense.
+CircleFit fit_circle(const std::vector<Eigen::Vector2d>& pts) {
+  CircleFit fit;
+  if (pts.size() < 8) return fit;
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& p : pts) mean += p;
+  mean /= static_cast<double>(pts.size());
+  for (const auto& p0 : pts) {
+    const Eigen::Vector2d p = p0 - mean;  // centred for conditioning
+    const Eigen::Vector3d row(p.x(), p.y(), 1.0);
+    A += row * row.transpose();
+    b -= row * p.squaredNorm();
+  }
+  const Eigen::Vector3d x = A.ldlt().solve(b);
+  const Eigen::Vector2d c(-0.5 * x(0), -0.5 * x(1));
+  const double r2 = c.squaredNorm() - x(2);
+  if (!(r2 > 0)) return fit;
+  fit.radius = std::sqrt(r2);
+  fit.centre = c + mean;
+  double ss = 0;
+  for (const auto& p : pts) {
+    const double e = (p - fit.centre).norm() - fit.radius;
+    ss += e * e;
+  }
+  fit.rms_residual = std::sqrt(ss / static_cast<double>(pts.size()));
+  fit.ok = true;
+  return fit;
+}
+
+// Rotation whose columns are the axes of a virtual camera looking along `down` (in camera
+// coordinates): virtual → camera.
+Eigen::Matrix3d virtual_level_camera(const Eigen::Vector3d& down) {
+  const Eigen::Vector3d z = down.normalized();
+  Eigen::Vector3d x = Eigen::Vector3d::UnitX() - z.x() * z;
+  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitY() - z.y() * z;
+  x.normalize();
+  Eigen::Matrix3d R;
+  R.col(0) = x;
+  R.col(1) = z.cross(x);
+  R.col(2) = z;
+  return R;
+}
+
+constexpr double kHoughPerfectness = 0.8;  // HOUGH_GRADIENT_ALT's param2
+
+double clamp01(double x) {
+  return std::min(1.0, std::max(0.0, x));
+}
+
+}  // namespace
+
+Expected<PadDetector> PadDetector::create(const DetectorOptions& options, const LensOptions& lens,
+                                          const CameraMountOptions& mount, int width_px,
+                                          int height_px) {
+  const HsvProfile* profile = find_hsv_profile(options.hsv_profiles, options.hsv_profile);
+  if (profile == nullptr) {
+    return make_error(ErrorCode::kInvalidArgument,
+                      "detector: no hsv_profile named '" + options.hsv_profile + "'");
+  }
+  if (width_px <= 0 || height_px <= 0) {
+    return make_error(ErrorCode::kInvalidArgument, "detector: bad image size");
+  }
+  return PadDetector(options, *profile, CameraModel(lens, mount, width_px, height_px));
+}
+
+PadDetector::PadDetector(const DetectorOptions& options, const HsvProfile& profile,
+                         const CameraModel& camera)
+    : options_(options), profile_(profile), camera_(camera) {
+  const int w = camera_.width_px(), h = camera_.height_px();
+  const double cx = camera_.lens().cx_px, cy = camera_.lens().cy_px;
+  const double r = options_.roi_radius_px;
+  roi_mask_ = cv::Mat::zeros(h, w, CV_8U);
+  cv::circle(roi_mask_,
+             cv::Point(static_cast<int>(std::lround(cx)), static_cast<int>(std::lround(cy))),
+             static_cast<int>(std::lround(r)), cv::Scalar(255), cv::FILLED);
+  roi_rect_ =
+      cv::Rect(static_cast<int>(std::floor(cx - r)), static_cast<int>(std::floor(cy - r)),
+               static_cast<int>(std::ceil(2 * r)) + 2, static_cast<int>(std::ceil(2 * r)) + 2) &
+      cv::Rect(0, 0, w, h);
+}
+
+std::pair<double, double> PadDetector::radius_bounds_px(double min_height_m,
+                                                        double max_height_m) const {
+  const double k = camera_.fx_px();
+  const double R = options_.pad_radius_m;
+  // Largest: straight below at the lowest height; smallest: far off-axis at the highest, where
+  // the fisheye shrinks the disc radially by cos²θ and tangentially by θ·cosθ/sinθ.
+  const double r_max = 1.15 * k * std::atan(R / min_height_m);
+  const double theta = std::min(1.3, 0.8 * options_.roi_radius_px / k);
+  const double c = std::cos(theta);
+  const double off_axis = theta > 1e-3 ? 0.5 * (c * c + theta * c / std::sin(theta)) : 1.0;
+  const double r_min = 0.8 * k * std::atan(R / max_height_m) * off_axis;
+  return {std::max(2.0, r_min), std::max(r_min + 1.0, r_max)};
+}
+
+void PadDetector::region_mask(const cv::Mat& bgr, const cv::Rect& region, cv::Mat& mask) const {
+  cv::Mat hsv;
+  cv::cvtColor(bgr(region), hsv, cv::COLOR_BGR2HSV);  // only the searched part
+  hsv_threshold(hsv, profile_, mask);
+  cv::bitwise_and(mask, roi_mask_(region), mask);
+  const int k = std::max(1, options_.morph_kernel_px | 1);
+  if (k > 1) {
+    const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(k, k));
+    cv::morphologyEx(mask, mask, cv::MORPH_OPEN, kernel);
+    cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, kernel);
+  }
+}
+
+cv::Mat PadDetector::mask(const cv::Mat& bgr) const {
+  cv::Mat full = cv::Mat::zeros(bgr.size(), CV_8U);
+  if (bgr.empty() || bgr.size() != roi_mask_.size() || roi_rect_.area() == 0) return full;
+  cv::Mat part;
+  region_mask(bgr, roi_rect_, part);
+  part.copyTo(full(roi_rect_));
+  return full;
+}
+
+PadDetector::Candidate PadDetector::validate(const cv::Mat& mask, const cv::Rect& region,
+                                             const cv::Vec3f& circle,
+                                             const std::optional<double>& height_m,
+                                             const Eigen::Vector3d& down_camera) const {
+  Candidate out;
+  const double cx = circle[0], cy = circle[1], r = circle[2];
+  // Colour fill of the inner 80 % of the circle (an off-axis pad is an egg-shaped ellipse).
+  const double r_in = 0.8 * r;
+  const int x0 = std::max(0, static_cast<int>(std::floor(cx - r_in)));
+  const int x1 = std::min(mask.cols - 1, static_cast<int>(std::ceil(cx + r_in)));
+  const int y0 = std::max(0, static_cast<int>(std::floor(cy - r_in)));
+  const int y1 = std::min(mask.rows - 1, static_cast<int>(std::ceil(cy + r_in)));
+  long inside = 0, on = 0;
+  for (int y = y0; y <= y1; ++y) {
+    const uchar* row = mask.ptr<uchar>(y);
+    for (int x = x0; x <= x1; ++x) {
+      const double dx = x - cx, dy = y - cy;
+      if (dx * dx + dy * dy > r_in * r_in) continue;
+      ++inside;
+      on += row[x] != 0;
+    }
+  }
+  if (inside == 0) return out;
+  const double fill = static_cast<double>(on) / static_cast<double>(inside);
+  if (fill < options_.min_fill) return out;
+
+  // The blob under the circle's centre and its outline.
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(mask.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  const std::vector<cv::Point>* blob = nullptr;
+  double blob_area = 0;
+  for (const auto& c : contours) {
+    if (cv::pointPolygonTest(c, cv::Point2f(static_cast<float>(cx), static_cast<float>(cy)),
+                             false) < 0)
+      continue;
+    const double a = cv::contourArea(c);
+    if (a > blob_area) {
+      blob_area = a;
+      blob = &c;
+    }
+  }
+  if (blob == nullptr) return out;
+  // A red area much larger than the circle (a roof, a tarpaulin) is not the pad.
+  if (blob_area > 1.6 * CV_PI * r * r) return out;
+
+  // The outline seen by a virtual camera looking straight down: the pad is a circle there.
+  const Eigen::Matrix3d R_cam_virtual = virtual_level_camera(down_camera);
+  std::vector<Eigen::Vector2d> pts;
+  pts.reserve(blob->size());
+  for (const cv::Point& p : *blob) {
+    const std::optional<Eigen::Vector3d> ray = camera_.pixel_to_ray(p.x + region.x, p.y + region.y);
+    if (!ray) continue;
+    const Eigen::Vector3d rv = R_cam_virtual.transpose() * *ray;
+    if (rv.z() < 0.05) continue;
+    pts.emplace_back(rv.x() / rv.z(), rv.y() / rv.z());
+  }
+  if (pts.size() < 0.9 * static_cast<double>(blob->size())) return out;
+  const CircleFit fit = fit_circle(pts);
+  if (!fit.ok) return out;
+  const double residual = fit.rms_residual / fit.radius;
+  if (residual > options_.max_fit_residual) return out;
+
+  // Size: in the virtual image the pad's radius is R / h.
+  const double implied_h = options_.pad_radius_m / fit.radius;
+  double size_score = 1.0;
+  if (height_m && *height_m > 0) {
+    const double err = std::abs(implied_h - *height_m) / *height_m;
+    if (err > options_.height_tolerance) return out;
+    size_score = 1.0 - 0.5 * err / options_.height_tolerance;
+  } else if (implied_h < options_.min_height_m || implied_h > options_.max_height_m) {
+    return out;
+  }
+
+  const std::optional<Eigen::Vector2d> centre =
+      camera_.ray_to_pixel(R_cam_virtual * Eigen::Vector3d(fit.centre.x(), fit.centre.y(), 1.0));
+  if (!centre) return out;
+  out.u_px = centre->x();
+  out.v_px = centre->y();
+  double sum_r = 0;
+  out.contour.reserve(blob->size());
+  for (const cv::Point& p : *blob) {
+    const cv::Point q(p.x + region.x, p.y + region.y);
+    out.contour.push_back(q);
+    sum_r += std::hypot(q.x - out.u_px, q.y - out.v_px);
+  }
+  out.r_px = sum_r / static_cast<double>(blob->size());
+  out.height_m = implied_h;
+  const double fill_score = clamp01((fill - options_.min_fill) / (1.0 - options_.min_fill + 1e-9));
+  out.confidence = clamp01((0.5 + 0.5 * fill_score) *
+                           (1.0 - 0.5 * residual / options_.max_fit_residual) * size_score);
+  out.ok = out.confidence >= options_.min_confidence;
+  return out;
+}
+
+PadDetector::Candidate PadDetector::search(const cv::Mat& bgr, const cv::Rect& region,
+                                           const std::optional<double>& height_m,
+                                           const Eigen::Vector3d& down_camera) const {
+  Candidate best;
+  if (region.width < 8 || region.height < 8) return best;
+  cv::Mat mask;
+  region_mask(bgr, region, mask);
+  if (cv::countNonZero(mask) < 12) return best;  // nothing red: skip the Hough transform
+
+  const bool known = height_m && *height_m > 0;
+  const double tol = options_.height_tolerance;
+  const auto [r_min, r_max] =
+      known ? radius_bounds_px(*height_m * (1.0 - tol), *height_m * (1.0 + tol))
+            : radius_bounds_px(options_.min_height_m, options_.max_height_m);
+
+  // The Hough transform only proposes candidates (the centre comes from the outline fit), so
+  // it runs at half resolution for radii ≥ 8 px; only small radii are searched at full
+  // resolution, over a narrow band (the transform's cost grows with the radius range).
+  std::vector<cv::Vec3f> circles;
+  auto hough = [&](double lo, double hi, double scale) {
+    cv::Mat smooth;
+    if (scale < 1.0) {
+      cv::resize(mask, smooth, cv::Size(), scale, scale, cv::INTER_AREA);
+      cv::GaussianBlur(smooth, smooth, cv::Size(3, 3), 0.8);
+    } else {
+      cv::GaussianBlur(mask, smooth, cv::Size(5, 5), 1.2);
+    }
+    std::vector<cv::Vec3f> found;
+    // HOUGH_GRADIENT_ALT: it finds the large near-elliptical discs of low heights where the
+    // plain gradient accumulator spreads out, and gives few, strong candidates.
+    cv::HoughCircles(smooth, found, cv::HOUGH_GRADIENT_ALT, 1.0, std::max(4.0, scale * lo), 300.0,
+                     kHoughPerfectness, static_cast<int>(std::floor(scale * lo)),
+                     static_cast<int>(std::ceil(scale * hi)));
+    for (cv::Vec3f& c : found) {
+      // Pixel centres at integer coordinates: x_full = (x_scaled + 0.5) / scale − 0.5.
+      c[0] = static_cast<float>((c[0] + 0.5) / scale - 0.5);
+      c[1] = static_cast<float>((c[1] + 0.5) / scale - 0.5);
+      c[2] = static_cast<float>(c[2] / scale);
+      circles.push_back(c);
+    }
+  };
+  constexpr double kHalfResMinRadiusPx = 8.0;
+  if (r_min >= kHalfResMinRadiusPx) {
+    hough(r_min, r_max, 0.5);
+  } else {
+    hough(r_min, std::min(r_max, kHalfResMinRadiusPx + 2.0), 1.0);
+    if (r_max > kHalfResMinRadiusPx) hough(kHalfResMinRadiusPx, r_max, 0.5);
+  }
+  constexpr std::size_t kMaxCandidates = 6;  // strongest first
+  for (std::size_t i = 0; i < circles.size() && i < kMaxCandidates; ++i) {
+    Candidate c = validate(mask, region, circles[i], height_m, down_camera);
+    if (c.ok && c.confidence > best.confidence) best = std::move(c);
+  }
+  return best;
+}
+
+PadDetection PadDetector::detect(const cv::Mat& bgr, TimeUs t_us,
+                                 const std::optional<double>& height_m,
+                                 const std::optional<Eigen::Vector3d>& down_camera) {
+  PadDetection result;
+  result.t_us = t_us;
+  if (bgr.empty() || bgr.type() != CV_8UC3 || bgr.size() != roi_mask_.size()) return result;
+  // Without an attitude, "down" is the body's down seen through the mount.
+  const Eigen::Vector3d down =
+      down_camera ? *down_camera : camera_.R_body_camera().transpose() * Eigen::Vector3d::UnitZ();
+
+  const bool tracking = track_.active && t_us - track_.t_us <= options_.track_timeout_us;
+  Candidate c;
+  bool tracked = false;
+  if (tracking) {
+    const double half = options_.track_window_radii * track_.r_px + 20.0;
+    const cv::Rect window(static_cast<int>(std::floor(track_.u_px - half)),
+                          static_cast<int>(std::floor(track_.v_px - half)),
+                          static_cast<int>(std::ceil(2 * half)) + 1,
+                          static_cast<int>(std::ceil(2 * half)) + 1);
+    c = search(bgr, window & roi_rect_, height_m, down);
+    tracked =
+        c.ok && std::hypot(c.u_px - track_.u_px, c.v_px - track_.v_px) <= options_.max_jump_px;
+    if (!tracked) c = Candidate{};
+  }
+  if (!tracked) c = search(bgr, roi_rect_, height_m, down);
+  if (!c.ok) return result;
+
+  if (tracking && !tracked &&
+      std::hypot(c.u_px - track_.u_px, c.v_px - track_.v_px) > options_.max_jump_px) {
+    // A pad far from the tracked one: believe it only once it has been seen there repeatedly.
+    const bool same =
+        track_.jump_count > 0 &&
+        std::hypot(c.u_px - track_.jump_u_px, c.v_px - track_.jump_v_px) <= options_.max_jump_px;
+    track_.jump_count = same ? track_.jump_count + 1 : 1;
+    track_.jump_u_px = c.u_px;
+    track_.jump_v_px = c.v_px;
+    if (track_.jump_count < options_.jump_confirm_frames) {
+      result.jump_rejected = true;
+      return result;
+    }
+  }
+  track_ = Track{true, t_us, c.u_px, c.v_px, c.r_px, 0, 0, 0};
+  result.found = true;
+  result.tracked = tracked;
+  result.u_px = c.u_px;
+  result.v_px = c.v_px;
+  result.r_px = c.r_px;
+  result.confidence = c.confidence;
+  result.height_m = c.height_m;
+  result.contour = std::move(c.contour);
+  return result;
+}
+
+}  // namespace vtol
