@@ -1,5 +1,7 @@
 #include "vtolpilot/sim/scene.hpp"
 
+#include "vtolpilot/vision/camera_model.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -12,20 +14,13 @@
 
 namespace vtol {
 
+// The frames are defined once, by the camera model.
 Eigen::Matrix3d rotation_ned_body(double roll_rad, double pitch_rad, double yaw_rad) {
-  return (Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()) *
-          Eigen::AngleAxisd(pitch_rad, Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(roll_rad, Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
+  return CameraModel::rotation_ned_body(roll_rad, pitch_rad, yaw_rad);
 }
 
 Eigen::Matrix3d rotation_body_camera(const CameraMountOptions& mount) {
-  Eigen::Matrix3d looking_down;
-  // Columns: camera x, y, z expressed in the body frame.
-  looking_down << 0, -1, 0,  //
-      1, 0, 0,               //
-      0, 0, 1;
-  return rotation_ned_body(mount.roll_rad, mount.pitch_rad, mount.yaw_rad) * looking_down;
+  return CameraModel::rotation_body_camera(mount);
 }
 
 bool equidistant_ray(const LensOptions& lens, double u_px, double v_px,

@@ -1,5 +1,7 @@
 #include "vtolpilot/vision/foe.hpp"
 
+#include "vtolpilot/vision/camera_model.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -112,16 +114,7 @@ double flow_scale_px(const LensOptions& lens) {
 }
 
 Eigen::Matrix3d flow_rotation_body_camera(const CameraMountOptions& mount) {
-  Eigen::Matrix3d looking_down;
-  // Columns: camera x, y, z in the body frame.
-  looking_down << 0, -1, 0,  //
-      1, 0, 0,               //
-      0, 0, 1;
-  const Eigen::Matrix3d extra = (Eigen::AngleAxisd(mount.yaw_rad, Eigen::Vector3d::UnitZ()) *
-                                 Eigen::AngleAxisd(mount.pitch_rad, Eigen::Vector3d::UnitY()) *
-                                 Eigen::AngleAxisd(mount.roll_rad, Eigen::Vector3d::UnitX()))
-                                    .toRotationMatrix();
-  return extra * looking_down;
+  return CameraModel::rotation_body_camera(mount);  // the frames are defined once, by the model
 }
 
 // ---- (a) the source design's FOE -------------------------------------------------------------
