@@ -1,9 +1,11 @@
-# Google Benchmark programs: bench/*_bench.cpp, one executable each.
+# Google Benchmark programs: bench/*_bench.cpp, one executable each, sharing bench_support.
 find_package(benchmark REQUIRED)
+add_library(vtol_bench_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/bench_support.cpp)
+target_link_libraries(vtol_bench_support PUBLIC vtolpilot_core benchmark::benchmark)
 file(GLOB VTOL_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
 foreach(source ${VTOL_BENCH_SOURCES})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE vtolpilot_core benchmark::benchmark)
+  target_link_libraries(${name} PRIVATE vtol_bench_support)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
 endforeach()

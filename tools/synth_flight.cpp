@@ -110,7 +110,8 @@ int main(int argc, char** argv) {
     const vtol::VehiclePose pose = pose_at(script, vtol::us_to_s(t - kStartUs));
     vtol::AdcSample sample;
     sample.t_us = t;
-    const Eigen::Matrix3d R = vtol::rotation_ned_body(pose.roll_rad, pose.pitch_rad, pose.yaw_rad);
+    const Eigen::Matrix3d R =
+        vtol::CameraModel::rotation_ned_body(pose.roll_rad, pose.pitch_rad, pose.yaw_rad);
     for (const vtol::SonarLegOptions& leg : defaults.sonars.legs) {
       // Beam along body z from the leg to the flat ground.
       const Eigen::Vector3d origin = pose.p_ned_m + R * Eigen::Vector3d(leg.x_m, leg.y_m, leg.z_m);

@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Rewrites the generated reference block of docs/configuration.md from the loader itself
-# (`vtolpilot config --reference`); the ConfigDocs test fails until this has been run.
+# (`vtolpilot config --reference`, from build/ or $VTOL_BUILD_DIR); the ConfigDocs test fails
+# until this has been run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 doc=docs/configuration.md
 begin='<!-- BEGIN REFERENCE (vtolpilot config --reference) -->'
 end='<!-- END REFERENCE -->'
-reference=$(build/vtolpilot config --reference)
+reference=$("${VTOL_BUILD_DIR:-build}/vtolpilot" config --reference)
 /usr/bin/python3 - "$doc" "$begin" "$end" "$reference" <<'PY'
 import sys
 path, begin, end, reference = sys.argv[1:]

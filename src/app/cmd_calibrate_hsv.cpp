@@ -7,7 +7,7 @@
 #include <ostream>
 
 #include "vtolpilot/app/cli.hpp"
-#include "vtolpilot/app/cmd_detect.hpp"
+#include "vtolpilot/app/frame_source.hpp"
 #include "vtolpilot/vision/hsv.hpp"
 #include "vtolpilot/vision/pad_detector.hpp"
 
@@ -69,13 +69,15 @@ int cmd_calibrate_hsv(const std::vector<std::string>& argv, std::ostream& out, s
     }
     config = std::move(loaded).value();
   }
-  Expected<InputFrames> input = InputFrames::open(args->get("input"));
+  // The proposal does not depend on frame times: any rate will do.
+  Expected<FrameSource> input = FrameSource::open(args->get("input"), 1.0);
   if (!input) return hsv_usage_error(err, input.error().message);
   std::vector<cv::Mat> frames;
   cv::Mat bgr;
   std::string file;
+  TimeUs t_us = 0;
   while (frames.size() < *max_frames) {
-    Expected<bool> more = input->next(bgr, file);
+    Expected<bool> more = input->next(bgr, file, t_us);
     if (!more) {
       err << "vtolpilot calibrate hsv: " << more.error().message << "\n";
       return kExitFailed;

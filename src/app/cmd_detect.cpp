@@ -1,17 +1,18 @@
 #include "vtolpilot/app/cmd_detect.hpp"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <ostream>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "vtolpilot/app/cli.hpp"
+#include "vtolpilot/app/frame_source.hpp"
 #include "vtolpilot/core/json.hpp"
 #include "vtolpilot/vision/pad_detector.hpp"
 
@@ -22,8 +23,9 @@ const char* const kUsageDetect =
     "                        [--height M]\n"
     "\n"
     "Runs the landing-pad detector (<detector> settings, active HSV profile, camera lens of\n"
-    "FILE) over a video or the images of a directory in name order. Frames are taken as\n"
-    "consecutive at the configured camera rate, so tracking works across them.\n"
+    "FILE) over a video or the images of a directory in name order, as consecutive frames so\n"
+    "tracking works across them. Frame times come from a frames.csv in DIR when there is one,\n"
+    "else from the video's frame rate or the configured camera rate.\n"
     "\n"
     "  --json          one JSON object per frame: frame, file, found, u, v, r (px), confidence,\n"
     "                  tracked, ms (detector time measured around the call)\n"
@@ -38,16 +40,6 @@ namespace {
 int detect_usage_error(std::ostream& err, const std::string& message) {
   err << "vtolpilot detect: " << message << " (see 'vtolpilot detect --help')\n";
   return kExitUsage;
-}
-
-bool is_image_file(const std::filesystem::path& p) {
-  std::string ext = p.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  for (const char* e : {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm"}) {
-    if (ext == e) return true;
-  }
-  return false;
 }
 
 void annotate(cv::Mat& image, const PadDetector& detector, const PadDetection& d) {
@@ -72,41 +64,6 @@ void annotate(cv::Mat& image, const PadDetector& detector, const PadDetection& d
 }
 
 }  // namespace
-
-Expected<InputFrames> InputFrames::open(const std::string& input) {
-  InputFrames s;
-  std::error_code ec;
-  if (std::filesystem::is_directory(input, ec)) {
-    for (const auto& entry : std::filesystem::directory_iterator(input, ec)) {
-      if (entry.is_regular_file() && is_image_file(entry.path()))
-        s.files_.push_back(entry.path().string());
-    }
-    std::sort(s.files_.begin(), s.files_.end());
-    if (s.files_.empty()) return make_error(ErrorCode::kNotFound, "no images in " + input);
-    return s;
-  }
-  if (std::filesystem::is_regular_file(input, ec)) {
-    s.video_ = std::make_shared<cv::VideoCapture>(input);
-    if (!s.video_->isOpened()) return make_error(ErrorCode::kIo, "cannot decode video " + input);
-    s.video_name_ = std::filesystem::path(input).filename().string();
-    return s;
-  }
-  return make_error(ErrorCode::kNotFound, input + ": no such file or directory");
-}
-
-Expected<bool> InputFrames::next(cv::Mat& bgr, std::string& file) {
-  if (video_) {
-    if (!video_->read(bgr) || bgr.empty()) return false;
-    file = video_name_;
-  } else {
-    if (index_ >= files_.size()) return false;
-    bgr = cv::imread(files_[index_], cv::IMREAD_COLOR);
-    file = std::filesystem::path(files_[index_]).filename().string();
-    if (bgr.empty()) return make_error(ErrorCode::kIo, "cannot read image " + files_[index_]);
-  }
-  ++index_;
-  return true;
-}
 
 int cmd_detect(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
   if (std::find(argv.begin(), argv.end(), "--help") != argv.end()) {
@@ -133,7 +90,7 @@ int cmd_detect(const std::vector<std::string>& argv, std::ostream& out, std::ost
     err << config.error().message << "\n";
     return kExitUsage;
   }
-  Expected<InputFrames> frames = InputFrames::open(args->get("input"));
+  Expected<FrameSource> frames = FrameSource::open(args->get("input"), config->camera.rate_hz);
   if (!frames) return detect_usage_error(err, frames.error().message);
   const std::string annotate_dir = args->get("annotate");
   if (!annotate_dir.empty()) {
@@ -145,14 +102,14 @@ int cmd_detect(const std::vector<std::string>& argv, std::ostream& out, std::ost
     }
   }
   const bool json = args->has("json");
-  const TimeUs period_us = static_cast<TimeUs>(1e6 / std::max(0.1, config->camera.rate_hz));
 
   MonotonicClock clock;
   std::optional<PadDetector> detector;
   cv::Mat bgr;
   std::string file;
+  TimeUs t_us = 0;
   for (;;) {
-    Expected<bool> more = frames->next(bgr, file);
+    Expected<bool> more = frames->next(bgr, file, t_us);
     if (!more) {
       err << "vtolpilot detect: " << more.error().message << "\n";
       return kExitFailed;
@@ -169,7 +126,6 @@ int cmd_detect(const std::vector<std::string>& argv, std::ostream& out, std::ost
       }
       detector.emplace(std::move(made).value());
     }
-    const TimeUs t_us = static_cast<TimeUs>(n) * period_us;
     const TimeUs start_us = clock.now_us();
     const PadDetection d = detector->detect(bgr, t_us, height_m);
     const double ms = static_cast<double>(clock.now_us() - start_us) * 1e-3;

@@ -1,21 +1,16 @@
 #include "vtolpilot/app/cmd_flow.hpp"
 
-#include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <map>
 #include <optional>
 #include <ostream>
-#include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "vtolpilot/app/cli.hpp"
+#include "vtolpilot/app/frame_source.hpp"
 #include "vtolpilot/core/json.hpp"
-#include "vtolpilot/hal/camera_backends.hpp"
 #include "vtolpilot/vision/optical_flow.hpp"
 
 namespace vtol {
@@ -43,81 +38,6 @@ int flow_usage_error(std::ostream& err, const std::string& message) {
   err << "vtolpilot flow: " << message << " (see 'vtolpilot flow --help')\n";
   return kExitUsage;
 }
-
-bool is_image_file(const std::filesystem::path& p) {
-  std::string ext = p.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  static const char* const kExtensions[] = {".png", ".jpg",  ".jpeg", ".bmp",
-                                            ".tif", ".tiff", ".pgm",  ".ppm"};
-  return std::any_of(std::begin(kExtensions), std::end(kExtensions),
-                     [&ext](const char* e) { return ext == e; });
-}
-
-// Frames of a directory (name order) or of a video, with their times.
-class FrameSource {
- public:
-  static Expected<FrameSource> open(const std::string& input, double rate_hz) {
-    FrameSource s;
-    std::error_code ec;
-    if (std::filesystem::is_directory(input, ec)) {
-      for (const auto& entry : std::filesystem::directory_iterator(input, ec)) {
-        if (entry.is_regular_file() && is_image_file(entry.path()))
-          s.files_.push_back(entry.path().string());
-      }
-      std::sort(s.files_.begin(), s.files_.end());
-      if (s.files_.empty()) return make_error(ErrorCode::kNotFound, "no images in " + input);
-      const std::filesystem::path csv = std::filesystem::path(input) / "frames.csv";
-      if (std::filesystem::exists(csv, ec)) {
-        std::ifstream in(csv);
-        std::stringstream text;
-        text << in.rdbuf();
-        Expected<std::vector<FrameRecord>> rows = parse_frames_csv(text.str(), csv.string());
-        if (!rows) return rows.error();
-        for (const FrameRecord& r : *rows) s.times_[r.file] = r.t_us;
-      }
-    } else if (std::filesystem::is_regular_file(input, ec)) {
-      s.video_.emplace(input);
-      if (!s.video_->isOpened()) return make_error(ErrorCode::kIo, "cannot decode video " + input);
-      const double fps = s.video_->get(cv::CAP_PROP_FPS);
-      if (fps > 0 && fps < 1000) rate_hz = fps;
-      s.video_path_ = input;
-    } else {
-      return make_error(ErrorCode::kNotFound, input + ": no such file or directory");
-    }
-    s.period_us_ = static_cast<double>(kUsPerSecond) / rate_hz;
-    return s;
-  }
-
-  // False at the end. `file` is the image's name, or the video's for every frame of a video.
-  Expected<bool> next(cv::Mat& image, std::string& file, TimeUs& t_us) {
-    if (video_) {
-      if (!video_->read(image) || image.empty()) return false;
-      file = std::filesystem::path(video_path_).filename().string();
-    } else {
-      if (index_ >= files_.size()) return false;
-      image = cv::imread(files_[index_], cv::IMREAD_COLOR);
-      file = std::filesystem::path(files_[index_]).filename().string();
-      if (image.empty()) return make_error(ErrorCode::kIo, "cannot read image " + files_[index_]);
-    }
-    auto it = times_.find(file);
-    t_us = it != times_.end() && !video_
-               ? it->second
-               : static_cast<TimeUs>(static_cast<double>(index_) * period_us_ + 0.5);
-    ++index_;
-    return true;
-  }
-  std::size_t index() const { return index_; }
-  bool is_video() const { return video_.has_value(); }
-
- private:
-  std::vector<std::string> files_;
-  std::map<std::string, TimeUs> times_;
-  std::optional<cv::VideoCapture> video_;
-  std::string video_path_;
-  double period_us_ = 1e5;
-  std::size_t index_ = 0;
-};
 
 JsonObject foe_json(const FoeEstimate& foe, bool with_inliers) {
   JsonObject o;

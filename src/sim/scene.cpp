@@ -14,31 +14,6 @@
 
 namespace vtol {
 
-// The frames are defined once, by the camera model.
-Eigen::Matrix3d rotation_ned_body(double roll_rad, double pitch_rad, double yaw_rad) {
-  return CameraModel::rotation_ned_body(roll_rad, pitch_rad, yaw_rad);
-}
-
-Eigen::Matrix3d rotation_body_camera(const CameraMountOptions& mount) {
-  return CameraModel::rotation_body_camera(mount);
-}
-
-bool equidistant_ray(const LensOptions& lens, double u_px, double v_px,
-                     Eigen::Vector3d& ray_camera) {
-  const double dx = u_px - lens.cx_px;
-  const double dy = v_px - lens.cy_px;
-  const double r = std::hypot(dx, dy);
-  const double theta = r / lens.k_px_per_rad;
-  if (theta > 0.5 * lens.fov_rad) return false;
-  if (r < 1e-12) {
-    ray_camera = Eigen::Vector3d::UnitZ();
-    return true;
-  }
-  const double s = std::sin(theta) / r;
-  ray_camera = Eigen::Vector3d(s * dx, s * dy, std::cos(theta));
-  return true;
-}
-
 namespace {
 
 // Integer hash → [0, 1): deterministic value noise without any global generator.
@@ -118,20 +93,10 @@ struct CameraPose {
 };
 
 CameraPose camera_pose(const CameraMountOptions& mount, const VehiclePose& pose) {
-  const Eigen::Matrix3d R_ned_body = rotation_ned_body(pose.roll_rad, pose.pitch_rad, pose.yaw_rad);
-  return CameraPose{R_ned_body * rotation_body_camera(mount),
+  const Eigen::Matrix3d R_ned_body =
+      CameraModel::rotation_ned_body(pose.roll_rad, pose.pitch_rad, pose.yaw_rad);
+  return CameraPose{R_ned_body * CameraModel::rotation_body_camera(mount),
                     pose.p_ned_m + R_ned_body * Eigen::Vector3d(mount.x_m, mount.y_m, mount.z_m)};
-}
-
-// Equidistant projection of a camera-frame direction; nullopt beyond the field of view.
-std::optional<Eigen::Vector2d> project_equidistant(const LensOptions& lens,
-                                                   const Eigen::Vector3d& ray) {
-  const double rho = std::hypot(ray.x(), ray.y());
-  const double theta = std::atan2(rho, ray.z());
-  if (theta > 0.5 * lens.fov_rad) return std::nullopt;
-  if (rho < 1e-15) return Eigen::Vector2d(lens.cx_px, lens.cy_px);
-  const double r = lens.k_px_per_rad * theta;
-  return Eigen::Vector2d(lens.cx_px + r * ray.x() / rho, lens.cy_px + r * ray.y() / rho);
 }
 
 void apply_photometry(const SceneOptions& scene, const LensOptions& lens, cv::Mat& image) {
@@ -207,6 +172,7 @@ void add_random_distractors(SceneOptions& scene, int count, const Eigen::Vector2
 cv::Mat render_view(const SceneOptions& scene, const LensOptions& lens,
                     const CameraMountOptions& mount, const VehiclePose& pose) {
   cv::Mat image(scene.height_px, scene.width_px, CV_8UC3, cv::Scalar(0, 0, 0));
+  const CameraModel camera(lens, mount, scene.width_px, scene.height_px);
   const CameraPose cam = camera_pose(mount, pose);
   cv::Mat photo = scene.texture_image;
   if (photo.empty() && !scene.texture_path.empty()) {
@@ -223,9 +189,9 @@ cv::Mat render_view(const SceneOptions& scene, const LensOptions& lens,
   for (int v = 0; v < image.rows; ++v) {
     auto* row = image.ptr<cv::Vec3b>(v);
     for (int u = 0; u < image.cols; ++u) {
-      Eigen::Vector3d ray_camera;
-      if (!equidistant_ray(lens, u, v, ray_camera)) continue;
-      const Eigen::Vector3d ray_ned = cam.R_ned_camera * ray_camera;
+      const std::optional<Eigen::Vector3d> ray_camera = camera.pixel_to_ray(u, v);
+      if (!ray_camera) continue;  // beyond the field of view: black
+      const Eigen::Vector3d ray_ned = cam.R_ned_camera * *ray_camera;
       if (ray_ned.z() <= 1e-6) continue;  // at or above the horizon: sky, left black
       const double t = -cam.p_ned_m.z() / ray_ned.z();
       const double north = cam.p_ned_m.x() + t * ray_ned.x();
@@ -255,6 +221,7 @@ cv::Mat render_view(const SceneOptions& scene, const LensOptions& lens,
 GroundTruth scene_truth(const SceneOptions& scene, const LensOptions& lens,
                         const CameraMountOptions& mount, const VehiclePose& pose) {
   GroundTruth truth;
+  const CameraModel camera(lens, mount, scene.width_px, scene.height_px);
   const CameraPose cam = camera_pose(mount, pose);
   truth.height_m = -cam.p_ned_m.z();
   truth.pad_drawn = scene.draw_pad;
@@ -262,12 +229,9 @@ GroundTruth scene_truth(const SceneOptions& scene, const LensOptions& lens,
   const Eigen::Matrix3d R_camera_ned = cam.R_ned_camera.transpose();
   auto project = [&](double north, double east) -> std::optional<Eigen::Vector2d> {
     const Eigen::Vector3d ray = R_camera_ned * (Eigen::Vector3d(north, east, 0) - cam.p_ned_m);
-    return project_equidistant(lens, ray);
+    return camera.ray_to_pixel(ray);
   };
-  auto on_sensor = [&](const Eigen::Vector2d& p) {
-    return p.x() >= -0.5 && p.y() >= -0.5 && p.x() < scene.width_px - 0.5 &&
-           p.y() < scene.height_px - 0.5;
-  };
+  auto on_sensor = [&camera](const Eigen::Vector2d& p) { return camera.in_image(p); };
   const std::optional<Eigen::Vector2d> centre = project(scene.pad_ne_m.x(), scene.pad_ne_m.y());
   if (!centre) return truth;
   truth.u_px = centre->x();

@@ -124,6 +124,23 @@ std::optional<Eigen::Vector2d> CameraModel::ray_to_pixel(const Eigen::Vector3d& 
                          cy_px_ + fy_px_ * scale * ray_camera.y());
 }
 
+std::optional<Eigen::Vector2d> CameraModel::pixel_to_normalised(double u_px, double v_px,
+                                                                double max_theta_rad) const {
+  const std::optional<Eigen::Vector3d> ray = pixel_to_ray(u_px, v_px);
+  if (!ray) return std::nullopt;
+  // cos θ of the limit, kept short of 90° where x/z and y/z blow up.
+  const double min_cos = std::cos(std::min(max_theta_rad, 89.0 * M_PI / 180.0));
+  if (!(ray->z() >= min_cos - kEdgeSlackRad)) return std::nullopt;
+  return Eigen::Vector2d(ray->x() / ray->z(), ray->y() / ray->z());
+}
+
+Eigen::Vector2d CameraModel::normalised_to_pixel(const Eigen::Vector2d& xy) const {
+  const double rho = xy.norm();
+  if (rho < 1e-15) return Eigen::Vector2d(cx_px_, cy_px_);
+  const double scale = distorted_theta(std::atan(rho)) / rho;
+  return Eigen::Vector2d(cx_px_ + fx_px_ * scale * xy.x(), cy_px_ + fy_px_ * scale * xy.y());
+}
+
 bool CameraModel::in_fov(const Eigen::Vector3d& ray_camera) const {
   const double rho = std::hypot(ray_camera.x(), ray_camera.y());
   if (rho == 0.0) return ray_camera.z() > 0;

@@ -43,80 +43,6 @@ void describe(config::Schema& s, FoeOptions& o) {
            "Divergence: vectors closer than this to the FOE are not used");
 }
 
-// ---- lens (interim until vision/camera_model.hpp) ---------------------------------------------
-
-namespace {
-
-bool kannala_brandt(const LensOptions& lens) {
-  return lens.model == "kannala-brandt";
-}
-
-// θ_d = θ·(1 + k1θ² + k2θ⁴ + k3θ⁶ + k4θ⁸)
-double kb_distort(const LensOptions& l, double theta) {
-  const double t2 = theta * theta;
-  return theta * (1 + t2 * (l.k1 + t2 * (l.k2 + t2 * (l.k3 + t2 * l.k4))));
-}
-
-double kb_undistort(const LensOptions& l, double theta_d) {
-  double theta = theta_d;
-  for (int i = 0; i < 20; ++i) {  // Newton; the polynomial is near identity for real lenses
-    const double t2 = theta * theta;
-    const double f = kb_distort(l, theta) - theta_d;
-    const double df = 1 + t2 * (3 * l.k1 + t2 * (5 * l.k2 + t2 * (7 * l.k3 + t2 * 9 * l.k4)));
-    if (std::abs(df) < 1e-12) break;
-    const double step = f / df;
-    theta -= step;
-    if (std::abs(step) < 1e-12) break;
-  }
-  return theta;
-}
-
-}  // namespace
-
-bool flow_pixel_to_normalised(const LensOptions& lens, double u_px, double v_px,
-                              double max_angle_rad, Eigen::Vector2d& xy) {
-  double dx, dy, theta;
-  if (kannala_brandt(lens)) {
-    dx = (u_px - lens.cx_px) / lens.fx_px;
-    dy = (v_px - lens.cy_px) / lens.fy_px;
-    theta = kb_undistort(lens, std::hypot(dx, dy));
-  } else {
-    dx = u_px - lens.cx_px;
-    dy = v_px - lens.cy_px;
-    theta = std::hypot(dx, dy) / lens.k_px_per_rad;
-  }
-  const double limit = std::min({max_angle_rad, 0.5 * lens.fov_rad, 89.0 * M_PI / 180.0});
-  if (!(theta <= limit)) return false;
-  const double r = std::hypot(dx, dy);
-  if (r < 1e-12) {
-    xy.setZero();
-    return true;
-  }
-  const double rho = std::tan(theta) / r;
-  xy = Eigen::Vector2d(dx * rho, dy * rho);
-  return true;
-}
-
-Eigen::Vector2d flow_normalised_to_pixel(const LensOptions& lens, const Eigen::Vector2d& xy) {
-  const double rho = xy.norm();
-  const double theta = std::atan(rho);
-  if (kannala_brandt(lens)) {
-    const double s = rho < 1e-12 ? 1.0 : kb_distort(lens, theta) / rho;
-    return Eigen::Vector2d(lens.cx_px + lens.fx_px * s * xy.x(),
-                           lens.cy_px + lens.fy_px * s * xy.y());
-  }
-  const double s = rho < 1e-12 ? lens.k_px_per_rad : lens.k_px_per_rad * theta / rho;
-  return Eigen::Vector2d(lens.cx_px + s * xy.x(), lens.cy_px + s * xy.y());
-}
-
-double flow_scale_px(const LensOptions& lens) {
-  return kannala_brandt(lens) ? 0.5 * (lens.fx_px + lens.fy_px) : lens.k_px_per_rad;
-}
-
-Eigen::Matrix3d flow_rotation_body_camera(const CameraMountOptions& mount) {
-  return CameraModel::rotation_body_camera(mount);  // the frames are defined once, by the model
-}
-
 // ---- (a) the source design's FOE -------------------------------------------------------------
 
 namespace {
@@ -134,9 +60,10 @@ double median(std::vector<double> values) {
 
 }  // namespace
 
-FoeEstimate foe_design(const std::vector<FlowVector>& vectors, const LensOptions& lens,
-                       cv::Size image_size, const FoeOptions& options) {
+FoeEstimate foe_design(const std::vector<FlowVector>& vectors, const CameraModel& camera,
+                       const FoeOptions& options) {
   FoeEstimate out;
+  const cv::Size image_size(camera.width_px(), camera.height_px());
   const int cell = std::max(1, options.design_cell_px);
   const int cols = (image_size.width + cell - 1) / cell;
   const int rows = (image_size.height + cell - 1) / cell;
@@ -215,7 +142,7 @@ FoeEstimate foe_design(const std::vector<FlowVector>& vectors, const LensOptions
   // 4–5. Threshold (adaptive: the fixed one of the source design needed tuning per video), invert.
   // A hover has only noise for flow; its "low" components would be anywhere.
   const double p90 = percentile(measured, 0.9);
-  if (!(p90 * flow_scale_px(lens) >= options.design_min_flow_px)) return out;
+  if (!(p90 * camera.scale_px() >= options.design_min_flow_px)) return out;
   const double threshold = options.design_threshold_ratio * p90;
   if (!(threshold > 0)) return out;
   cv::Mat low(rows, cols, CV_8U, cv::Scalar(0));
@@ -280,16 +207,15 @@ FoeEstimate foe_design(const std::vector<FlowVector>& vectors, const LensOptions
     for (int c = 0; c < cols; ++c) {
       if (labels.at<int>(r, c) != best) continue;
       const double u = c * cell + 0.5 * (cell - 1), v = r * cell + 0.5 * (cell - 1);
-      Eigen::Vector2d xy, xu0, xu1, xv0, xv1;
-      if (!flow_pixel_to_normalised(lens, u, v, M_PI, xy) ||
-          !flow_pixel_to_normalised(lens, u - half, v, M_PI, xu0) ||
-          !flow_pixel_to_normalised(lens, u + half, v, M_PI, xu1) ||
-          !flow_pixel_to_normalised(lens, u, v - half, M_PI, xv0) ||
-          !flow_pixel_to_normalised(lens, u, v + half, M_PI, xv1))
-        continue;
-      const Eigen::Vector2d du = xu1 - xu0, dv = xv1 - xv0;
+      const auto xy = camera.pixel_to_normalised(u, v, M_PI);
+      const auto xu0 = camera.pixel_to_normalised(u - half, v, M_PI);
+      const auto xu1 = camera.pixel_to_normalised(u + half, v, M_PI);
+      const auto xv0 = camera.pixel_to_normalised(u, v - half, M_PI);
+      const auto xv1 = camera.pixel_to_normalised(u, v + half, M_PI);
+      if (!xy || !xu0 || !xu1 || !xv0 || !xv1) continue;
+      const Eigen::Vector2d du = *xu1 - *xu0, dv = *xv1 - *xv0;
       const double w = std::abs(du.x() * dv.y() - du.y() * dv.x());
-      sum_xy += w * xy;
+      sum_xy += w * *xy;
       sum_w += w;
     }
   }
@@ -298,7 +224,7 @@ FoeEstimate foe_design(const std::vector<FlowVector>& vectors, const LensOptions
   out.circularity = best_circularity;
   if (!(sum_w > 0)) return out;
   out.xy = sum_xy / sum_w;
-  const Eigen::Vector2d px = flow_normalised_to_pixel(lens, out.xy);
+  const Eigen::Vector2d px = camera.normalised_to_pixel(out.xy);
   out.u_px = px.x();
   out.v_px = px.y();
   out.valid = true;
@@ -360,10 +286,10 @@ bool solve_lines(const std::vector<FoeLine>& lines, const std::vector<int>& idx,
 
 }  // namespace
 
-FoeEstimate foe_least_squares(const std::vector<FlowVector>& vectors, const LensOptions& lens,
+FoeEstimate foe_least_squares(const std::vector<FlowVector>& vectors, const CameraModel& camera,
                               const FoeOptions& options) {
   FoeEstimate out;
-  const double scale = flow_scale_px(lens);
+  const double scale = camera.scale_px();
   std::vector<FoeLine> lines;
   lines.reserve(vectors.size());
   for (const FlowVector& v : vectors) {
@@ -372,7 +298,7 @@ FoeEstimate foe_least_squares(const std::vector<FlowVector>& vectors, const Lens
     // In image pixels: the fisheye stretches normalised coordinates towards the rim, where a
     // tiny pixel jitter would otherwise pass for flow.
     const double len_px =
-        (flow_normalised_to_pixel(lens, v.x1) - flow_normalised_to_pixel(lens, v.x0)).norm();
+        (camera.normalised_to_pixel(v.x1) - camera.normalised_to_pixel(v.x0)).norm();
     if (len_px < options.lsq_min_flow_px || len <= 0) continue;
     FoeLine l;
     l.d = d;
@@ -428,7 +354,7 @@ FoeEstimate foe_least_squares(const std::vector<FlowVector>& vectors, const Lens
   out.xy = f;
   out.inliers = static_cast<int>(best.size());
   out.residual_px = std::sqrt(ss / static_cast<double>(best.size())) * scale;
-  const Eigen::Vector2d px = flow_normalised_to_pixel(lens, f);
+  const Eigen::Vector2d px = camera.normalised_to_pixel(f);
   out.u_px = px.x();
   out.v_px = px.y();
   // All lines nearly parallel (pure sideways motion) put the FOE at infinity: not valid.
@@ -442,10 +368,10 @@ FoeEstimate foe_least_squares(const std::vector<FlowVector>& vectors, const Lens
 
 DivergenceEstimate estimate_divergence(const std::vector<FlowVector>& vectors,
                                        const Eigen::Vector2d& foe_xy, double dt_s,
-                                       const LensOptions& lens, const FoeOptions& options) {
+                                       const CameraModel& camera, const FoeOptions& options) {
   DivergenceEstimate out;
   if (!(dt_s > 0)) return out;
-  const double scale = flow_scale_px(lens);
+  const double scale = camera.scale_px();
   const double min_r = options.divergence_min_radius_px / scale;
   std::vector<Eigen::Vector2d> rs, ds;
   std::vector<double> ratios;
@@ -484,11 +410,11 @@ DivergenceEstimate estimate_divergence(const std::vector<FlowVector>& vectors,
 
 GroundVelocity estimate_ground_velocity(const std::vector<FlowVector>& vectors, double dt_s,
                                         double height_m, double roll_rad, double pitch_rad,
-                                        const LensOptions& lens, const CameraMountOptions& mount) {
+                                        const CameraModel& camera) {
   GroundVelocity out;
   if (!(dt_s > 0) || !(height_m > 0)) return out;
-  const double scale = flow_scale_px(lens);
-  const Eigen::Matrix3d r_body_camera = flow_rotation_body_camera(mount);
+  const double scale = camera.scale_px();
+  const Eigen::Matrix3d& r_body_camera = camera.R_body_camera();
   const Eigen::Matrix3d r_ned_body = (Eigen::AngleAxisd(pitch_rad, Eigen::Vector3d::UnitY()) *
                                       Eigen::AngleAxisd(roll_rad, Eigen::Vector3d::UnitX()))
                                          .toRotationMatrix();

@@ -38,9 +38,8 @@ void describe(config::Schema& s, FlowOptions& o) {
 FlowTracker::FlowTracker(const FlowOptions& options, const LensOptions& lens,
                          const CameraMountOptions& mount)
     : options_(options),
-      lens_(lens),
-      mount_(mount),
-      r_camera_body_(flow_rotation_body_camera(mount).transpose()) {}
+      camera_(lens, mount, 0, 0),
+      r_camera_body_(camera_.R_body_camera().transpose()) {}
 
 void FlowTracker::reset() {
   prev_pyramid_.clear();
@@ -50,13 +49,13 @@ void FlowTracker::reset() {
 }
 
 void FlowTracker::build_usable_mask(cv::Size size) {
+  camera_ = CameraModel(camera_.lens(), camera_.mount(), size.width, size.height);
   usable_mask_ = cv::Mat(size, CV_8U, cv::Scalar(0));
   const int border = options_.window_px / 2 + 2;  // LK needs its window inside the image
   for (int v = border; v < size.height - border; ++v) {
     auto* row = usable_mask_.ptr<uchar>(v);
     for (int u = border; u < size.width - border; ++u) {
-      Eigen::Vector2d xy;
-      if (flow_pixel_to_normalised(lens_, u, v, options_.max_ray_angle_rad, xy)) row[u] = 255;
+      if (camera_.pixel_to_normalised(u, v, options_.max_ray_angle_rad)) row[u] = 255;
     }
   }
   usable_rect_ = cv::boundingRect(usable_mask_);
@@ -66,7 +65,8 @@ void FlowTracker::build_usable_mask(cv::Size size) {
 void FlowTracker::seed(const cv::Mat& grey, FlowResult& result) {
   const int max_points = options_.max_points;
   if (static_cast<int>(points_.size()) >= max_points) return;
-  cv::Mat free = usable_mask_.clone();
+  cv::Mat& free = free_;
+  usable_mask_.copyTo(free);  // into the kept buffer: fresh pages cost more than the copy
   const int spacing = options_.min_distance_px;
   for (const cv::Point2f& p : points_) cv::circle(free, p, spacing, cv::Scalar(0), cv::FILLED);
   const std::size_t before = points_.size();
@@ -103,11 +103,15 @@ FlowResult FlowTracker::track(const cv::Mat& grey_or_bgr, TimeUs t_us,
     reset();
     return result;
   }
+  // Buffers are kept across frames: allocating a frame's worth of fresh pages each time costs
+  // page faults that showed as a third of the tracker's time.
   cv::Mat grey;
   if (grey_or_bgr.channels() == 3) {
-    cv::cvtColor(grey_or_bgr, grey, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(grey_or_bgr, grey_, cv::COLOR_BGR2GRAY);
+    grey = grey_;
   } else if (grey_or_bgr.channels() == 4) {
-    cv::cvtColor(grey_or_bgr, grey, cv::COLOR_BGRA2GRAY);
+    cv::cvtColor(grey_or_bgr, grey_, cv::COLOR_BGRA2GRAY);
+    grey = grey_;
   } else {
     grey = grey_or_bgr;
   }
@@ -118,8 +122,14 @@ FlowResult FlowTracker::track(const cv::Mat& grey_or_bgr, TimeUs t_us,
   }
 
   const cv::Size window(options_.window_px, options_.window_px);
-  std::vector<cv::Mat> pyramid;
-  cv::buildOpticalFlowPyramid(grey, pyramid, window, options_.pyramid_levels, true);
+  std::vector<cv::Mat>& pyramid = pyramid_;
+  // Only the usable cone's bounding box: nothing outside it is ever tracked, and it is ~60 % of
+  // the frame at 60°. Tracking runs in its coordinates; points_ stay in the image's.
+  // Level 0 is copied (no reuse of the input): the input's buffer, grey_ included, is rewritten
+  // by the next frame while these levels serve as the previous ones.
+  cv::buildOpticalFlowPyramid(grey(usable_rect_), pyramid, window, options_.pyramid_levels, true,
+                              cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, false);
+  const cv::Point2f origin(static_cast<float>(usable_rect_.x), static_cast<float>(usable_rect_.y));
 
   const bool continuous = has_prev_ && t_us > prev_t_us_ &&
                           t_us - prev_t_us_ <= options_.max_interval_us && !points_.empty();
@@ -127,13 +137,17 @@ FlowResult FlowTracker::track(const cv::Mat& grey_or_bgr, TimeUs t_us,
   if (continuous) {
     result.dt_s = us_to_s(t_us - prev_t_us_);
     const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 10, 0.03);
-    std::vector<cv::Point2f> next, back = points_;
+    std::vector<cv::Point2f> local(points_.size()), next, back;
+    for (std::size_t i = 0; i < points_.size(); ++i) local[i] = points_[i] - origin;
+    back = local;
     std::vector<uchar> status, status_back;
     std::vector<float> error;
-    cv::calcOpticalFlowPyrLK(prev_pyramid_, pyramid, points_, next, status, error, window,
+    cv::calcOpticalFlowPyrLK(prev_pyramid_, pyramid, local, next, status, error, window,
                              options_.pyramid_levels, criteria);
     cv::calcOpticalFlowPyrLK(pyramid, prev_pyramid_, next, back, status_back, error, window,
                              options_.pyramid_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
+    for (cv::Point2f& p : next) p += origin;
+    for (cv::Point2f& p : back) p += origin;
 
     // The rotation over the interval, in the camera frame: a static point's ray turns by
     // exp(−[ω]× dt), so rotating the previous ray that way leaves only translational flow.
@@ -159,11 +173,14 @@ FlowResult FlowTracker::track(const cv::Mat& grey_or_bgr, TimeUs t_us,
       FlowVector f;
       f.p0_px = Eigen::Vector2d(p0.x, p0.y);
       f.p1_px = Eigen::Vector2d(p1.x, p1.y);
-      if (!inside || !flow_pixel_to_normalised(lens_, p0.x, p0.y, M_PI, f.x0) ||
-          !flow_pixel_to_normalised(lens_, p1.x, p1.y, M_PI, f.x1)) {
+      const auto x0 = inside ? camera_.pixel_to_normalised(p0.x, p0.y, M_PI) : std::nullopt;
+      const auto x1 = inside ? camera_.pixel_to_normalised(p1.x, p1.y, M_PI) : std::nullopt;
+      if (!x0 || !x1) {
         ++result.lost;
         continue;
       }
+      f.x0 = *x0;
+      f.x1 = *x1;
       if (rates) {
         const Eigen::Vector3d ray = derotate * Eigen::Vector3d(f.x0.x(), f.x0.y(), 1);
         if (!(ray.z() > 0.02)) {  // turned past 89°: no normalised coordinates
@@ -180,17 +197,17 @@ FlowResult FlowTracker::track(const cv::Mat& grey_or_bgr, TimeUs t_us,
     result.tracked = static_cast<int>(result.vectors.size());
 
     const FoeOptions& fo = options_.foe;
-    result.foe_design = foe_design(result.vectors, lens_, grey.size(), fo);
-    result.foe_lsq = foe_least_squares(result.vectors, lens_, fo);
+    result.foe_design = foe_design(result.vectors, camera_, fo);
+    result.foe_lsq = foe_least_squares(result.vectors, camera_, fo);
     const FoeEstimate* foe = result.foe_lsq.valid      ? &result.foe_lsq
                              : result.foe_design.valid ? &result.foe_design
                                                        : nullptr;
     if (foe)
-      result.divergence = estimate_divergence(result.vectors, foe->xy, result.dt_s, lens_, fo);
+      result.divergence = estimate_divergence(result.vectors, foe->xy, result.dt_s, camera_, fo);
   }
 
   seed(grey, result);
-  prev_pyramid_ = std::move(pyramid);
+  std::swap(prev_pyramid_, pyramid_);  // this frame's levels become the previous ones
   prev_t_us_ = t_us;
   has_prev_ = true;
   return result;

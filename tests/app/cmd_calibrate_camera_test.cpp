@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "support/test_support.hpp"
+#include "support/vision_test_support.hpp"
 #include "vtolpilot/app/config.hpp"
 #include "vtolpilot/vision/calibration.hpp"
 
@@ -28,17 +29,7 @@ CalibrateRun run(const std::vector<std::string>& args) {
 }
 
 LensOptions truth_lens() {
-  LensOptions lens;
-  lens.model = "kannala-brandt";
-  lens.fx_px = 205.0;
-  lens.fy_px = 204.0;
-  lens.cx_px = 317.5;
-  lens.cy_px = 243.0;
-  lens.k1 = 0.02;
-  lens.k2 = -0.008;
-  lens.k3 = 0.002;
-  lens.k4 = -0.0003;
-  return lens;
+  return test::kannala_brandt_lens();
 }
 
 // Writes `count` views of a 9x6 board (30 mm squares) seen through the truth lens, spread over

@@ -29,8 +29,8 @@ Eigen::Vector2d render_descent(const std::string& dir, int frames) {
     std::snprintf(name, sizeof name, "/%06d.png", i);
     cv::imwrite(dir + name, render_view(scene, lens, mount, pose));
   }
-  const Eigen::Vector3d v_camera = rotation_body_camera(mount).transpose() * v_ned;
-  return flow_normalised_to_pixel(lens, v_camera.head<2>() / v_camera.z());
+  const Eigen::Vector3d v_camera = CameraModel::rotation_body_camera(mount).transpose() * v_ned;
+  return CameraModel(lens, mount, 640, 480).normalised_to_pixel(v_camera.head<2>() / v_camera.z());
 }
 
 struct FlowRun {

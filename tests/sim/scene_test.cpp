@@ -7,6 +7,7 @@
 
 #include "support/test_support.hpp"
 #include "vtolpilot/sim/scene.hpp"
+#include "vtolpilot/vision/camera_model.hpp"
 
 namespace vtol {
 namespace {
@@ -55,13 +56,34 @@ TEST(Scene, OutsideTheFieldOfViewIsBlack) {
   EXPECT_EQ(img.at<cv::Vec3b>(0, 0), cv::Vec3b(0, 0, 0));  // corner: θ > 87.5°
 }
 
-TEST(Scene, RayHasUnitLengthUpToTheEdge) {
-  LensOptions lens;
-  Eigen::Vector3d ray;
-  ASSERT_TRUE(equidistant_ray(lens, 320 + 203 * 1.5, 240, ray));  // θ = 1.5 rad ≈ 86°
-  EXPECT_NEAR(ray.norm(), 1.0, 1e-12);
-  EXPECT_NEAR(std::acos(ray.z()), 1.5, 1e-12);
-  EXPECT_FALSE(equidistant_ray(lens, 320 + 203 * 1.6, 240, ray));  // beyond 87.5°
+TEST(Scene, KannalaBrandtLensRendersThroughTheModel) {
+  // GIVEN a calibrated-style lens with real distortion and the pad 1.5 m east of a vehicle at 3 m
+  LensOptions kb;
+  kb.model = "kannala-brandt";
+  kb.fx_px = 210;
+  kb.fy_px = 206;
+  kb.k1 = 0.04;
+  kb.k2 = -0.01;
+  SceneOptions scene;
+  scene.pad_ne_m = Eigen::Vector2d(0, 1.5);
+  VehiclePose pose;
+  pose.p_ned_m = Eigen::Vector3d(0, 0, -3);
+  // WHEN it is rendered with its truth
+  const RenderedFrame f = render_with_truth(scene, kb, CameraMountOptions{}, pose);
+  const GroundTruth eq = scene_truth(scene, LensOptions{}, CameraMountOptions{}, pose);
+  // THEN the truth is the model's projection of the pad centre, the pad's colour is there, and
+  // the distortion moved it away from where the equidistant lens puts it
+  const CameraModel model(kb, CameraMountOptions{}, 640, 480);
+  const Eigen::Vector3d centre_body(0.0, 1.5, 3.0);  // from the camera, body axes
+  const Eigen::Vector3d ray_camera(centre_body.y(), -centre_body.x(), centre_body.z());
+  const Eigen::Vector2d expected = *model.ray_to_pixel(ray_camera);
+  EXPECT_NEAR(f.truth.u_px, expected.x(), 1e-6);
+  EXPECT_NEAR(f.truth.v_px, expected.y(), 1e-6);
+  const cv::Vec3b at_centre = f.bgr.at<cv::Vec3b>(static_cast<int>(std::lround(f.truth.v_px)),
+                                                  static_cast<int>(std::lround(f.truth.u_px)));
+  EXPECT_GT(at_centre[2], 150);
+  EXPECT_LT(at_centre[1], 80);
+  EXPECT_GT(std::abs(f.truth.u_px - eq.u_px), 3.0);
 }
 
 TEST(Scene, TruthGivesCentreRadiusAndHeight) {

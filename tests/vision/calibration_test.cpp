@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 
 #include "support/test_support.hpp"
+#include "support/vision_test_support.hpp"
 #include "vtolpilot/app/config.hpp"
 
 namespace vtol {
@@ -13,20 +14,9 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-// A known fisheye with mild polynomial terms, fx ≠ fy and an off-centre principal point.
+// The known fisheye the images are rendered with.
 LensOptions truth_lens() {
-  LensOptions lens;
-  lens.model = "kannala-brandt";
-  lens.fx_px = 221.0;
-  lens.fy_px = 218.5;
-  lens.cx_px = 323.7;
-  lens.cy_px = 236.2;
-  lens.k1 = 0.035;
-  lens.k2 = -0.012;
-  lens.k3 = 0.004;
-  lens.k4 = -0.0007;
-  lens.fov_rad = 185 * kDeg;
-  return lens;
+  return test::kannala_brandt_lens(185);
 }
 
 struct BoardPose {

@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 #include <opencv2/calib3d.hpp>
 
+#include "support/vision_test_support.hpp"
+
 namespace vtol {
 namespace {
 
@@ -18,18 +20,7 @@ Eigen::Vector3d ray_at(double theta_rad, double phi_rad) {
 }
 
 LensOptions kb_lens() {
-  LensOptions lens;
-  lens.model = "kannala-brandt";
-  lens.fx_px = 221.0;
-  lens.fy_px = 218.5;
-  lens.cx_px = 323.7;
-  lens.cy_px = 236.2;
-  lens.k1 = 0.035;
-  lens.k2 = -0.012;
-  lens.k3 = 0.004;
-  lens.k4 = -0.0007;
-  lens.fov_rad = 190 * kDeg;
-  return lens;
+  return test::kannala_brandt_lens(190);
 }
 
 TEST(CameraModel, EquidistantKnownValues) {
@@ -122,6 +113,41 @@ TEST(CameraModel, NothingBeyondTheFieldOfView) {
   EXPECT_TRUE(model.in_image({-0.5, -0.5}));
   EXPECT_FALSE(model.in_image({639.5, 10}));
   EXPECT_FALSE(model.in_image({10, -0.6}));
+}
+
+TEST(CameraModel, NormalisedCoordinatesAreTheRaysTangentPlaneAndRoundTrip) {
+  // GIVEN both lens models
+  for (const LensOptions& lens : {LensOptions{}, kb_lens()}) {
+    const CameraModel model(lens, CameraMountOptions{}, 640, 480);
+    for (double u : {320.0, 100.0, 500.0, 333.3}) {
+      for (double v : {240.0, 40.0, 420.0, 251.7}) {
+        // WHEN a pixel goes to normalised coordinates and back
+        const auto xy = model.pixel_to_normalised(u, v, M_PI);
+        const auto ray = model.pixel_to_ray(u, v);
+        ASSERT_TRUE(xy && ray);
+        // THEN they are x/z, y/z of its ray, and the way back lands on the same pixel
+        EXPECT_NEAR(xy->x(), ray->x() / ray->z(), 1e-9);
+        EXPECT_NEAR(xy->y(), ray->y() / ray->z(), 1e-9);
+        const Eigen::Vector2d back = model.normalised_to_pixel(*xy);
+        EXPECT_NEAR(back.x(), u, 1e-6);
+        EXPECT_NEAR(back.y(), v, 1e-6);
+      }
+    }
+  }
+}
+
+TEST(CameraModel, NormalisedCoordinatesStopAtTheGivenAngleAndShortOfNinetyDegrees) {
+  const CameraModel model(LensOptions{}, CameraMountOptions{}, 640, 480);
+  EXPECT_TRUE(model.pixel_to_normalised(320 + 203 * 59 * kDeg, 240, 60 * kDeg));
+  EXPECT_FALSE(model.pixel_to_normalised(320 + 203 * 61 * kDeg, 240, 60 * kDeg));
+  // 89.5° is inside the 175° lens but has no usable tangent-plane coordinates
+  const CameraModel wide(kb_lens(), CameraMountOptions{}, 640, 480);
+  EXPECT_TRUE(wide.pixel_to_ray(323.7 + 221.0 * wide.distorted_theta(89.5 * kDeg), 236.2));
+  EXPECT_FALSE(
+      wide.pixel_to_normalised(323.7 + 221.0 * wide.distorted_theta(89.5 * kDeg), 236.2, M_PI));
+  // AND a far-off point (a sideways FOE) is extrapolated, not refused
+  const Eigen::Vector2d far = model.normalised_to_pixel({1e6, 0});
+  EXPECT_NEAR(far.x(), 320 + 203 * M_PI / 2, 1e-3);
 }
 
 TEST(CameraModel, KannalaBrandtStopsWhereItsPolynomialTurnsOver) {

@@ -1,5 +1,5 @@
 // FOE, divergence and ground velocity on synthetic flow fields with exact geometry, noise and
-// outliers; the interim lens mapping against the renderer's.
+// outliers.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -15,7 +15,12 @@ namespace {
 
 // A camera at height h over a frontal plane, moving with t_camera (m/s) for dt: the exact
 // projections of a grid of ground points, with pixel noise and a share of random outliers.
-std::vector<FlowVector> synthetic_field(const LensOptions& lens, const Eigen::Vector3d& t_camera,
+// The default lens and mount, the configuration's defaults.
+CameraModel default_camera() {
+  return CameraModel(LensOptions{}, CameraMountOptions{}, 640, 480);
+}
+
+std::vector<FlowVector> synthetic_field(const CameraModel& camera, const Eigen::Vector3d& t_camera,
                                         double height_m, double dt_s, double noise_px,
                                         double outlier_share, std::uint32_t seed) {
   std::mt19937 rng(seed);
@@ -25,70 +30,35 @@ std::vector<FlowVector> synthetic_field(const LensOptions& lens, const Eigen::Ve
   for (int v = 40; v < 440; v += 16) {
     for (int u = 120; u < 520; u += 16) {
       FlowVector f;
-      if (!flow_pixel_to_normalised(lens, u, v, 60 * M_PI / 180, f.x0)) continue;
+      const auto x0 = camera.pixel_to_normalised(u, v, 60 * M_PI / 180);
+      if (!x0) continue;
+      f.x0 = *x0;
       const Eigen::Vector3d p0(f.x0.x() * height_m, f.x0.y() * height_m, height_m);
       const Eigen::Vector3d p1 = p0 - t_camera * dt_s;
       f.x1 = p1.head<2>() / p1.z();
-      f.p0_px = flow_normalised_to_pixel(lens, f.x0);
-      f.p1_px = flow_normalised_to_pixel(lens, f.x1) + Eigen::Vector2d(noise(rng), noise(rng));
+      f.p0_px = camera.normalised_to_pixel(f.x0);
+      f.p1_px = camera.normalised_to_pixel(f.x1) + Eigen::Vector2d(noise(rng), noise(rng));
       if (unit(rng) < outlier_share)
         f.p1_px += Eigen::Vector2d(8 * unit(rng) - 4, 8 * unit(rng) - 4);
-      EXPECT_TRUE(flow_pixel_to_normalised(lens, f.p1_px.x(), f.p1_px.y(), M_PI, f.x1));
+      const auto x1 = camera.pixel_to_normalised(f.p1_px.x(), f.p1_px.y(), M_PI);
+      EXPECT_TRUE(x1.has_value());
+      if (x1) f.x1 = *x1;
       out.push_back(f);
     }
   }
   return out;
 }
 
-TEST(LensMapping, EquidistantAgreesWithTheRendererAndRoundTrips) {
-  // GIVEN the default lens  WHEN pixels are mapped to normalised coordinates and back
-  const LensOptions lens;
-  for (double u : {320.0, 100.0, 500.0, 333.3}) {
-    for (double v : {240.0, 40.0, 420.0, 251.7}) {
-      Eigen::Vector2d xy;
-      Eigen::Vector3d ray;
-      ASSERT_TRUE(flow_pixel_to_normalised(lens, u, v, M_PI, xy));
-      ASSERT_TRUE(equidistant_ray(lens, u, v, ray));
-      // THEN they are the renderer's rays, and the way back lands on the same pixel
-      EXPECT_NEAR(xy.x(), ray.x() / ray.z(), 1e-9);
-      EXPECT_NEAR(xy.y(), ray.y() / ray.z(), 1e-9);
-      const Eigen::Vector2d back = flow_normalised_to_pixel(lens, xy);
-      EXPECT_NEAR(back.x(), u, 1e-9);
-      EXPECT_NEAR(back.y(), v, 1e-9);
-    }
-  }
-  Eigen::Vector2d xy;
-  EXPECT_FALSE(flow_pixel_to_normalised(lens, 320 + 203 * 1.2, 240, 60 * M_PI / 180, xy));
-}
-
-TEST(LensMapping, KannalaBrandtRoundTrips) {
-  LensOptions lens;
-  lens.model = "kannala-brandt";
-  lens.fx_px = 210;
-  lens.fy_px = 205;
-  lens.k1 = -0.02;
-  lens.k2 = 0.004;
-  for (double u : {320.0, 150.0, 480.0}) {
-    for (double v : {240.0, 90.0, 400.0}) {
-      Eigen::Vector2d xy;
-      ASSERT_TRUE(flow_pixel_to_normalised(lens, u, v, M_PI, xy));
-      const Eigen::Vector2d back = flow_normalised_to_pixel(lens, xy);
-      EXPECT_NEAR(back.x(), u, 1e-6);
-      EXPECT_NEAR(back.y(), v, 1e-6);
-    }
-  }
-}
-
 TEST(Foe, BothMethodsFindTheFocusOfANoisyFieldWithOutliers) {
   // GIVEN a descent at 0.5 m/s with drift from 3 m at 20 Hz, 0.1 px noise and 15 % outliers
-  const LensOptions lens;
+  const CameraModel camera = default_camera();
   const FoeOptions options;
   const Eigen::Vector3d t(0.08, -0.05, 0.5);
-  const std::vector<FlowVector> field = synthetic_field(lens, t, 3.0, 0.05, 0.1, 0.15, 7);
-  const Eigen::Vector2d truth = flow_normalised_to_pixel(lens, t.head<2>() / t.z());
+  const std::vector<FlowVector> field = synthetic_field(camera, t, 3.0, 0.05, 0.1, 0.15, 7);
+  const Eigen::Vector2d truth = camera.normalised_to_pixel(t.head<2>() / t.z());
   // WHEN the FOE is estimated both ways
-  const FoeEstimate lsq = foe_least_squares(field, lens, options);
-  const FoeEstimate design = foe_design(field, lens, cv::Size(640, 480), options);
+  const FoeEstimate lsq = foe_least_squares(field, camera, options);
+  const FoeEstimate design = foe_design(field, camera, options);
   const double lsq_err = (Eigen::Vector2d(lsq.u_px, lsq.v_px) - truth).norm();
   const double design_err = (Eigen::Vector2d(design.u_px, design.v_px) - truth).norm();
   std::printf(
@@ -106,11 +76,11 @@ TEST(Foe, BothMethodsFindTheFocusOfANoisyFieldWithOutliers) {
 
 TEST(Foe, SidewaysMotionHasNoLeastSquaresFocus) {
   // GIVEN a purely sideways motion: all flow vectors parallel
-  const LensOptions lens;
+  const CameraModel camera = default_camera();
   const std::vector<FlowVector> field =
-      synthetic_field(lens, Eigen::Vector3d(0.5, 0.2, 0), 3.0, 0.05, 0.05, 0, 3);
+      synthetic_field(camera, Eigen::Vector3d(0.5, 0.2, 0), 3.0, 0.05, 0.05, 0, 3);
   // WHEN / THEN the least-squares FOE is not valid (it is at infinity)
-  const FoeEstimate lsq = foe_least_squares(field, lens, FoeOptions{});
+  const FoeEstimate lsq = foe_least_squares(field, camera, FoeOptions{});
   std::printf("sideways: lsq valid %d at (%.0f, %.0f), %d inliers\n", lsq.valid, lsq.u_px, lsq.v_px,
               lsq.inliers);
   EXPECT_FALSE(lsq.valid);
@@ -118,12 +88,12 @@ TEST(Foe, SidewaysMotionHasNoLeastSquaresFocus) {
 
 TEST(Foe, TooLittleFlowIsNotValid) {
   // GIVEN a hover: flow is noise only
-  const LensOptions lens;
+  const CameraModel camera = default_camera();
   const std::vector<FlowVector> field =
-      synthetic_field(lens, Eigen::Vector3d(0, 0, 0), 3.0, 0.05, 0.03, 0, 5);
+      synthetic_field(camera, Eigen::Vector3d(0, 0, 0), 3.0, 0.05, 0.03, 0, 5);
   // WHEN / THEN neither method claims a focus
-  const FoeEstimate lsq = foe_least_squares(field, lens, FoeOptions{});
-  const FoeEstimate design = foe_design(field, lens, cv::Size(640, 480), FoeOptions{});
+  const FoeEstimate lsq = foe_least_squares(field, camera, FoeOptions{});
+  const FoeEstimate design = foe_design(field, camera, FoeOptions{});
   std::printf("hover: lsq valid %d, %d/%d inliers; design valid %d\n", lsq.valid, lsq.inliers,
               lsq.candidates, design.valid);
   EXPECT_FALSE(lsq.valid);
@@ -132,13 +102,13 @@ TEST(Foe, TooLittleFlowIsNotValid) {
 
 TEST(Divergence, TimeToContactOfAFrontalPlane) {
   // GIVEN 0.8 m/s towards a plane 2.4 m away, at 30 Hz, noise 0.05 px and 10 % outliers
-  const LensOptions lens;
+  const CameraModel camera = default_camera();
   const Eigen::Vector3d t(0.05, 0.02, 0.8);
   const double dt = 1.0 / 30;
-  const std::vector<FlowVector> field = synthetic_field(lens, t, 2.4, dt, 0.05, 0.1, 11);
+  const std::vector<FlowVector> field = synthetic_field(camera, t, 2.4, dt, 0.05, 0.1, 11);
   // WHEN the divergence is fitted about the true FOE
   const DivergenceEstimate d =
-      estimate_divergence(field, t.head<2>() / t.z(), dt, lens, FoeOptions{});
+      estimate_divergence(field, t.head<2>() / t.z(), dt, camera, FoeOptions{});
   // THEN τ is the time to reach the plane at the current frame: (2.4 − 0.8·dt) / 0.8
   const double truth = (2.4 - 0.8 * dt) / 0.8;
   std::printf("divergence %.4f /s, tau %.3f s (truth %.3f), %d inliers\n", d.divergence_per_s,
@@ -150,14 +120,13 @@ TEST(Divergence, TimeToContactOfAFrontalPlane) {
 
 TEST(GroundVelocity, RecoversTheCameraVelocityOfAnExactField) {
   // GIVEN the exact field of a camera moving (0.3, −0.4, 0.2) m/s at 2 m, level, default mount
-  const LensOptions lens;
-  const CameraMountOptions mount;
+  const CameraModel camera = default_camera();
   const Eigen::Vector3d t_camera(0.3, -0.4, 0.2);
   const double dt = 0.05, h0 = 2.0;
-  const std::vector<FlowVector> field = synthetic_field(lens, t_camera, h0, dt, 0, 0, 1);
+  const std::vector<FlowVector> field = synthetic_field(camera, t_camera, h0, dt, 0, 0, 1);
   // WHEN estimated with the current height
   const GroundVelocity v =
-      estimate_ground_velocity(field, dt, h0 - t_camera.z() * dt, 0, 0, lens, mount);
+      estimate_ground_velocity(field, dt, h0 - t_camera.z() * dt, 0, 0, camera);
   // THEN it is the camera velocity in the body frame (camera x = body y, camera y = −body x)
   ASSERT_TRUE(v.valid);
   EXPECT_NEAR(v.v_body_m_s.x(), 0.4, 1e-6);

@@ -27,11 +27,14 @@ struct Truth {
 Truth truth_for(const LensOptions& lens, const CameraMountOptions& mount, const VehiclePose& pose,
                 const Eigen::Vector3d& v_ned_m_s) {
   Truth t;
-  const Eigen::Matrix3d r_nb = rotation_ned_body(pose.roll_rad, pose.pitch_rad, pose.yaw_rad);
-  const Eigen::Vector3d v_camera = (r_nb * rotation_body_camera(mount)).transpose() * v_ned_m_s;
+  const Eigen::Matrix3d r_nb =
+      CameraModel::rotation_ned_body(pose.roll_rad, pose.pitch_rad, pose.yaw_rad);
+  const Eigen::Vector3d v_camera =
+      (r_nb * CameraModel::rotation_body_camera(mount)).transpose() * v_ned_m_s;
   if (v_camera.z() > 1e-9) {
     t.foe_visible = true;
-    t.foe_px = flow_normalised_to_pixel(lens, v_camera.head<2>() / v_camera.z());
+    t.foe_px =
+        CameraModel(lens, mount, 640, 480).normalised_to_pixel(v_camera.head<2>() / v_camera.z());
   }
   t.height_m = -pose.p_ned_m.z();
   t.tau_s = v_ned_m_s.z() > 0 ? t.height_m / v_ned_m_s.z() : 0;
@@ -138,7 +141,7 @@ TEST(FlowTracker, PureRotationGivesNearZeroDerotatedFlow) {
   const LensOptions lens;
   const CameraMountOptions mount;
   const Eigen::Vector3d w_body(0.3, -0.25, 0.5);  // rad/s
-  const Eigen::Matrix3d r0 = rotation_ned_body(0.02, -0.03, 0.3);
+  const Eigen::Matrix3d r0 = CameraModel::rotation_ned_body(0.02, -0.03, 0.3);
   FlowTracker with_rates(FlowOptions{}, lens, mount);
   FlowTracker without(FlowOptions{}, lens, mount);
   std::vector<double> derotated_px, raw_px;
@@ -192,7 +195,7 @@ TEST(FlowTracker, GroundVelocityOfALateralTranslation) {
     if (!r.has_flow) continue;
     // WHEN the velocity is estimated from the flow, the height and the attitude
     const GroundVelocity v = estimate_ground_velocity(r.vectors, r.dt_s, 3.0, pose.roll_rad,
-                                                      pose.pitch_rad, lens, mount);
+                                                      pose.pitch_rad, tracker.camera());
     const Truth truth = truth_for(lens, mount, pose, v_ned);
     ASSERT_TRUE(v.valid);
     err_m_s.push_back((v.v_body_m_s - truth.v_body_m_s).norm());

@@ -24,8 +24,8 @@ PadDetector make_detector(const DetectorOptions& options = DetectorOptions{}) {
 
 Eigen::Vector3d down_in_camera(const VehiclePose& pose) {
   const Eigen::Matrix3d R_ned_camera =
-      rotation_ned_body(pose.roll_rad, pose.pitch_rad, pose.yaw_rad) *
-      rotation_body_camera(CameraMountOptions{});
+      CameraModel::rotation_ned_body(pose.roll_rad, pose.pitch_rad, pose.yaw_rad) *
+      CameraModel::rotation_body_camera(CameraMountOptions{});
   return R_ned_camera.transpose() * Eigen::Vector3d::UnitZ();
 }
 

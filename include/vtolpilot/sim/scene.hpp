@@ -89,17 +89,6 @@ struct RenderedFrame {
   GroundTruth truth;
 };
 
-// Rotation taking body-frame vectors into NED (Z-Y-X yaw, pitch, roll).
-Eigen::Matrix3d rotation_ned_body(double roll_rad, double pitch_rad, double yaw_rad);
-// Rotation taking camera-frame vectors into the body frame, mount angles included.
-Eigen::Matrix3d rotation_body_camera(const CameraMountOptions& mount);
-
-// Unit ray in the camera frame for pixel (u, v) under the equidistant model r = k·θ, without
-// tan(θ), valid to the edge of the field of view; false beyond it. Pixel centres sit at
-// integer coordinates (the OpenCV convention).
-bool equidistant_ray(const LensOptions& lens, double u_px, double v_px,
-                     Eigen::Vector3d& ray_camera);
-
 // The BGR image the camera sees. Pixels outside the field of view are black.
 cv::Mat render_view(const SceneOptions& scene, const LensOptions& lens,
                     const CameraMountOptions& mount, const VehiclePose& pose);

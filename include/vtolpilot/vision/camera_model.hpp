@@ -33,6 +33,15 @@ class CameraModel {
   // Pixel of a camera-frame direction (any length > 0); nullopt beyond the field of view.
   std::optional<Eigen::Vector2d> ray_to_pixel(const Eigen::Vector3d& ray_camera) const;
 
+  // Normalised coordinates (x/z, y/z) of the ray through a pixel, as the flow code uses them;
+  // nullopt when the ray is more than max_theta_rad off the axis (or beyond the field of view,
+  // or at 90° where they do not exist).
+  std::optional<Eigen::Vector2d> pixel_to_normalised(double u_px, double v_px,
+                                                     double max_theta_rad) const;
+  // Pixel of normalised coordinates. Defined for any finite (x, y): a point beyond the field of
+  // view (a far-off focus of expansion) is extrapolated along the model, not refused.
+  Eigen::Vector2d normalised_to_pixel(const Eigen::Vector2d& xy) const;
+
   // The direction is within the field of view (θ ≤ max_theta_rad()).
   bool in_fov(const Eigen::Vector3d& ray_camera) const;
   // The pixel lies on the sensor: [-0.5, width - 0.5) × [-0.5, height - 0.5).
@@ -57,6 +66,8 @@ class CameraModel {
   // Focal lengths in use (k, k for the equidistant model).
   double fx_px() const { return fx_px_; }
   double fy_px() const { return fy_px_; }
+  // Pixels per normalised unit (or radian) near the optical axis: the mean focal length.
+  double scale_px() const { return 0.5 * (fx_px_ + fy_px_); }
 
   // Rotation taking body-frame vectors into NED (Z-Y-X: yaw, then pitch, then roll).
   static Eigen::Matrix3d rotation_ned_body(double roll_rad, double pitch_rad, double yaw_rad);

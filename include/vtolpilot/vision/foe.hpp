@@ -12,7 +12,7 @@
 #include <opencv2/core/types.hpp>
 
 #include "vtolpilot/config/schema.hpp"
-#include "vtolpilot/vision/camera_options.hpp"
+#include "vtolpilot/vision/camera_model.hpp"
 
 namespace vtol {
 
@@ -73,39 +73,27 @@ struct GroundVelocity {
   double residual_px = 0;  // RMS flow residual of the inliers
 };
 
-// Lens mapping used by the flow code. Interim: vision/camera_model.hpp (another part of the
-// issue) will own this; until it lands these implement the equidistant r = k·θ model and the
-// Kannala–Brandt polynomial from LensOptions directly. Both reject rays beyond max_angle_rad
-// off the optical axis (normalised coordinates do not exist at or beyond 90°).
-bool flow_pixel_to_normalised(const LensOptions& lens, double u_px, double v_px,
-                              double max_angle_rad, Eigen::Vector2d& xy);
-Eigen::Vector2d flow_normalised_to_pixel(const LensOptions& lens, const Eigen::Vector2d& xy);
-// Pixels per normalised unit near the optical axis (k, or the mean focal length).
-double flow_scale_px(const LensOptions& lens);
-// R_body_camera of the mount (default: camera x = body y, camera y = −body x, z = z).
-Eigen::Matrix3d flow_rotation_body_camera(const CameraMountOptions& mount);
-
 // (a) Down-sample |flow| to cells, threshold it, invert, label the low-flow components, drop the
 // unreliable ones (area, solidity, circularity) and return the centroid of the largest.
-FoeEstimate foe_design(const std::vector<FlowVector>& vectors, const LensOptions& lens,
-                       cv::Size image_size, const FoeOptions& options);
+FoeEstimate foe_design(const std::vector<FlowVector>& vectors, const CameraModel& camera,
+                       const FoeOptions& options);
 
 // (b) Each vector gives the line v·x_f − u·y_f = v·x − u·y through the FOE; 2-point RANSAC with a
 // fixed seed (deterministic), then least squares on the inliers, rows reweighted so that each
 // residual is the vector's flow across the ray from the FOE (what tracking noise moves).
-FoeEstimate foe_least_squares(const std::vector<FlowVector>& vectors, const LensOptions& lens,
+FoeEstimate foe_least_squares(const std::vector<FlowVector>& vectors, const CameraModel& camera,
                               const FoeOptions& options);
 
 // Divergence from the radial flow about the FOE: flow ≈ a·(x0 − foe), divergence = 2a/dt.
 DivergenceEstimate estimate_divergence(const std::vector<FlowVector>& vectors,
                                        const Eigen::Vector2d& foe_xy, double dt_s,
-                                       const LensOptions& lens, const FoeOptions& options);
+                                       const CameraModel& camera, const FoeOptions& options);
 
 // Velocity over a flat ground from derotated flow: (x1 − x0)·Z1 = (x0·Tz − Txy)·dt with the depth
 // Z1 of each point from the camera height above the ground and the attitude (roll, pitch; level
 // if unknown). Robust linear least squares (two passes with residual rejection).
 GroundVelocity estimate_ground_velocity(const std::vector<FlowVector>& vectors, double dt_s,
                                         double height_m, double roll_rad, double pitch_rad,
-                                        const LensOptions& lens, const CameraMountOptions& mount);
+                                        const CameraModel& camera);
 
 }  // namespace vtol

@@ -29,7 +29,7 @@ struct FlowOptions {
   int min_distance_px = 10;  // between seeds (grid and corners); minDistance of Shi–Tomasi
   double corner_quality = 0.01;
   double reseed_fraction = 0.7;  // look for corners only when fewer points than this × max
-  int window_px = 15;            // LK window (odd)
+  int window_px = 11;            // LK window (odd)
   int pyramid_levels = 3;
   double fb_max_px = 0.5;  // forward–backward disagreement that drops a point
   double max_ray_angle_rad = 60.0 * 3.14159265358979323846 / 180.0;  // usable cone
@@ -63,18 +63,21 @@ class FlowTracker {
 
   const std::vector<cv::Point2f>& points() const { return points_; }
   const FlowOptions& options() const { return options_; }
+  const CameraModel& camera() const { return camera_; }
 
  private:
   void seed(const cv::Mat& grey, FlowResult& result);
   void build_usable_mask(cv::Size size);
 
   FlowOptions options_;
-  LensOptions lens_;
-  CameraMountOptions mount_;
+  CameraModel camera_;  // sized to the frames on the first one
   Eigen::Matrix3d r_camera_body_;
   cv::Mat usable_mask_;   // 255 where a point may live: inside the cone and away from the border
   cv::Rect usable_rect_;  // its bounding box
   std::vector<cv::Mat> prev_pyramid_;
+  std::vector<cv::Mat> pyramid_;  // buffers reused from frame to frame
+  cv::Mat grey_;
+  cv::Mat free_;
   std::vector<cv::Point2f> points_;  // in the previous frame
   TimeUs prev_t_us_ = 0;
   bool has_prev_ = false;
