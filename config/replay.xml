@@ -10,4 +10,7 @@
           epoch_offset="1767225500s"/>
   <status_light type="memory"/>
   <loop clock="replay"/>
+  <!-- Lossless frames, so that a replay of a recording made with this file sees the same
+       pixels and decides exactly the same (the default JPEG is cheaper on the board). -->
+  <record frames="png"/>
 </vtolpilot>

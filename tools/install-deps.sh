@@ -16,6 +16,8 @@ packages=(
   libopencv-dev libeigen3-dev libtinyxml2-dev libserial-dev libi2c-dev libsystemd-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev socat
+  # aerial photographs (aero1.jpg, aero3.jpg) used as ground texture by the vision tests
+  opencv-doc
   # systemd-analyze for the unit checks in tests/deploy
   systemd
   # MAVLink interop tests (node-mavlink from npm)

@@ -11,3 +11,5 @@ build/synth-flight --out build/synth
 rm -rf tests/data/flights/sample
 build/vtolpilot record --config config/sim.xml --out tests/data/flights/sample
 du -sh tests/data/flights/sample
+# The replay of the new sample is the regression test's golden file.
+tools/update-golden.sh

@@ -20,6 +20,7 @@
 #include "vtolpilot/record/adc_writer.hpp"
 #include "vtolpilot/record/frame_writer.hpp"
 #include "vtolpilot/sim/scene.hpp"
+#include "vtolpilot/vision/camera_model.hpp"
 
 namespace {
 
@@ -101,6 +102,18 @@ int main(int argc, char** argv) {
     att.roll_rad = static_cast<float>(pose.roll_rad);
     att.pitch_rad = static_cast<float>(pose.pitch_rad);
     att.yaw_rad = static_cast<float>(pose.yaw_rad);
+    // Body rates as a gyro measures them: ω× = Rᵀ·dR/dt, by central difference.
+    const double h_s = 1e-4;
+    auto rotation = [&script](double t_s) {
+      const vtol::VehiclePose p = pose_at(script, t_s);
+      return vtol::CameraModel::rotation_ned_body(p.roll_rad, p.pitch_rad, p.yaw_rad);
+    };
+    const double t_s = vtol::us_to_s(t - kStartUs);
+    const Eigen::Matrix3d w_hat =
+        rotation(t_s).transpose() * (rotation(t_s + h_s) - rotation(t_s - h_s)) / (2 * h_s);
+    att.rollspeed_rad_s = static_cast<float>(w_hat(2, 1));
+    att.pitchspeed_rad_s = static_cast<float>(w_hat(0, 2));
+    att.yawspeed_rad_s = static_cast<float>(w_hat(1, 0));
     if (!tlog->write(t + kEpochOffsetUs,
                      fc.encode(vtol::mavlink::kMsgIdAttitude, vtol::mavlink::pack(att)))) {
       return fail("tlog write failed");

@@ -16,10 +16,10 @@ echo "== build (ASan + UBSan)"
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DVTOL_WERROR=ON -DVTOL_SANITIZE=ON -DVTOL_BUILD_BENCH=OFF
 cmake --build build-asan -j"$jobs"
 echo "== ctest (sanitizers)"
-# The two statistical vision sets (hundreds of rendered frames each) run in the Release pass
-# above; under the sanitizers they would take minutes of rendering and exercise no code path
-# the other vision tests do not.
+# The statistical vision sets (hundreds of rendered frames each) run in the Release pass above;
+# under the sanitizers they would take minutes of rendering and exercise no code path the other
+# vision tests do not.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-asan --output-on-failure -j"$jobs" \
-  -E '^vision\.(PadDetector\.QualityOnGeneratedFramesMeetsTheTargets|FlowTracker\.DescentsFocusOfExpansionAndTimeToContact)$'
+  -E '^vision\.(PadDetector\.QualityOnGeneratedFramesMeetsTheTargets|FlowTracker\.DescentsFocusOfExpansionAndTimeToContact|OpencvDocAerialPhotos/PhotoGround\.PadIsDetectedAndNothingElseIs/.*)$'
 

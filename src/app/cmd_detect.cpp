@@ -15,6 +15,7 @@
 #include "vtolpilot/app/frame_source.hpp"
 #include "vtolpilot/core/json.hpp"
 #include "vtolpilot/vision/pad_detector.hpp"
+#include "vtolpilot/vision/vision_json.hpp"
 
 namespace vtol {
 
@@ -131,13 +132,9 @@ int cmd_detect(const std::vector<std::string>& argv, std::ostream& out, std::ost
     const double ms = static_cast<double>(clock.now_us() - start_us) * 1e-3;
     if (json) {
       JsonObject o;
-      o.field("frame", static_cast<std::uint64_t>(n)).field("file", file).field("found", d.found);
-      if (d.found) {
-        o.field("u", d.u_px).field("v", d.v_px).field("r", d.r_px);
-      } else {
-        o.null_field("u").null_field("v").null_field("r");
-      }
-      o.field("confidence", d.confidence).field("tracked", d.tracked).field("ms", ms);
+      o.field("frame", static_cast<std::uint64_t>(n)).field("file", file);
+      add_pad_fields(o, d);
+      o.field("ms", ms);
       out << o.str() << "\n";
     } else {
       char line[256];

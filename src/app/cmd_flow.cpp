@@ -12,6 +12,7 @@
 #include "vtolpilot/app/frame_source.hpp"
 #include "vtolpilot/core/json.hpp"
 #include "vtolpilot/vision/optical_flow.hpp"
+#include "vtolpilot/vision/vision_json.hpp"
 
 namespace vtol {
 
@@ -37,18 +38,6 @@ namespace {
 int flow_usage_error(std::ostream& err, const std::string& message) {
   err << "vtolpilot flow: " << message << " (see 'vtolpilot flow --help')\n";
   return kExitUsage;
-}
-
-JsonObject foe_json(const FoeEstimate& foe, bool with_inliers) {
-  JsonObject o;
-  o.field("valid", foe.valid);
-  if (foe.valid) {
-    o.field("u", foe.u_px).field("v", foe.v_px);
-  } else {
-    o.null_field("u").null_field("v");
-  }
-  if (with_inliers) o.field("inliers", foe.inliers);
-  return o;
 }
 
 void annotate(cv::Mat& image, const FlowResult& r) {
@@ -126,14 +115,7 @@ int cmd_flow(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     if (json) {
       JsonObject o;
       o.field("frame", static_cast<std::uint64_t>(frame)).field("file", file).field("t_us", t_us);
-      o.field("tracked", r.tracked);
-      o.field("foe_design", foe_json(r.foe_design, false));
-      o.field("foe_lsq", foe_json(r.foe_lsq, true));
-      if (r.divergence.valid) {
-        o.field("divergence", r.divergence.divergence_per_s).field("tau_s", r.divergence.tau_s);
-      } else {
-        o.null_field("divergence").null_field("tau_s");
-      }
+      add_flow_fields(o, r);
       o.field("ms", ms);
       out << o.str() << "\n";
     } else {

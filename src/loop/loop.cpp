@@ -32,6 +32,12 @@ Loop::Loop(const Config& config, LoopDevices devices, LoopTime time, LoopService
       fc_link_(config.mavlink) {
   // One tick per frame: the budget is the camera period.
   summary_.timing.budget_us = s_to_us(1.0 / config_.camera.rate_hz);
+  Expected<Perception> perception = Perception::create(config_);
+  if (perception) {
+    perception_.emplace(std::move(perception).value());
+  } else {
+    vision_failure_ = perception.error().message;
+  }
 }
 
 void Loop::log(const std::string& line) const {
@@ -53,6 +59,13 @@ void Loop::start() {
           (open_failure_.empty() ? "" : "; ") + device->name() + ": " + status.error().message;
       log("open " + device->name() + " failed: " + status.error().message);
     }
+  }
+  if (!perception_) {
+    // Without its eyes the autopilot must never engage: the same fault as a dead device.
+    opened_ = false;
+    open_failure_ +=
+        (open_failure_.empty() ? "" : "; ") + std::string("vision: ") + vision_failure_;
+    log("vision stage failed: " + vision_failure_);
   }
   services_.notifier.ready();
   services_.notifier.status(opened_ ? "initialising" : "fault: " + open_failure_);
@@ -133,10 +146,31 @@ bool Loop::tick() {
     if (services_.recorder != nullptr) (void)services_.recorder->link_frame(now_us, f.raw);
     fc_link_.on_frame(f, now_us);
   }
-  const TimeUs t_decide = prof.now_us();
-  timing.at(Stage::kLinkRx).add(t_decide - t_rx);
+  const TimeUs t_vision = prof.now_us();
+  timing.at(Stage::kLinkRx).add(t_vision - t_rx);
 
-  // 4. Decide.
+  // 4. What the frame shows, at its capture time. The attitude is the latest the flight
+  // controller sent while its link is alive (issue 4 interpolates it at the capture time).
+  std::optional<PerceptionOutput> seen;
+  if (frame && perception_) {
+    PerceptionInput pin;
+    pin.t_capture_us = frame->t_capture_us;
+    // A stale reading is no height: only while the ADC is healthy.
+    if (devices_.adc.health().status(now_us) == DeviceStatus::kOk)
+      pin.height_m = camera_height_hint_m(config_.sonars, last_sonar_, config_.mount);
+    if (fc_link_.attitude() && fc_link_.alive(now_us)) {
+      const mavlink::Attitude& a = *fc_link_.attitude();
+      pin.attitude =
+          VehicleAttitude{a.roll_rad, a.pitch_rad, a.yaw_rad,
+                          BodyRates{a.rollspeed_rad_s, a.pitchspeed_rad_s, a.yawspeed_rad_s}};
+    }
+    seen = perception_->step(frame->image, pin);
+  }
+  const bool frame_size_ok = !seen || seen->frame_size_ok;
+  const TimeUs t_decide = prof.now_us();
+  timing.at(Stage::kVision).add(t_decide - t_vision);
+
+  // 5. Decide.
   SupervisorInput in;
   in.now_us = now_us;
   in.devices_opened = opened_;
@@ -148,6 +182,16 @@ bool Loop::tick() {
   const SupervisorOutput decision = supervisor_.step(in);
   std::vector<std::string> events;
   if (decision.changed) events.push_back(std::string("state ") + to_string(decision.state));
+  if (frame_size_ok != frame_size_was_ok_) {
+    events.push_back(frame_size_ok
+                         ? "frames of the configured size again"
+                         : "frame " + std::to_string(frame->image.cols) + "x" +
+                               std::to_string(frame->image.rows) + " is not the configured " +
+                               std::to_string(config_.camera.width_px) + "x" +
+                               std::to_string(config_.camera.height_px) +
+                               " 8-bit BGR: vision skipped");
+    frame_size_was_ok_ = frame_size_ok;
+  }
   if (in.fc_link_alive != link_was_alive_) {
     events.push_back(in.fc_link_alive ? "link up" : "link lost");
     link_was_alive_ = in.fc_link_alive;
@@ -161,14 +205,14 @@ bool Loop::tick() {
   const TimeUs t_tx = prof.now_us();
   timing.at(Stage::kDecide).add(t_tx - t_decide);
 
-  // 5. Tell the flight controller; show the state.
+  // 6. Tell the flight controller; show the state.
   for (const std::vector<std::uint8_t>& out : fc_link_.poll(now_us, decision.mav_state))
     send(now_us, out);
   (void)devices_.light.show(decision.light, now_us);
   const TimeUs t_record = prof.now_us();
   timing.at(Stage::kLinkTx).add(t_record - t_tx);
 
-  // 6. The decision line for this tick.
+  // 7. The decision line for this tick.
   JsonObject line;
   line.field("tick", summary_.ticks).field("t_us", now_us);
   if (frame) {
@@ -205,6 +249,10 @@ bool Loop::tick() {
                             .field("t_us", last_adc_->t_us)
                             .field("range_m", ranges)
                             .field("status", statuses));
+  }
+  if (seen && seen->frame_size_ok) {
+    line.field("pad", pad_json(seen->pad));
+    line.field("flow", flow_json(seen->flow));
   }
   if (!events.empty()) line.field("events", events);
 

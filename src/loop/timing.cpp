@@ -16,6 +16,8 @@ const char* to_string(Stage stage) {
       return "adc";
     case Stage::kLinkRx:
       return "link_rx";
+    case Stage::kVision:
+      return "vision";
     case Stage::kDecide:
       return "decide";
     case Stage::kLinkTx:

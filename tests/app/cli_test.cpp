@@ -125,17 +125,18 @@ TEST(Replay, IsDeterministic) {
   EXPECT_EQ(ta, test::read_file(b.file("flight.tlog")));
 }
 
-TEST(Replay, ReproducesTheRecordedDecisions) {
+TEST(Replay, ReproducesTheGoldenDecisions) {
   // GIVEN the sample flight, recorded by `vtolpilot record` (tools/make-sample-flight.sh)
-  // WHEN replayed THEN the loop decides exactly what it decided while recording (golden file)
+  // WHEN replayed THEN the loop decides exactly what the golden file says (tools/update-golden.sh)
   test::TempDir out;
   const auto r =
       test::run_command(vtolpilot("replay --config " + config("replay.xml") + " --flight " +
                                   sample_flight() + " --out " + out.path()));
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(test::read_file(out.file("decisions.jsonl")),
-            test::read_file(sample_flight() + "/decisions.jsonl"))
-      << "the loop's decisions changed: if intended, regenerate with tools/make-sample-flight.sh";
+  EXPECT_EQ(
+      test::read_file(out.file("decisions.jsonl")),
+      test::read_file(test::source_dir() + "/tests/data/golden/sample-replay.decisions.jsonl"))
+      << "the loop's decisions changed: if intended, regenerate with tools/update-golden.sh";
   EXPECT_NE(r.output.find("final state: standby"), std::string::npos) << r.output;
 }
 
@@ -150,7 +151,8 @@ TEST(Replay, RecordThenReplayRoundTrip) {
       test::run_command(vtolpilot("replay --config " + config("replay.xml") + " --flight " +
                                   rec.path() + " --out " + out.path()));
   ASSERT_EQ(replayed.exit_code, 0) << replayed.output;
-  // THEN the replay decides and sends exactly what the recorded run did
+  // THEN the replay decides and sends exactly what the recorded run did (replay.xml records
+  // frames losslessly: a JPEG recording would give the replay re-encoded pixels)
   const std::string decisions = test::read_file(rec.file("decisions.jsonl"));
   EXPECT_FALSE(decisions.empty());
   EXPECT_EQ(test::read_file(out.file("decisions.jsonl")), decisions);

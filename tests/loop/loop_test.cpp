@@ -225,6 +225,37 @@ TEST(Loop, CameraThatDoesNotOpenIsAFaultShownByLightAndStatustext) {
   EXPECT_EQ(rig.clock.now_us(), 20 * kFramePeriodUs);
 }
 
+TEST(Loop, VisionThatCannotBeBuiltIsAFaultLikeADeadDevice) {
+  // GIVEN a configuration whose active colour profile does not exist (a hand-built Config: the
+  // XML loader already refuses it)
+  Rig rig(10);
+  rig.config.detector.hsv_profile = "sunset";
+  StopAfter stop(10);
+  // WHEN the loop runs
+  const LoopSummary s = rig.run(stop);
+  // THEN it never leaves fault, and says why
+  EXPECT_EQ(s.final_state, SupervisorState::kFault);
+  bool named = false;
+  for (const auto& f : rig.serial.written) {
+    if (auto st = mavlink::unpack_statustext(f))
+      named = named || st->text.find("vision") != std::string::npos;
+  }
+  EXPECT_TRUE(named);
+}
+
+TEST(Loop, FramesOfAnotherSizeAreLoggedOnceAndSkipVision) {
+  // GIVEN a camera delivering 64×48 frames to a loop configured for 640×480
+  Rig rig(5);
+  StopAfter stop(100);
+  // WHEN the loop runs
+  (void)rig.run(stop);
+  // THEN one log line says so (not one per frame)
+  int said = 0;
+  for (const std::string& l : rig.log)
+    said += l.find("is not the configured 640x480") != std::string::npos;
+  EXPECT_EQ(said, 1);
+}
+
 TEST(Loop, LinkLossDegradesAndIsLogged) {
   // GIVEN a flight controller that goes silent after 2 s
   Rig rig(80);

@@ -17,6 +17,7 @@
 #include "vtolpilot/hal/status_light.hpp"
 #include "vtolpilot/link/mavlink.hpp"
 #include "vtolpilot/loop/fc_link.hpp"
+#include "vtolpilot/loop/perception.hpp"
 #include "vtolpilot/loop/service.hpp"
 #include "vtolpilot/loop/supervisor.hpp"
 #include "vtolpilot/loop/timing.hpp"
@@ -91,12 +92,14 @@ class Loop {
 
   Supervisor supervisor_;
   FcLink fc_link_;
+  std::optional<Perception> perception_;  // empty when it could not be built: a fault
   mavlink::Parser parser_;
   bool opened_ = false;
   bool camera_opened_ = false;  // devices that failed to open are not touched again
   bool adc_opened_ = false;
   bool serial_opened_ = false;
   std::string open_failure_;
+  std::string vision_failure_;
   std::optional<TimeUs> next_adc_us_;
   std::optional<TimeUs> next_idle_tick_us_;
   std::optional<AdcSample> last_adc_;
@@ -104,6 +107,7 @@ class Loop {
   std::vector<std::uint8_t> rx_buffer_;
   std::vector<mavlink::Frame> rx_frames_;
   bool link_was_alive_ = false;
+  bool frame_size_was_ok_ = true;
   LoopSummary summary_;
 };
 

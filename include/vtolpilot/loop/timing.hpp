@@ -11,7 +11,7 @@
 
 namespace vtol {
 
-enum class Stage { kGrab, kAdc, kLinkRx, kDecide, kLinkTx, kRecord, kWork, kCount };
+enum class Stage { kGrab, kAdc, kLinkRx, kVision, kDecide, kLinkTx, kRecord, kWork, kCount };
 const char* to_string(Stage stage);
 
 // Durations bucketed on a log scale (1 µs … 100 s, 20 buckets a decade) for percentiles

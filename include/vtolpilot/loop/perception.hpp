@@ -1,0 +1,70 @@
+// The loop's vision stage: one camera frame in, the pad and the optical flow out. Pure: the
+// frame, its capture time and what the vehicle knows of itself at that time (sonar height,
+// attitude and body rates from the flight controller) in; results out. Its only memory is the
+// detector's track and the flow tracker's points.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "vtolpilot/core/expected.hpp"
+#include "vtolpilot/core/json.hpp"
+#include "vtolpilot/sense/sonar.hpp"
+#include "vtolpilot/vision/optical_flow.hpp"
+#include "vtolpilot/vision/pad_detector.hpp"
+
+namespace vtol {
+
+struct Config;
+
+// Attitude of the body in NED and its rates, as the flight controller reports them.
+struct VehicleAttitude {
+  double roll_rad = 0.0;
+  double pitch_rad = 0.0;
+  double yaw_rad = 0.0;
+  BodyRates rates;
+};
+
+struct PerceptionInput {
+  TimeUs t_capture_us = 0;
+  std::optional<double> height_m;           // camera height above the ground, when known
+  std::optional<VehicleAttitude> attitude;  // at (about) the capture time, when known
+};
+
+struct PerceptionOutput {
+  // false: the frame is not the configured size, so the lens calibration does not apply to it
+  // and nothing was looked for (a camera delivering another mode than it was asked for).
+  bool frame_size_ok = true;
+  PadDetection pad;
+  FlowResult flow;
+};
+
+class Perception {
+ public:
+  // Fails when the detector cannot be built (e.g. the active HSV profile is missing).
+  static Expected<Perception> create(const Config& config);
+
+  PerceptionOutput step(const cv::Mat& bgr, const PerceptionInput& in);
+
+ private:
+  Perception(PadDetector detector, FlowTracker flow);
+
+  PadDetector detector_;
+  FlowTracker flow_;
+  cv::Size frame_size_;  // the configured camera size
+};
+
+// The camera's height above the ground from the sonars, as a hint for the detector: the median
+// over the valid legs of range + the leg's depth below the camera (level flight; the beams' tilt
+// and the ground plane are the sonar fusion's job); nullopt when no leg is valid.
+std::optional<double> camera_height_hint_m(const SonarOptions& sonars,
+                                           const std::vector<SonarRange>& ranges,
+                                           const CameraMountOptions& mount);
+
+// The decision line's "pad" and "flow" objects.
+JsonObject pad_json(const PadDetection& pad);
+JsonObject flow_json(const FlowResult& flow);
+
+}  // namespace vtol

@@ -1,0 +1,73 @@
+#include "vtolpilot/loop/perception.hpp"
+
+#include <algorithm>
+
+#include "vtolpilot/app/config.hpp"
+#include "vtolpilot/vision/camera_model.hpp"
+#include "vtolpilot/vision/vision_json.hpp"
+
+namespace vtol {
+
+Expected<Perception> Perception::create(const Config& config) {
+  Expected<PadDetector> detector = PadDetector::create(
+      config.detector, config.lens, config.mount, config.camera.width_px, config.camera.height_px);
+  if (!detector) return detector.error();
+  return Perception(std::move(detector).value(),
+                    FlowTracker(config.flow, config.lens, config.mount));
+}
+
+Perception::Perception(PadDetector detector, FlowTracker flow)
+    : detector_(std::move(detector)),
+      flow_(std::move(flow)),
+      frame_size_(detector_.camera().width_px(), detector_.camera().height_px()) {}
+
+PerceptionOutput Perception::step(const cv::Mat& bgr, const PerceptionInput& in) {
+  PerceptionOutput out;
+  out.pad.t_us = out.flow.t_us = in.t_capture_us;
+  if (bgr.size() != frame_size_ || bgr.type() != CV_8UC3) {
+    out.frame_size_ok = false;
+    flow_.reset();
+    detector_.reset_tracking();
+    return out;
+  }
+  std::optional<Eigen::Vector3d> down_camera;
+  std::optional<BodyRates> rates;
+  if (in.attitude) {
+    // Gravity in the camera frame: NED down taken into the body, then into the camera.
+    const Eigen::Matrix3d R_ned_body =
+        CameraModel::rotation_ned_body(in.attitude->roll_rad, in.attitude->pitch_rad, 0.0);
+    down_camera =
+        (R_ned_body * detector_.camera().R_body_camera()).transpose() * Eigen::Vector3d::UnitZ();
+    rates = in.attitude->rates;
+  }
+  out.pad = detector_.detect(bgr, in.t_capture_us, in.height_m, down_camera);
+  out.flow = flow_.track(bgr, in.t_capture_us, rates);
+  return out;
+}
+
+std::optional<double> camera_height_hint_m(const SonarOptions& sonars,
+                                           const std::vector<SonarRange>& ranges,
+                                           const CameraMountOptions& mount) {
+  std::vector<double> valid;
+  for (std::size_t i = 0; i < ranges.size() && i < sonars.legs.size(); ++i)
+    if (ranges[i].valid()) valid.push_back(ranges[i].range_m + sonars.legs[i].z_m - mount.z_m);
+  if (valid.empty()) return std::nullopt;
+  std::sort(valid.begin(), valid.end());
+  const std::size_t n = valid.size();
+  return n % 2 == 1 ? valid[n / 2] : 0.5 * (valid[n / 2 - 1] + valid[n / 2]);
+}
+
+JsonObject pad_json(const PadDetection& pad) {
+  JsonObject o;
+  add_pad_fields(o, pad);
+  return o;
+}
+
+JsonObject flow_json(const FlowResult& flow) {
+  JsonObject o;
+  o.field("has_flow", flow.has_flow).field("derotated", flow.derotated);
+  add_flow_fields(o, flow);
+  return o;
+}
+
+}  // namespace vtol

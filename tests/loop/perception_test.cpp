@@ -1,0 +1,111 @@
+// The loop's vision stage on rendered frames: it finds the pad where the renderer put it, using
+// the attitude to see "down" and the sonar height for the radius bounds, derotates the flow
+// with the body rates, and refuses frames that are not the configured camera's.
+#include "vtolpilot/loop/perception.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "vtolpilot/app/config.hpp"
+#include "vtolpilot/sim/scene.hpp"
+
+namespace vtol {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+VehicleAttitude attitude_of(const VehiclePose& pose, const BodyRates& rates = BodyRates{}) {
+  return VehicleAttitude{pose.roll_rad, pose.pitch_rad, pose.yaw_rad, rates};
+}
+
+TEST(Perception, FindsThePadAndTracksFlowOnADescent) {
+  // GIVEN the default configuration and a tilted vehicle descending at 0.5 m/s from 3 m, the pad
+  // offset from below it
+  const Config config;
+  Perception perception = Perception::create(config).value();
+  SceneOptions scene;
+  scene.pad_ne_m = Eigen::Vector2d(0.5, -0.4);
+  PerceptionOutput last;
+  double worst_error_px = 0;
+  for (int i = 0; i < 6; ++i) {
+    VehiclePose pose;
+    pose.p_ned_m = Eigen::Vector3d(0, 0, -3.0 + 0.05 * i);
+    pose.roll_rad = 6 * kDeg;
+    pose.pitch_rad = -4 * kDeg;
+    const RenderedFrame f = render_with_truth(scene, config.lens, config.mount, pose);
+    PerceptionInput in;
+    in.t_capture_us = i * 100'000;
+    in.height_m = f.truth.height_m;
+    in.attitude = attitude_of(pose, BodyRates{});
+    // WHEN each frame goes through the stage
+    last = perception.step(f.bgr, in);
+    // THEN the pad is found at the truth
+    ASSERT_TRUE(last.frame_size_ok);
+    ASSERT_TRUE(last.pad.found) << "frame " << i;
+    worst_error_px = std::max(
+        worst_error_px, std::hypot(last.pad.u_px - f.truth.u_px, last.pad.v_px - f.truth.v_px));
+  }
+  EXPECT_LT(worst_error_px, 1.0);
+  // AND the flow is derotated (rates given), with a valid FOE and a time-to-contact near h / v
+  EXPECT_TRUE(last.flow.has_flow);
+  EXPECT_TRUE(last.flow.derotated);
+  ASSERT_TRUE(last.flow.foe_lsq.valid);
+  ASSERT_TRUE(last.flow.divergence.valid);
+  EXPECT_NEAR(last.flow.divergence.tau_s, 2.75 / 0.5, 0.5);
+}
+
+TEST(Perception, FrameOfAnotherSizeIsRefusedNotMisread) {
+  // GIVEN the stage for a 640×480 camera
+  Perception perception = Perception::create(Config{}).value();
+  // WHEN a 320×240 frame arrives
+  const PerceptionOutput out =
+      perception.step(cv::Mat(240, 320, CV_8UC3, cv::Scalar(0, 0, 200)), PerceptionInput{});
+  // THEN nothing is looked for: the lens calibration does not apply to it
+  EXPECT_FALSE(out.frame_size_ok);
+  EXPECT_FALSE(out.pad.found);
+  EXPECT_FALSE(out.flow.has_flow);
+}
+
+TEST(Perception, MissingHsvProfileIsAnErrorAtCreation) {
+  Config config;
+  config.detector.hsv_profile = "sunset";
+  const Expected<Perception> p = Perception::create(config);
+  ASSERT_FALSE(p.has_value());
+  EXPECT_NE(p.error().message.find("sunset"), std::string::npos) << p.error().message;
+}
+
+TEST(CameraHeightHint, MedianOfValidLegsPlusTheirDepthBelowTheCamera) {
+  // GIVEN the default legs 0.25 m below a camera mounted 0.05 m below the body origin
+  SonarOptions sonars;
+  CameraMountOptions mount;
+  mount.z_m = 0.05;
+  std::vector<SonarRange> r(4);
+  for (SonarRange& s : r) s.status = SonarStatus::kOk;
+  r[0].range_m = 1.00;
+  r[1].range_m = 1.10;
+  r[2].range_m = 5.00;  // a spike the median ignores
+  r[3].range_m = 1.20;
+  // THEN the hint is the median range + 0.25 − 0.05
+  EXPECT_NEAR(*camera_height_hint_m(sonars, r, mount), 0.5 * (1.10 + 1.20) + 0.20, 1e-12);
+  // AND invalid legs do not count, and none valid gives no hint
+  r[2].status = SonarStatus::kAboveRange;
+  EXPECT_NEAR(*camera_height_hint_m(sonars, r, mount), 1.10 + 0.20, 1e-12);
+  for (SonarRange& s : r) s.status = SonarStatus::kNoReading;
+  EXPECT_FALSE(camera_height_hint_m(sonars, r, mount).has_value());
+}
+
+TEST(PerceptionJson, PadAndFlowFieldsAreNullWhenNotMeasured) {
+  const std::string pad = pad_json(PadDetection{}).str();
+  EXPECT_EQ(pad, R"({"found":false,"u":null,"v":null,"r":null,"confidence":0,"tracked":false})");
+  const std::string flow = flow_json(FlowResult{}).str();
+  EXPECT_NE(flow.find(R"("has_flow":false)"), std::string::npos) << flow;
+  EXPECT_NE(flow.find(R"("foe_lsq":{"valid":false,"u":null,"v":null,"inliers":0})"),
+            std::string::npos)
+      << flow;
+  EXPECT_NE(flow.find(R"("divergence":null,"tau_s":null)"), std::string::npos) << flow;
+}
+
+}  // namespace
+}  // namespace vtol
