@@ -1,0 +1,83 @@
+// A short, time-indexed history of what the flight controller reported (attitude, local
+// position), so that a camera frame is fused with the vehicle's state at its exposure time, not
+// at the time the frame or the message arrived. Samples are kept for `span_us`; a query between
+// two samples interpolates (attitude by quaternion slerp, rates and positions linearly); a query
+// a little after the newest (up to `max_hold_us`) holds it; anything else has no answer.
+#pragma once
+
+#include <deque>
+#include <optional>
+
+#include <Eigen/Core>
+
+#include "vtolpilot/core/time.hpp"
+
+namespace vtol {
+
+struct AttitudeSample {
+  double roll_rad = 0.0;
+  double pitch_rad = 0.0;
+  double yaw_rad = 0.0;
+  Eigen::Vector3d rates_rad_s = Eigen::Vector3d::Zero();  // body FRD: roll, pitch, yaw rates
+};
+AttitudeSample interpolate(const AttitudeSample& a, const AttitudeSample& b, double f);
+
+struct LocalPositionSample {
+  Eigen::Vector3d p_ned_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_ned_m_s = Eigen::Vector3d::Zero();
+};
+LocalPositionSample interpolate(const LocalPositionSample& a, const LocalPositionSample& b,
+                                double f);
+
+template <class T>
+class TimeHistory {
+ public:
+  TimeHistory(TimeUs span_us, TimeUs max_hold_us) : span_us_(span_us), max_hold_us_(max_hold_us) {}
+
+  // Samples must come in time order; an older or equal stamp than the newest is dropped (and
+  // counted), since a reordered link would otherwise fold time back.
+  bool push(TimeUs t_us, const T& value) {
+    if (!samples_.empty() && t_us <= samples_.back().t_us) {
+      ++out_of_order_;
+      return false;
+    }
+    samples_.push_back(Entry{t_us, value});
+    while (samples_.size() > 2 && samples_.front().t_us < t_us - span_us_) samples_.pop_front();
+    return true;
+  }
+
+  std::optional<T> at(TimeUs t_us) const {
+    if (samples_.empty() || t_us < samples_.front().t_us) return std::nullopt;
+    const Entry& newest = samples_.back();
+    if (t_us >= newest.t_us) {
+      if (t_us - newest.t_us > max_hold_us_) return std::nullopt;
+      return newest.value;
+    }
+    // The first sample after t (there is one: t < newest).
+    std::size_t hi = samples_.size() - 1;
+    while (hi > 0 && samples_[hi - 1].t_us > t_us) --hi;
+    const Entry& b = samples_[hi];
+    const Entry& a = samples_[hi - 1];
+    const double f = static_cast<double>(t_us - a.t_us) / static_cast<double>(b.t_us - a.t_us);
+    return interpolate(a.value, b.value, f);
+  }
+
+  std::optional<TimeUs> newest_us() const {
+    if (samples_.empty()) return std::nullopt;
+    return samples_.back().t_us;
+  }
+  std::size_t size() const { return samples_.size(); }
+  std::uint64_t out_of_order() const { return out_of_order_; }
+
+ private:
+  struct Entry {
+    TimeUs t_us;
+    T value;
+  };
+  TimeUs span_us_;
+  TimeUs max_hold_us_;
+  std::deque<Entry> samples_;
+  std::uint64_t out_of_order_ = 0;
+};
+
+}  // namespace vtol

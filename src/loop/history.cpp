@@ -1,0 +1,33 @@
+#include "vtolpilot/loop/history.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Geometry>
+
+#include "vtolpilot/vision/camera_model.hpp"
+
+namespace vtol {
+
+AttitudeSample interpolate(const AttitudeSample& a, const AttitudeSample& b, double f) {
+  // On the rotation itself, not on the Euler angles: yaw wraps at ±π and Euler angles do not
+  // interpolate along the shortest rotation.
+  const Eigen::Quaterniond qa(CameraModel::rotation_ned_body(a.roll_rad, a.pitch_rad, a.yaw_rad));
+  const Eigen::Quaterniond qb(CameraModel::rotation_ned_body(b.roll_rad, b.pitch_rad, b.yaw_rad));
+  const Eigen::Matrix3d R = qa.slerp(f, qb).toRotationMatrix();
+  AttitudeSample out;
+  // Z-Y-X Euler angles of R_ned_body.
+  out.roll_rad = std::atan2(R(2, 1), R(2, 2));
+  out.pitch_rad = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
+  out.yaw_rad = std::atan2(R(1, 0), R(0, 0));
+  out.rates_rad_s = a.rates_rad_s + f * (b.rates_rad_s - a.rates_rad_s);
+  return out;
+}
+
+LocalPositionSample interpolate(const LocalPositionSample& a, const LocalPositionSample& b,
+                                double f) {
+  return LocalPositionSample{a.p_ned_m + f * (b.p_ned_m - a.p_ned_m),
+                             a.v_ned_m_s + f * (b.v_ned_m_s - a.v_ned_m_s)};
+}
+
+}  // namespace vtol

@@ -1,0 +1,72 @@
+// The flight controller's state at a frame's exposure time: interpolation between samples,
+// holding the newest for a moment, nothing outside, yaw across ±π, out-of-order samples.
+#include "vtolpilot/loop/history.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace vtol {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+AttitudeSample att(double roll_deg, double pitch_deg, double yaw_deg, double p_rate = 0) {
+  AttitudeSample s;
+  s.roll_rad = roll_deg * kDeg;
+  s.pitch_rad = pitch_deg * kDeg;
+  s.yaw_rad = yaw_deg * kDeg;
+  s.rates_rad_s = Eigen::Vector3d(0, p_rate, 0);
+  return s;
+}
+
+TEST(TimeHistory, InterpolatesBetweenSamplesAtTheExposureTime) {
+  // GIVEN attitude at 50 Hz, pitching from 0° to 4° over 20 ms
+  TimeHistory<AttitudeSample> h(1 * kUsPerSecond, 30'000);
+  h.push(1'000'000, att(2, 0, 10, 0.0));
+  h.push(1'020'000, att(2, 4, 10, 1.0));
+  // WHEN asked at 5 ms after the first
+  const std::optional<AttitudeSample> s = h.at(1'005'000);
+  // THEN a quarter of the way, angles and rates
+  ASSERT_TRUE(s);
+  EXPECT_NEAR(s->pitch_rad / kDeg, 1.0, 1e-3);
+  EXPECT_NEAR(s->roll_rad / kDeg, 2.0, 1e-3);
+  EXPECT_NEAR(s->yaw_rad / kDeg, 10.0, 1e-3);
+  EXPECT_NEAR(s->rates_rad_s.y(), 0.25, 1e-12);
+}
+
+TEST(TimeHistory, YawInterpolatesAcrossPlusMinusPi) {
+  TimeHistory<AttitudeSample> h(1 * kUsPerSecond, 0);
+  h.push(0, att(0, 0, 178));
+  h.push(10'000, att(0, 0, -178));
+  const std::optional<AttitudeSample> s = h.at(5'000);
+  ASSERT_TRUE(s);
+  EXPECT_NEAR(std::abs(s->yaw_rad) / kDeg, 180.0, 1e-6);  // through 180°, not through 0°
+}
+
+TEST(TimeHistory, HoldsTheNewestBrieflyAndKnowsNothingElse) {
+  TimeHistory<LocalPositionSample> h(200'000, 30'000);
+  LocalPositionSample a, b;
+  b.p_ned_m = Eigen::Vector3d(1, 2, -3);
+  h.push(100'000, a);
+  h.push(200'000, b);
+  EXPECT_EQ(h.at(150'000)->p_ned_m, Eigen::Vector3d(0.5, 1, -1.5));
+  EXPECT_EQ(h.at(220'000)->p_ned_m, b.p_ned_m);  // held: 20 ms after the newest
+  EXPECT_FALSE(h.at(240'000));                   // too long after
+  EXPECT_FALSE(h.at(99'999));                    // before the oldest
+}
+
+TEST(TimeHistory, DropsOldSamplesAndOutOfOrderOnes) {
+  // GIVEN a 100 ms span
+  TimeHistory<LocalPositionSample> h(100'000, 0);
+  for (TimeUs t = 0; t <= 1'000'000; t += 10'000) h.push(t, LocalPositionSample{});
+  // THEN only the span (plus the sample before it) is kept
+  EXPECT_LE(h.size(), 12u);
+  EXPECT_FALSE(h.at(500'000));
+  // AND a sample older than the newest is refused and counted
+  EXPECT_FALSE(h.push(990'000, LocalPositionSample{}));
+  EXPECT_EQ(h.out_of_order(), 1u);
+}
+
+}  // namespace
+}  // namespace vtol
