@@ -13,6 +13,7 @@ option(VTOL_WERROR "Treat warnings as errors (on in CI)" OFF)
 option(VTOL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(VTOL_BUILD_TESTS "Build the tests" ON)
 option(VTOL_BUILD_BENCH "Build the benchmarks" ON)
+option(VTOL_FUZZ "Build the libFuzzer target for the MAVLink parser (needs clang)" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(VTOL_WERROR)
@@ -67,6 +68,9 @@ if(VTOL_BUILD_TESTS)
 endif()
 if(VTOL_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(VTOL_FUZZ)
+  include(tests/link/fuzz.cmake)
 endif()
 
 # Developer tool: the raw sensor streams of a scripted descent (tools/make-sample-flight.sh).

@@ -168,6 +168,10 @@ status=0
 if [[ $do_test -eq 1 ]]; then
   t0=$(date +%s)
   log "running the tests under $qemu"
+  # The interop tests run the host's node (node-mavlink) beside the emulated test binary.
+  "$repo/tools/interop/install.sh" "$build_dir/interop" || log "node-mavlink missing: interop tests will fail"
+  export VTOL_NODE_MODULES="$build_dir/interop/node_modules"
+  unset VTOL_INTEROP_SKIP
   ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" --timeout 300 || status=$?
   log "tests took $(seconds_since "$t0") s (ctest exit status $status)"
 fi

@@ -2,7 +2,8 @@
 // project's own sample recordings before the closed-loop simulator exists:
 //   OUT/frames/       rendered camera frames and frames.csv (what the "images" camera reads)
 //   OUT/adc.csv       the four sonars as ADC counts (what the "csv" ADC reads)
-//   OUT/fc.tlog       a flight controller's HEARTBEAT and ATTITUDE stream (the "tlog" link)
+//   OUT/fc.tlog       a flight controller's HEARTBEAT, ATTITUDE, LOCAL_POSITION_NED and ALTITUDE
+//                     stream (the "tlog" link)
 // The loop then records a real flight directory from these with `vtolpilot record`.
 #include <algorithm>
 #include <cmath>
@@ -117,6 +118,30 @@ int main(int argc, char** argv) {
     if (!tlog->write(t + kEpochOffsetUs,
                      fc.encode(vtol::mavlink::kMsgIdAttitude, vtol::mavlink::pack(att)))) {
       return fail("tlog write failed");
+    }
+    // LOCAL_POSITION_NED at 25 Hz and ALTITUDE at 10 Hz, as PX4 streams them to a companion;
+    // the local frame's origin is the pad's (an EKF origin set on the pad).
+    const vtol::TimeUs since_start_us = t - kStartUs;
+    if (since_start_us % 40'000 == 0) {
+      const double dt_s = 1e-3;
+      const Eigen::Vector3d v = (pose_at(script, t_s + dt_s).p_ned_m - pose.p_ned_m) / dt_s;
+      vtol::mavlink::LocalPositionNed lp;
+      lp.time_boot_ms = att.time_boot_ms;
+      lp.x_m = static_cast<float>(pose.p_ned_m.x());
+      lp.y_m = static_cast<float>(pose.p_ned_m.y());
+      lp.z_m = static_cast<float>(pose.p_ned_m.z());
+      lp.vx_m_s = static_cast<float>(v.x());
+      lp.vy_m_s = static_cast<float>(v.y());
+      lp.vz_m_s = static_cast<float>(v.z());
+      if (!tlog->write(t + kEpochOffsetUs, fc.encode(lp))) return fail("tlog write failed");
+    }
+    if (since_start_us % 100'000 == 0) {
+      vtol::mavlink::Altitude alt;
+      alt.time_usec = static_cast<std::uint64_t>(t);
+      alt.altitude_local_m = static_cast<float>(-pose.p_ned_m.z());
+      alt.altitude_relative_m = alt.altitude_local_m;
+      alt.bottom_clearance_m = alt.altitude_local_m;
+      if (!tlog->write(t + kEpochOffsetUs, fc.encode(alt))) return fail("tlog write failed");
     }
   }
   for (vtol::TimeUs t = kStartUs; t <= end_us; t += adc_period_us) {

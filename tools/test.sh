@@ -5,10 +5,16 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
 tools/install-deps.sh
+# The interop tests (ctest -L interop) fail, not skip, without node-mavlink: never inherit the
+# by-hand escape hatch.
+unset VTOL_INTEROP_SKIP
+export VTOL_NODE_MODULES="$PWD/build/interop/node_modules"
 
 echo "== build (Release, -Werror)"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DVTOL_WERROR=ON
 cmake --build build -j"$jobs"
+echo "== node-mavlink for the interop tests (npm, into build/interop; skipped when present)"
+tools/interop/install.sh build/interop || echo "== node-mavlink is missing: the interop tests will fail"
 echo "== ctest"
 ctest --test-dir build --output-on-failure -j"$jobs"
 

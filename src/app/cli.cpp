@@ -12,7 +12,9 @@
 #include "vtolpilot/app/cmd_calibrate_hsv.hpp"
 #include "vtolpilot/app/cmd_detect.hpp"
 #include "vtolpilot/app/cmd_flow.hpp"
+#include "vtolpilot/app/cmd_mavlink.hpp"
 #include "vtolpilot/app/cmd_padsize.hpp"
+#include "vtolpilot/app/cmd_sonar.hpp"
 #include "vtolpilot/core/build_info.hpp"
 #include "vtolpilot/loop/loop.hpp"
 #include "vtolpilot/record/flight_dir.hpp"
@@ -395,6 +397,10 @@ const std::vector<Command>& commands() {
       {"calibrate", "camera (fisheye) or pad-colour (HSV) calibration", kUsageCalibrate,
        cmd_calibrate},
       {"padsize", "the pad's apparent radius at heights and offsets", kUsagePadsize, cmd_padsize},
+      {"mavlink", "decode a telemetry log (.tlog): one line per message", kUsageMavlink,
+       cmd_mavlink},
+      {"sonar", "sonar filter, ground plane and height filter, live or from a CSV", kUsageSonar,
+       cmd_sonar},
       {"version", "version, git revision, build type, target architecture",
        "usage: vtolpilot version\n", cmd_version},
   };

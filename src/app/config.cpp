@@ -16,6 +16,9 @@ void describe(config::Schema& s, Config& c) {
           [&c](config::Schema& a) { describe(a, c.adc); });
   s.child("sonars", "Sonar legs and their valid range",
           [&c](config::Schema& so) { describe(so, c.sonars); });
+  s.child("height_filter",
+          "Kalman filter for height and vertical rate (sonars, FC altitude, time-to-contact)",
+          [&c](config::Schema& h) { describe(h, c.height_filter); });
   s.child("serial", "Byte link to the flight controller",
           [&c](config::Schema& se) { describe(se, c.serial); });
   s.child("mavlink", "MAVLink identities and link timing",

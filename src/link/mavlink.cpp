@@ -21,24 +21,264 @@ std::uint16_t crc_accumulate(const std::uint8_t* data, std::size_t n, std::uint1
   return crc;
 }
 
+std::size_t field_type_size(FieldType type) {
+  switch (type) {
+    case FieldType::kU8:
+    case FieldType::kI8:
+    case FieldType::kChar:
+      return 1;
+    case FieldType::kU16:
+    case FieldType::kI16:
+      return 2;
+    case FieldType::kU32:
+    case FieldType::kI32:
+    case FieldType::kF32:
+      return 4;
+    case FieldType::kU64:
+    case FieldType::kI64:
+      return 8;
+  }
+  return 0;
+}
+
+const char* to_string(FieldType type) {
+  switch (type) {
+    case FieldType::kU8:
+      return "uint8_t";
+    case FieldType::kI8:
+      return "int8_t";
+    case FieldType::kU16:
+      return "uint16_t";
+    case FieldType::kI16:
+      return "int16_t";
+    case FieldType::kU32:
+      return "uint32_t";
+    case FieldType::kI32:
+      return "int32_t";
+    case FieldType::kU64:
+      return "uint64_t";
+    case FieldType::kI64:
+      return "int64_t";
+    case FieldType::kF32:
+      return "float";
+    case FieldType::kChar:
+      return "char";
+  }
+  return "?";
+}
+
 const std::vector<MessageInfo>& known_messages() {
-  // CRC_EXTRA and full payload lengths from common.xml (see FIELD-NOTES.md).
+  // From common.xml (and minimal.xml for HEARTBEAT): ids, CRC_EXTRA, and every field in wire
+  // order (sorted by type size, stable; extensions last in declaration order) with its offset.
+  // tests/link/mavlink_definitions_test.cpp derives the same from the XML declarations.
+  using T = FieldType;
+  constexpr bool kExt = true;
+  constexpr bool kBase = false;
+  // Messages 84 and 85 share their first 50 bytes, then differ.
+  auto with_position_target = [](std::initializer_list<FieldInfo> rest) {
+    std::vector<FieldInfo> f = {{"time_boot_ms", T::kU32, 0, 1, kBase},
+                                {"x", T::kF32, 4, 1, kBase},
+                                {"y", T::kF32, 8, 1, kBase},
+                                {"z", T::kF32, 12, 1, kBase},
+                                {"vx", T::kF32, 16, 1, kBase},
+                                {"vy", T::kF32, 20, 1, kBase},
+                                {"vz", T::kF32, 24, 1, kBase},
+                                {"afx", T::kF32, 28, 1, kBase},
+                                {"afy", T::kF32, 32, 1, kBase},
+                                {"afz", T::kF32, 36, 1, kBase},
+                                {"yaw", T::kF32, 40, 1, kBase},
+                                {"yaw_rate", T::kF32, 44, 1, kBase},
+                                {"type_mask", T::kU16, 48, 1, kBase}};
+    f.insert(f.end(), rest);
+    return f;
+  };
   static const std::vector<MessageInfo> kTable = {
-      {kMsgIdHeartbeat, "HEARTBEAT", 50, 9},
-      {kMsgIdSysStatus, "SYS_STATUS", 124, 43},
-      {kMsgIdAttitude, "ATTITUDE", 39, 28},
-      {kMsgIdLocalPositionNed, "LOCAL_POSITION_NED", 185, 28},
-      {kMsgIdGlobalPositionInt, "GLOBAL_POSITION_INT", 104, 28},
-      {kMsgIdCommandLong, "COMMAND_LONG", 152, 33},
-      {kMsgIdCommandAck, "COMMAND_ACK", 143, 10},
-      {kMsgIdSetPositionTargetLocalNed, "SET_POSITION_TARGET_LOCAL_NED", 143, 53},
-      {kMsgIdPositionTargetLocalNed, "POSITION_TARGET_LOCAL_NED", 140, 51},
-      {kMsgIdOpticalFlowRad, "OPTICAL_FLOW_RAD", 138, 44},
-      {kMsgIdTimesync, "TIMESYNC", 34, 18},
-      {kMsgIdDistanceSensor, "DISTANCE_SENSOR", 85, 39},
-      {kMsgIdAltitude, "ALTITUDE", 47, 32},
-      {kMsgIdLandingTarget, "LANDING_TARGET", 200, 60},
-      {kMsgIdStatustext, "STATUSTEXT", 83, 54},
+      {kMsgIdHeartbeat,
+       "HEARTBEAT",
+       50,
+       9,
+       9,
+       {{"custom_mode", T::kU32, 0, 1, kBase},
+        {"type", T::kU8, 4, 1, kBase},
+        {"autopilot", T::kU8, 5, 1, kBase},
+        {"base_mode", T::kU8, 6, 1, kBase},
+        {"system_status", T::kU8, 7, 1, kBase},
+        {"mavlink_version", T::kU8, 8, 1, kBase}}},
+      {kMsgIdSysStatus,
+       "SYS_STATUS",
+       124,
+       43,
+       31,
+       {{"onboard_control_sensors_present", T::kU32, 0, 1, kBase},
+        {"onboard_control_sensors_enabled", T::kU32, 4, 1, kBase},
+        {"onboard_control_sensors_health", T::kU32, 8, 1, kBase},
+        {"load", T::kU16, 12, 1, kBase},
+        {"voltage_battery", T::kU16, 14, 1, kBase},
+        {"current_battery", T::kI16, 16, 1, kBase},
+        {"drop_rate_comm", T::kU16, 18, 1, kBase},
+        {"errors_comm", T::kU16, 20, 1, kBase},
+        {"errors_count1", T::kU16, 22, 1, kBase},
+        {"errors_count2", T::kU16, 24, 1, kBase},
+        {"errors_count3", T::kU16, 26, 1, kBase},
+        {"errors_count4", T::kU16, 28, 1, kBase},
+        {"battery_remaining", T::kI8, 30, 1, kBase},
+        {"onboard_control_sensors_present_extended", T::kU32, 31, 1, kExt},
+        {"onboard_control_sensors_enabled_extended", T::kU32, 35, 1, kExt},
+        {"onboard_control_sensors_health_extended", T::kU32, 39, 1, kExt}}},
+      {kMsgIdAttitude,
+       "ATTITUDE",
+       39,
+       28,
+       28,
+       {{"time_boot_ms", T::kU32, 0, 1, kBase},
+        {"roll", T::kF32, 4, 1, kBase},
+        {"pitch", T::kF32, 8, 1, kBase},
+        {"yaw", T::kF32, 12, 1, kBase},
+        {"rollspeed", T::kF32, 16, 1, kBase},
+        {"pitchspeed", T::kF32, 20, 1, kBase},
+        {"yawspeed", T::kF32, 24, 1, kBase}}},
+      {kMsgIdLocalPositionNed,
+       "LOCAL_POSITION_NED",
+       185,
+       28,
+       28,
+       {{"time_boot_ms", T::kU32, 0, 1, kBase},
+        {"x", T::kF32, 4, 1, kBase},
+        {"y", T::kF32, 8, 1, kBase},
+        {"z", T::kF32, 12, 1, kBase},
+        {"vx", T::kF32, 16, 1, kBase},
+        {"vy", T::kF32, 20, 1, kBase},
+        {"vz", T::kF32, 24, 1, kBase}}},
+      {kMsgIdGlobalPositionInt,
+       "GLOBAL_POSITION_INT",
+       104,
+       28,
+       28,
+       {{"time_boot_ms", T::kU32, 0, 1, kBase},
+        {"lat", T::kI32, 4, 1, kBase},
+        {"lon", T::kI32, 8, 1, kBase},
+        {"alt", T::kI32, 12, 1, kBase},
+        {"relative_alt", T::kI32, 16, 1, kBase},
+        {"vx", T::kI16, 20, 1, kBase},
+        {"vy", T::kI16, 22, 1, kBase},
+        {"vz", T::kI16, 24, 1, kBase},
+        {"hdg", T::kU16, 26, 1, kBase}}},
+      {kMsgIdCommandLong,
+       "COMMAND_LONG",
+       152,
+       33,
+       33,
+       {{"param1", T::kF32, 0, 1, kBase},
+        {"param2", T::kF32, 4, 1, kBase},
+        {"param3", T::kF32, 8, 1, kBase},
+        {"param4", T::kF32, 12, 1, kBase},
+        {"param5", T::kF32, 16, 1, kBase},
+        {"param6", T::kF32, 20, 1, kBase},
+        {"param7", T::kF32, 24, 1, kBase},
+        {"command", T::kU16, 28, 1, kBase},
+        {"target_system", T::kU8, 30, 1, kBase},
+        {"target_component", T::kU8, 31, 1, kBase},
+        {"confirmation", T::kU8, 32, 1, kBase}}},
+      {kMsgIdCommandAck,
+       "COMMAND_ACK",
+       143,
+       10,
+       3,
+       {{"command", T::kU16, 0, 1, kBase},
+        {"result", T::kU8, 2, 1, kBase},
+        {"progress", T::kU8, 3, 1, kExt},
+        {"result_param2", T::kI32, 4, 1, kExt},
+        {"target_system", T::kU8, 8, 1, kExt},
+        {"target_component", T::kU8, 9, 1, kExt}}},
+      {kMsgIdSetPositionTargetLocalNed, "SET_POSITION_TARGET_LOCAL_NED", 143, 53, 53,
+       with_position_target({{"target_system", T::kU8, 50, 1, kBase},
+                             {"target_component", T::kU8, 51, 1, kBase},
+                             {"coordinate_frame", T::kU8, 52, 1, kBase}})},
+      {kMsgIdPositionTargetLocalNed, "POSITION_TARGET_LOCAL_NED", 140, 51, 51,
+       with_position_target({{"coordinate_frame", T::kU8, 50, 1, kBase}})},
+      {kMsgIdOpticalFlowRad,
+       "OPTICAL_FLOW_RAD",
+       138,
+       44,
+       44,
+       {{"time_usec", T::kU64, 0, 1, kBase},
+        {"integration_time_us", T::kU32, 8, 1, kBase},
+        {"integrated_x", T::kF32, 12, 1, kBase},
+        {"integrated_y", T::kF32, 16, 1, kBase},
+        {"integrated_xgyro", T::kF32, 20, 1, kBase},
+        {"integrated_ygyro", T::kF32, 24, 1, kBase},
+        {"integrated_zgyro", T::kF32, 28, 1, kBase},
+        {"time_delta_distance_us", T::kU32, 32, 1, kBase},
+        {"distance", T::kF32, 36, 1, kBase},
+        {"temperature", T::kI16, 40, 1, kBase},
+        {"sensor_id", T::kU8, 42, 1, kBase},
+        {"quality", T::kU8, 43, 1, kBase}}},
+      {kMsgIdTimesync,
+       "TIMESYNC",
+       34,
+       18,
+       16,
+       {{"tc1", T::kI64, 0, 1, kBase},
+        {"ts1", T::kI64, 8, 1, kBase},
+        {"target_system", T::kU8, 16, 1, kExt},
+        {"target_component", T::kU8, 17, 1, kExt}}},
+      {kMsgIdDistanceSensor,
+       "DISTANCE_SENSOR",
+       85,
+       39,
+       14,
+       {{"time_boot_ms", T::kU32, 0, 1, kBase},
+        {"min_distance", T::kU16, 4, 1, kBase},
+        {"max_distance", T::kU16, 6, 1, kBase},
+        {"current_distance", T::kU16, 8, 1, kBase},
+        {"type", T::kU8, 10, 1, kBase},
+        {"id", T::kU8, 11, 1, kBase},
+        {"orientation", T::kU8, 12, 1, kBase},
+        {"covariance", T::kU8, 13, 1, kBase},
+        {"horizontal_fov", T::kF32, 14, 1, kExt},
+        {"vertical_fov", T::kF32, 18, 1, kExt},
+        {"quaternion", T::kF32, 22, 4, kExt},
+        {"signal_quality", T::kU8, 38, 1, kExt}}},
+      {kMsgIdAltitude,
+       "ALTITUDE",
+       47,
+       32,
+       32,
+       {{"time_usec", T::kU64, 0, 1, kBase},
+        {"altitude_monotonic", T::kF32, 8, 1, kBase},
+        {"altitude_amsl", T::kF32, 12, 1, kBase},
+        {"altitude_local", T::kF32, 16, 1, kBase},
+        {"altitude_relative", T::kF32, 20, 1, kBase},
+        {"altitude_terrain", T::kF32, 24, 1, kBase},
+        {"bottom_clearance", T::kF32, 28, 1, kBase}}},
+      {kMsgIdLandingTarget,
+       "LANDING_TARGET",
+       200,
+       60,
+       30,
+       {{"time_usec", T::kU64, 0, 1, kBase},
+        {"angle_x", T::kF32, 8, 1, kBase},
+        {"angle_y", T::kF32, 12, 1, kBase},
+        {"distance", T::kF32, 16, 1, kBase},
+        {"size_x", T::kF32, 20, 1, kBase},
+        {"size_y", T::kF32, 24, 1, kBase},
+        {"target_num", T::kU8, 28, 1, kBase},
+        {"frame", T::kU8, 29, 1, kBase},
+        {"x", T::kF32, 30, 1, kExt},
+        {"y", T::kF32, 34, 1, kExt},
+        {"z", T::kF32, 38, 1, kExt},
+        {"q", T::kF32, 42, 4, kExt},
+        {"type", T::kU8, 58, 1, kExt},
+        {"position_valid", T::kU8, 59, 1, kExt}}},
+      {kMsgIdStatustext,
+       "STATUSTEXT",
+       83,
+       54,
+       51,
+       {{"severity", T::kU8, 0, 1, kBase},
+        {"text", T::kChar, 1, 50, kBase},
+        {"id", T::kU16, 51, 1, kExt},
+        {"chunk_seq", T::kU8, 53, 1, kExt}}},
   };
   return kTable;
 }
@@ -130,6 +370,15 @@ DecodeResult decode_frame(const std::uint8_t* data, std::size_t n, Frame& out,
   if (!is_magic(data[0])) return DecodeResult::kNotMagic;
   const std::optional<HeaderFields> h = read_header(data, n);
   if (!h) return DecodeResult::kNeedMore;
+  out.v2 = h->v2;
+  out.incompat_flags = h->incompat_flags;
+  out.compat_flags = h->compat_flags;
+  out.seq = h->seq;
+  out.system_id = h->system_id;
+  out.component_id = h->component_id;
+  out.message_id = h->message_id;
+  out.payload.clear();
+  out.raw.clear();
   const MessageInfo* info = find_message(h->message_id);
   // v1 cannot carry extensions, so a longer v1 payload is noise; decide now rather than wait
   // for up to 255 bytes. (v2 frames may be longer: a newer definition can add extensions.)
@@ -138,6 +387,7 @@ DecodeResult decode_frame(const std::uint8_t* data, std::size_t n, Frame& out,
   if (n < total) return DecodeResult::kNeedMore;
 
   if (info == nullptr) {
+    out.raw.assign(data, data + total);
     consumed = total;
     return DecodeResult::kUnknownId;
   }
@@ -148,19 +398,12 @@ DecodeResult decode_frame(const std::uint8_t* data, std::size_t n, Frame& out,
       data[crc_pos] | (static_cast<std::uint16_t>(data[crc_pos + 1]) << 8));
   if (crc != wire_crc) return DecodeResult::kCrcError;
   consumed = total;
+  out.raw.assign(data, data + total);
   // The checksum proves this is a frame; we cannot verify signatures or honour unknown flags.
   if (h->v2 && h->incompat_flags != 0) return DecodeResult::kRejectedIncompat;
 
-  out.v2 = h->v2;
-  out.incompat_flags = h->incompat_flags;
-  out.compat_flags = h->compat_flags;
-  out.seq = h->seq;
-  out.system_id = h->system_id;
-  out.component_id = h->component_id;
-  out.message_id = h->message_id;
   out.payload.assign(data + h->header_len, data + crc_pos);
   if (out.payload.size() < info->payload_len) out.payload.resize(info->payload_len, 0);
-  out.raw.assign(data, data + total);
   return DecodeResult::kOk;
 }
 
@@ -168,13 +411,20 @@ DecodeResult decode_frame(const std::uint8_t* data, std::size_t n, Frame& out,
 
 void Parser::note_sequence(std::uint8_t system_id, std::uint8_t component_id, std::uint8_t seq) {
   const auto key = std::make_pair(system_id, component_id);
-  auto it = last_seq_.find(key);
-  if (it != last_seq_.end()) {
-    stats_.lost_frames += static_cast<std::uint8_t>(seq - it->second - 1);
-    it->second = seq;
+  auto it = senders_.find(key);
+  if (it != senders_.end()) {
+    const auto gap = static_cast<std::uint8_t>(seq - it->second.last_seq - 1);
+    stats_.lost_frames += gap;
+    it->second.lost += gap;
+    it->second.last_seq = seq;
   } else {
-    last_seq_.emplace(key, seq);
+    senders_.emplace(key, SenderSeq{seq, 0});
   }
+}
+
+std::uint64_t Parser::lost_frames(std::uint8_t system_id, std::uint8_t component_id) const {
+  auto it = senders_.find(std::make_pair(system_id, component_id));
+  return it == senders_.end() ? 0 : it->second.lost;
 }
 
 namespace {
@@ -360,6 +610,7 @@ float PayloadReader::f32(std::size_t offset) const {
 }
 
 // ---- Messages --------------------------------------------------------------------------------
+// Offsets are the wire offsets of known_messages() (a test checks them field by field).
 
 namespace {
 std::size_t full_len(std::uint32_t id) {
@@ -368,7 +619,7 @@ std::size_t full_len(std::uint32_t id) {
 }  // namespace
 
 std::vector<std::uint8_t> pack(const Heartbeat& m) {
-  PayloadWriter w(full_len(kMsgIdHeartbeat));
+  PayloadWriter w(full_len(Heartbeat::kId));
   w.u32(0, m.custom_mode);
   w.u8(4, m.type);
   w.u8(5, m.autopilot);
@@ -379,7 +630,7 @@ std::vector<std::uint8_t> pack(const Heartbeat& m) {
 }
 
 std::optional<Heartbeat> unpack_heartbeat(const Frame& frame) {
-  if (frame.message_id != kMsgIdHeartbeat) return std::nullopt;
+  if (frame.message_id != Heartbeat::kId) return std::nullopt;
   const PayloadReader r(frame.payload);
   Heartbeat m;
   m.custom_mode = r.u32(0);
@@ -391,31 +642,52 @@ std::optional<Heartbeat> unpack_heartbeat(const Frame& frame) {
   return m;
 }
 
-std::vector<std::uint8_t> pack(const Statustext& m) {
-  PayloadWriter w(full_len(kMsgIdStatustext));
-  w.u8(0, m.severity);
-  const std::size_t n = std::min(m.text.size(), kStatustextLen);
-  for (std::size_t i = 0; i < n; ++i) w.u8(1 + i, static_cast<std::uint8_t>(m.text[i]));
-  w.u16(51, 0);  // id: single-chunk message
-  w.u8(53, 0);   // chunk_seq
+std::vector<std::uint8_t> pack(const SysStatus& m) {
+  PayloadWriter w(full_len(SysStatus::kId));
+  w.u32(0, m.onboard_control_sensors_present);
+  w.u32(4, m.onboard_control_sensors_enabled);
+  w.u32(8, m.onboard_control_sensors_health);
+  w.u16(12, m.load_permille);
+  w.u16(14, m.voltage_battery_mv);
+  w.i16(16, m.current_battery_ca);
+  w.u16(18, m.drop_rate_comm_cpct);
+  w.u16(20, m.errors_comm);
+  w.u16(22, m.errors_count1);
+  w.u16(24, m.errors_count2);
+  w.u16(26, m.errors_count3);
+  w.u16(28, m.errors_count4);
+  w.i8(30, m.battery_remaining_pct);
+  w.u32(31, m.onboard_control_sensors_present_extended);
+  w.u32(35, m.onboard_control_sensors_enabled_extended);
+  w.u32(39, m.onboard_control_sensors_health_extended);
   return w.take();
 }
 
-std::optional<Statustext> unpack_statustext(const Frame& frame) {
-  if (frame.message_id != kMsgIdStatustext) return std::nullopt;
+std::optional<SysStatus> unpack_sys_status(const Frame& frame) {
+  if (frame.message_id != SysStatus::kId) return std::nullopt;
   const PayloadReader r(frame.payload);
-  Statustext m;
-  m.severity = r.u8(0);
-  for (std::size_t i = 0; i < kStatustextLen; ++i) {
-    const std::uint8_t c = r.u8(1 + i);
-    if (c == 0) break;
-    m.text.push_back(static_cast<char>(c));
-  }
+  SysStatus m;
+  m.onboard_control_sensors_present = r.u32(0);
+  m.onboard_control_sensors_enabled = r.u32(4);
+  m.onboard_control_sensors_health = r.u32(8);
+  m.load_permille = r.u16(12);
+  m.voltage_battery_mv = r.u16(14);
+  m.current_battery_ca = r.i16(16);
+  m.drop_rate_comm_cpct = r.u16(18);
+  m.errors_comm = r.u16(20);
+  m.errors_count1 = r.u16(22);
+  m.errors_count2 = r.u16(24);
+  m.errors_count3 = r.u16(26);
+  m.errors_count4 = r.u16(28);
+  m.battery_remaining_pct = r.i8(30);
+  m.onboard_control_sensors_present_extended = r.u32(31);
+  m.onboard_control_sensors_enabled_extended = r.u32(35);
+  m.onboard_control_sensors_health_extended = r.u32(39);
   return m;
 }
 
 std::vector<std::uint8_t> pack(const Attitude& m) {
-  PayloadWriter w(full_len(kMsgIdAttitude));
+  PayloadWriter w(full_len(Attitude::kId));
   w.u32(0, m.time_boot_ms);
   w.f32(4, m.roll_rad);
   w.f32(8, m.pitch_rad);
@@ -427,7 +699,7 @@ std::vector<std::uint8_t> pack(const Attitude& m) {
 }
 
 std::optional<Attitude> unpack_attitude(const Frame& frame) {
-  if (frame.message_id != kMsgIdAttitude) return std::nullopt;
+  if (frame.message_id != Attitude::kId) return std::nullopt;
   const PayloadReader r(frame.payload);
   Attitude m;
   m.time_boot_ms = r.u32(0);
@@ -440,8 +712,64 @@ std::optional<Attitude> unpack_attitude(const Frame& frame) {
   return m;
 }
 
+std::vector<std::uint8_t> pack(const LocalPositionNed& m) {
+  PayloadWriter w(full_len(LocalPositionNed::kId));
+  w.u32(0, m.time_boot_ms);
+  w.f32(4, m.x_m);
+  w.f32(8, m.y_m);
+  w.f32(12, m.z_m);
+  w.f32(16, m.vx_m_s);
+  w.f32(20, m.vy_m_s);
+  w.f32(24, m.vz_m_s);
+  return w.take();
+}
+
+std::optional<LocalPositionNed> unpack_local_position_ned(const Frame& frame) {
+  if (frame.message_id != LocalPositionNed::kId) return std::nullopt;
+  const PayloadReader r(frame.payload);
+  LocalPositionNed m;
+  m.time_boot_ms = r.u32(0);
+  m.x_m = r.f32(4);
+  m.y_m = r.f32(8);
+  m.z_m = r.f32(12);
+  m.vx_m_s = r.f32(16);
+  m.vy_m_s = r.f32(20);
+  m.vz_m_s = r.f32(24);
+  return m;
+}
+
+std::vector<std::uint8_t> pack(const GlobalPositionInt& m) {
+  PayloadWriter w(full_len(GlobalPositionInt::kId));
+  w.u32(0, m.time_boot_ms);
+  w.i32(4, m.lat_degE7);
+  w.i32(8, m.lon_degE7);
+  w.i32(12, m.alt_mm);
+  w.i32(16, m.relative_alt_mm);
+  w.i16(20, m.vx_cm_s);
+  w.i16(22, m.vy_cm_s);
+  w.i16(24, m.vz_cm_s);
+  w.u16(26, m.hdg_cdeg);
+  return w.take();
+}
+
+std::optional<GlobalPositionInt> unpack_global_position_int(const Frame& frame) {
+  if (frame.message_id != GlobalPositionInt::kId) return std::nullopt;
+  const PayloadReader r(frame.payload);
+  GlobalPositionInt m;
+  m.time_boot_ms = r.u32(0);
+  m.lat_degE7 = r.i32(4);
+  m.lon_degE7 = r.i32(8);
+  m.alt_mm = r.i32(12);
+  m.relative_alt_mm = r.i32(16);
+  m.vx_cm_s = r.i16(20);
+  m.vy_cm_s = r.i16(22);
+  m.vz_cm_s = r.i16(24);
+  m.hdg_cdeg = r.u16(26);
+  return m;
+}
+
 std::vector<std::uint8_t> pack(const CommandLong& m) {
-  PayloadWriter w(full_len(kMsgIdCommandLong));
+  PayloadWriter w(full_len(CommandLong::kId));
   w.f32(0, m.param1);
   w.f32(4, m.param2);
   w.f32(8, m.param3);
@@ -457,7 +785,7 @@ std::vector<std::uint8_t> pack(const CommandLong& m) {
 }
 
 std::optional<CommandLong> unpack_command_long(const Frame& frame) {
-  if (frame.message_id != kMsgIdCommandLong) return std::nullopt;
+  if (frame.message_id != CommandLong::kId) return std::nullopt;
   const PayloadReader r(frame.payload);
   CommandLong m;
   m.param1 = r.f32(0);
@@ -475,7 +803,7 @@ std::optional<CommandLong> unpack_command_long(const Frame& frame) {
 }
 
 std::vector<std::uint8_t> pack(const CommandAck& m) {
-  PayloadWriter w(full_len(kMsgIdCommandAck));
+  PayloadWriter w(full_len(CommandAck::kId));
   w.u16(0, m.command);
   w.u8(2, m.result);
   w.u8(3, m.progress);
@@ -486,7 +814,7 @@ std::vector<std::uint8_t> pack(const CommandAck& m) {
 }
 
 std::optional<CommandAck> unpack_command_ack(const Frame& frame) {
-  if (frame.message_id != kMsgIdCommandAck) return std::nullopt;
+  if (frame.message_id != CommandAck::kId) return std::nullopt;
   const PayloadReader r(frame.payload);
   CommandAck m;
   m.command = r.u16(0);
@@ -495,6 +823,260 @@ std::optional<CommandAck> unpack_command_ack(const Frame& frame) {
   m.result_param2 = r.i32(4);
   m.target_system = r.u8(8);
   m.target_component = r.u8(9);
+  return m;
+}
+
+namespace {
+// Bytes 0..49 (time_boot_ms .. type_mask) are laid out alike in messages 84 and 85.
+void write_position_target(const PositionTargetLocalNed& m, PayloadWriter& w) {
+  w.u32(0, m.time_boot_ms);
+  w.f32(4, m.x_m);
+  w.f32(8, m.y_m);
+  w.f32(12, m.z_m);
+  w.f32(16, m.vx_m_s);
+  w.f32(20, m.vy_m_s);
+  w.f32(24, m.vz_m_s);
+  w.f32(28, m.afx_m_s2);
+  w.f32(32, m.afy_m_s2);
+  w.f32(36, m.afz_m_s2);
+  w.f32(40, m.yaw_rad);
+  w.f32(44, m.yaw_rate_rad_s);
+  w.u16(48, m.type_mask);
+}
+
+void read_position_target(const PayloadReader& r, PositionTargetLocalNed& m) {
+  m.time_boot_ms = r.u32(0);
+  m.x_m = r.f32(4);
+  m.y_m = r.f32(8);
+  m.z_m = r.f32(12);
+  m.vx_m_s = r.f32(16);
+  m.vy_m_s = r.f32(20);
+  m.vz_m_s = r.f32(24);
+  m.afx_m_s2 = r.f32(28);
+  m.afy_m_s2 = r.f32(32);
+  m.afz_m_s2 = r.f32(36);
+  m.yaw_rad = r.f32(40);
+  m.yaw_rate_rad_s = r.f32(44);
+  m.type_mask = r.u16(48);
+}
+}  // namespace
+
+std::vector<std::uint8_t> pack(const PositionTargetLocalNed& m) {
+  PayloadWriter w(full_len(PositionTargetLocalNed::kId));
+  write_position_target(m, w);
+  w.u8(50, m.coordinate_frame);
+  return w.take();
+}
+
+std::optional<PositionTargetLocalNed> unpack_position_target_local_ned(const Frame& frame) {
+  if (frame.message_id != PositionTargetLocalNed::kId) return std::nullopt;
+  const PayloadReader r(frame.payload);
+  PositionTargetLocalNed m;
+  read_position_target(r, m);
+  m.coordinate_frame = r.u8(50);
+  return m;
+}
+
+std::vector<std::uint8_t> pack(const SetPositionTargetLocalNed& m) {
+  PayloadWriter w(full_len(SetPositionTargetLocalNed::kId));
+  write_position_target(m, w);
+  w.u8(50, m.target_system);
+  w.u8(51, m.target_component);
+  w.u8(52, m.coordinate_frame);
+  return w.take();
+}
+
+std::optional<SetPositionTargetLocalNed> unpack_set_position_target_local_ned(const Frame& frame) {
+  if (frame.message_id != SetPositionTargetLocalNed::kId) return std::nullopt;
+  const PayloadReader r(frame.payload);
+  SetPositionTargetLocalNed m;
+  read_position_target(r, m);
+  m.target_system = r.u8(50);
+  m.target_component = r.u8(51);
+  m.coordinate_frame = r.u8(52);
+  return m;
+}
+
+std::vector<std::uint8_t> pack(const OpticalFlowRad& m) {
+  PayloadWriter w(full_len(OpticalFlowRad::kId));
+  w.u64(0, m.time_usec);
+  w.u32(8, m.integration_time_us);
+  w.f32(12, m.integrated_x_rad);
+  w.f32(16, m.integrated_y_rad);
+  w.f32(20, m.integrated_xgyro_rad);
+  w.f32(24, m.integrated_ygyro_rad);
+  w.f32(28, m.integrated_zgyro_rad);
+  w.u32(32, m.time_delta_distance_us);
+  w.f32(36, m.distance_m);
+  w.i16(40, m.temperature_cdegc);
+  w.u8(42, m.sensor_id);
+  w.u8(43, m.quality);
+  return w.take();
+}
+
+std::optional<OpticalFlowRad> unpack_optical_flow_rad(const Frame& frame) {
+  if (frame.message_id != OpticalFlowRad::kId) return std::nullopt;
+  const PayloadReader r(frame.payload);
+  OpticalFlowRad m;
+  m.time_usec = r.u64(0);
+  m.integration_time_us = r.u32(8);
+  m.integrated_x_rad = r.f32(12);
+  m.integrated_y_rad = r.f32(16);
+  m.integrated_xgyro_rad = r.f32(20);
+  m.integrated_ygyro_rad = r.f32(24);
+  m.integrated_zgyro_rad = r.f32(28);
+  m.time_delta_distance_us = r.u32(32);
+  m.distance_m = r.f32(36);
+  m.temperature_cdegc = r.i16(40);
+  m.sensor_id = r.u8(42);
+  m.quality = r.u8(43);
+  return m;
+}
+
+std::vector<std::uint8_t> pack(const Timesync& m) {
+  PayloadWriter w(full_len(Timesync::kId));
+  w.i64(0, m.tc1_ns);
+  w.i64(8, m.ts1_ns);
+  w.u8(16, m.target_system);
+  w.u8(17, m.target_component);
+  return w.take();
+}
+
+std::optional<Timesync> unpack_timesync(const Frame& frame) {
+  if (frame.message_id != Timesync::kId) return std::nullopt;
+  const PayloadReader r(frame.payload);
+  Timesync m;
+  m.tc1_ns = r.i64(0);
+  m.ts1_ns = r.i64(8);
+  m.target_system = r.u8(16);
+  m.target_component = r.u8(17);
+  return m;
+}
+
+std::vector<std::uint8_t> pack(const DistanceSensor& m) {
+  PayloadWriter w(full_len(DistanceSensor::kId));
+  w.u32(0, m.time_boot_ms);
+  w.u16(4, m.min_distance_cm);
+  w.u16(6, m.max_distance_cm);
+  w.u16(8, m.current_distance_cm);
+  w.u8(10, m.type);
+  w.u8(11, m.id);
+  w.u8(12, m.orientation);
+  w.u8(13, m.covariance_cm2);
+  w.f32(14, m.horizontal_fov_rad);
+  w.f32(18, m.vertical_fov_rad);
+  for (std::size_t i = 0; i < 4; ++i) w.f32(22 + 4 * i, m.quaternion[i]);
+  w.u8(38, m.signal_quality_pct);
+  return w.take();
+}
+
+std::optional<DistanceSensor> unpack_distance_sensor(const Frame& frame) {
+  if (frame.message_id != DistanceSensor::kId) return std::nullopt;
+  const PayloadReader r(frame.payload);
+  DistanceSensor m;
+  m.time_boot_ms = r.u32(0);
+  m.min_distance_cm = r.u16(4);
+  m.max_distance_cm = r.u16(6);
+  m.current_distance_cm = r.u16(8);
+  m.type = r.u8(10);
+  m.id = r.u8(11);
+  m.orientation = r.u8(12);
+  m.covariance_cm2 = r.u8(13);
+  m.horizontal_fov_rad = r.f32(14);
+  m.vertical_fov_rad = r.f32(18);
+  for (std::size_t i = 0; i < 4; ++i) m.quaternion[i] = r.f32(22 + 4 * i);
+  m.signal_quality_pct = r.u8(38);
+  return m;
+}
+
+std::vector<std::uint8_t> pack(const Altitude& m) {
+  PayloadWriter w(full_len(Altitude::kId));
+  w.u64(0, m.time_usec);
+  w.f32(8, m.altitude_monotonic_m);
+  w.f32(12, m.altitude_amsl_m);
+  w.f32(16, m.altitude_local_m);
+  w.f32(20, m.altitude_relative_m);
+  w.f32(24, m.altitude_terrain_m);
+  w.f32(28, m.bottom_clearance_m);
+  return w.take();
+}
+
+std::optional<Altitude> unpack_altitude(const Frame& frame) {
+  if (frame.message_id != Altitude::kId) return std::nullopt;
+  const PayloadReader r(frame.payload);
+  Altitude m;
+  m.time_usec = r.u64(0);
+  m.altitude_monotonic_m = r.f32(8);
+  m.altitude_amsl_m = r.f32(12);
+  m.altitude_local_m = r.f32(16);
+  m.altitude_relative_m = r.f32(20);
+  m.altitude_terrain_m = r.f32(24);
+  m.bottom_clearance_m = r.f32(28);
+  return m;
+}
+
+std::vector<std::uint8_t> pack(const LandingTarget& m) {
+  PayloadWriter w(full_len(LandingTarget::kId));
+  w.u64(0, m.time_usec);
+  w.f32(8, m.angle_x_rad);
+  w.f32(12, m.angle_y_rad);
+  w.f32(16, m.distance_m);
+  w.f32(20, m.size_x_rad);
+  w.f32(24, m.size_y_rad);
+  w.u8(28, m.target_num);
+  w.u8(29, m.frame);
+  w.f32(30, m.x_m);
+  w.f32(34, m.y_m);
+  w.f32(38, m.z_m);
+  for (std::size_t i = 0; i < 4; ++i) w.f32(42 + 4 * i, m.q[i]);
+  w.u8(58, m.type);
+  w.u8(59, m.position_valid);
+  return w.take();
+}
+
+std::optional<LandingTarget> unpack_landing_target(const Frame& frame) {
+  if (frame.message_id != LandingTarget::kId) return std::nullopt;
+  const PayloadReader r(frame.payload);
+  LandingTarget m;
+  m.time_usec = r.u64(0);
+  m.angle_x_rad = r.f32(8);
+  m.angle_y_rad = r.f32(12);
+  m.distance_m = r.f32(16);
+  m.size_x_rad = r.f32(20);
+  m.size_y_rad = r.f32(24);
+  m.target_num = r.u8(28);
+  m.frame = r.u8(29);
+  m.x_m = r.f32(30);
+  m.y_m = r.f32(34);
+  m.z_m = r.f32(38);
+  for (std::size_t i = 0; i < 4; ++i) m.q[i] = r.f32(42 + 4 * i);
+  m.type = r.u8(58);
+  m.position_valid = r.u8(59);
+  return m;
+}
+
+std::vector<std::uint8_t> pack(const Statustext& m) {
+  PayloadWriter w(full_len(Statustext::kId));
+  w.u8(0, m.severity);
+  const std::size_t n = std::min(m.text.size(), kStatustextLen);
+  for (std::size_t i = 0; i < n; ++i) w.u8(1 + i, static_cast<std::uint8_t>(m.text[i]));
+  w.u16(51, m.id);
+  w.u8(53, m.chunk_seq);
+  return w.take();
+}
+
+std::optional<Statustext> unpack_statustext(const Frame& frame) {
+  if (frame.message_id != Statustext::kId) return std::nullopt;
+  const PayloadReader r(frame.payload);
+  Statustext m;
+  m.severity = r.u8(0);
+  for (std::size_t i = 0; i < kStatustextLen; ++i) {
+    const std::uint8_t c = r.u8(1 + i);
+    if (c == 0) break;
+    m.text.push_back(static_cast<char>(c));
+  }
+  m.id = r.u16(51);
+  m.chunk_seq = r.u8(53);
   return m;
 }
 

@@ -88,50 +88,62 @@ bool TlogReader::read_exact(std::uint8_t* data, std::size_t n) {
   return false;
 }
 
-std::optional<TlogRecord> TlogReader::next() {
-  while (!done_ && file_) {
-    const std::uint64_t record_offset = offset_;
-    std::uint8_t stamp[8];
-    const std::size_t got = std::fread(stamp, 1, sizeof stamp, file_.get());
-    offset_ += got;
-    if (got == 0 && std::feof(file_.get()) != 0) {  // clean end between records
-      done_ = true;
-      return std::nullopt;
+std::optional<TlogEntry> TlogReader::next_entry() {
+  if (done_ || !file_) return std::nullopt;
+  const std::uint64_t record_offset = offset_;
+  std::uint8_t stamp[8];
+  const std::size_t got = std::fread(stamp, 1, sizeof stamp, file_.get());
+  offset_ += got;
+  if (got == 0 && std::feof(file_.get()) != 0) {  // clean end between records
+    done_ = true;
+    return std::nullopt;
+  }
+  if (got != sizeof stamp) {
+    if (std::ferror(file_.get()) != 0) {
+      error_ = make_error(ErrorCode::kIo, "cannot read tlog " + path_ + ": " + errno_text(errno));
+    } else {
+      stats_.truncated = true;
     }
-    if (got != sizeof stamp) {
-      if (std::ferror(file_.get()) != 0) {
-        error_ = make_error(ErrorCode::kIo, "cannot read tlog " + path_ + ": " + errno_text(errno));
-      } else {
-        stats_.truncated = true;
-      }
-      done_ = true;
-      return std::nullopt;
-    }
-    std::uint64_t t = 0;
-    for (std::uint8_t b : stamp) t = (t << 8) | b;
+    done_ = true;
+    return std::nullopt;
+  }
+  std::uint64_t t = 0;
+  for (std::uint8_t b : stamp) t = (t << 8) | b;
 
-    // Framing comes from the MAVLink header itself: read it, then the length it claims.
-    std::uint8_t buf[kMaxFrameLen];
-    if (!read_exact(buf, 1)) return std::nullopt;
-    if (buf[0] != kMagicV2 && buf[0] != kMagicV1) {
-      error_ = make_error(ErrorCode::kProtocol, "tlog " + path_ + ": no MAVLink frame at offset " +
-                                                    std::to_string(record_offset + 8));
-      done_ = true;
-      return std::nullopt;
-    }
-    const std::size_t header_len = buf[0] == kMagicV2 ? kHeaderLenV2 : kHeaderLenV1;
-    if (!read_exact(buf + 1, header_len - 1)) return std::nullopt;
-    const std::size_t total = *claimed_frame_length(buf, header_len);
-    if (!read_exact(buf + header_len, total - header_len)) return std::nullopt;
+  // Framing comes from the MAVLink header itself: read it, then the length it claims.
+  std::uint8_t buf[kMaxFrameLen];
+  if (!read_exact(buf, 1)) return std::nullopt;
+  if (buf[0] != kMagicV2 && buf[0] != kMagicV1) {
+    error_ = make_error(ErrorCode::kProtocol, "tlog " + path_ + ": no MAVLink frame at offset " +
+                                                  std::to_string(record_offset + 8));
+    done_ = true;
+    return std::nullopt;
+  }
+  const std::size_t header_len = buf[0] == kMagicV2 ? kHeaderLenV2 : kHeaderLenV1;
+  if (!read_exact(buf + 1, header_len - 1)) return std::nullopt;
+  const std::size_t total = *claimed_frame_length(buf, header_len);
+  if (!read_exact(buf + header_len, total - header_len)) return std::nullopt;
 
-    TlogRecord record;
-    record.t_epoch_us = static_cast<TimeUs>(t);
-    std::size_t consumed = 0;
-    if (decode_frame(buf, total, record.frame, consumed) == DecodeResult::kOk) {
-      ++stats_.records;
-      return record;
-    }
+  TlogEntry entry;
+  entry.t_epoch_us = static_cast<TimeUs>(t);
+  entry.bytes.assign(buf, buf + total);
+  std::size_t consumed = 0;
+  entry.result = decode_frame(buf, total, entry.frame, consumed);
+  if (entry.result == DecodeResult::kOk) {
+    ++stats_.records;
+  } else {
     ++stats_.skipped;  // unknown id, damaged or signed: framing is still sound, go on
+  }
+  return entry;
+}
+
+std::optional<TlogRecord> TlogReader::next() {
+  while (std::optional<TlogEntry> entry = next_entry()) {
+    if (entry->result != DecodeResult::kOk) continue;
+    TlogRecord record;
+    record.t_epoch_us = entry->t_epoch_us;
+    record.frame = std::move(entry->frame);
+    return record;
   }
   return std::nullopt;
 }

@@ -1,11 +1,42 @@
 #include "vtolpilot/loop/fc_link.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace vtol {
+
+namespace {
+
+std::uint16_t to_cm(double m) {
+  return static_cast<std::uint16_t>(std::clamp(std::lround(m * 100.0), 0L, 65535L));
+}
+
+}  // namespace
 
 FcLink::FcLink(const MavlinkOptions& options)
     : options_(options),
       encoder_(static_cast<std::uint8_t>(options.system_id),
-               static_cast<std::uint8_t>(options.component_id)) {}
+               static_cast<std::uint8_t>(options.component_id)),
+      timesync_(options.timesync),
+      attitude_(options.history_span_us, options.history_max_hold_us),
+      local_position_(options.history_span_us, options.history_max_hold_us) {}
+
+TimeUs FcLink::local_time_us(std::uint32_t time_boot_ms, TimeUs now_us) const {
+  if (auto t = timesync_.to_local_us(static_cast<TimeUs>(time_boot_ms) * 1000, now_us)) {
+    // A stamp from the future is a bad offset or a clock glitch: never later than arrival.
+    return std::min(*t, now_us);
+  }
+  return now_us - options_.assumed_latency_us;
+}
+
+TimeUs FcLink::fc_time_us(TimeUs t_us, TimeUs now_us) const {
+  const std::optional<TimeUs> offset = timesync_.offset_us(now_us);
+  return offset ? t_us + *offset : t_us;
+}
+
+std::uint32_t FcLink::fc_time_boot_ms(TimeUs now_us) const {
+  return static_cast<std::uint32_t>(std::max<TimeUs>(0, fc_time_us(now_us, now_us)) / 1000);
+}
 
 void FcLink::on_frame(const mavlink::Frame& frame, TimeUs now_us) {
   if (frame.system_id != options_.fc_system_id || frame.component_id != options_.fc_component_id) {
@@ -13,12 +44,58 @@ void FcLink::on_frame(const mavlink::Frame& frame, TimeUs now_us) {
     return;
   }
   ++counters_.frames_from_fc;
+  // The histories hold one time base: when the offset becomes known (or is lost) they restart.
+  const bool synced = timesync_.offset_us(now_us).has_value();
+  if (synced != history_synced_) {
+    attitude_ = TimeHistory<AttitudeSample>(options_.history_span_us, options_.history_max_hold_us);
+    local_position_ =
+        TimeHistory<LocalPositionSample>(options_.history_span_us, options_.history_max_hold_us);
+    history_synced_ = synced;
+  }
   if (auto hb = mavlink::unpack_heartbeat(frame)) {
     ++counters_.heartbeats;
     fc_heartbeat_ = *hb;
     last_heartbeat_us_ = now_us;
   } else if (auto att = mavlink::unpack_attitude(frame)) {
-    attitude_ = *att;
+    ++counters_.attitudes;
+    AttitudeSample s;
+    s.roll_rad = att->roll_rad;
+    s.pitch_rad = att->pitch_rad;
+    s.yaw_rad = att->yaw_rad;
+    s.rates_rad_s =
+        Eigen::Vector3d(att->rollspeed_rad_s, att->pitchspeed_rad_s, att->yawspeed_rad_s);
+    attitude_.push(local_time_us(att->time_boot_ms, now_us), s);
+  } else if (auto pos = mavlink::unpack_local_position_ned(frame)) {
+    ++counters_.local_positions;
+    LocalPositionSample s;
+    s.p_ned_m = Eigen::Vector3d(pos->x_m, pos->y_m, pos->z_m);
+    s.v_ned_m_s = Eigen::Vector3d(pos->vx_m_s, pos->vy_m_s, pos->vz_m_s);
+    local_position_.push(local_time_us(pos->time_boot_ms, now_us), s);
+  } else if (auto alt = mavlink::unpack_altitude(frame)) {
+    altitude_ = FcAltitude{now_us - options_.assumed_latency_us, alt->altitude_local_m};
+  } else if (auto gpi = mavlink::unpack_global_position_int(frame)) {
+    // Only when ALTITUDE is not streamed: it is the better (local) altitude.
+    if (!altitude_ || now_us - altitude_->t_us > options_.link_timeout_us) {
+      altitude_ = FcAltitude{local_time_us(gpi->time_boot_ms, now_us), gpi->relative_alt_mm * 1e-3};
+    }
+  } else if (auto ts = mavlink::unpack_timesync(frame)) {
+    if (ts->tc1_ns == 0) {
+      // The FC synchronising with us: answer with our time, its stamp mirrored.
+      const bool for_us = ts->target_system == 0 || ts->target_system == options_.system_id;
+      if (for_us) {
+        mavlink::Timesync answer;
+        answer.tc1_ns = now_us * 1000;
+        answer.ts1_ns = ts->ts1_ns;
+        answer.target_system = frame.system_id;
+        answer.target_component = frame.component_id;
+        queue(answer);
+        ++counters_.timesync_answered;
+      }
+    } else {
+      timesync_.on_response(ts->tc1_ns, ts->ts1_ns, now_us);
+    }
+  } else if (auto ack = mavlink::unpack_command_ack(frame)) {
+    command_ack_ = *ack;
   }
 }
 
@@ -33,14 +110,100 @@ std::optional<TimeUs> FcLink::heartbeat_age_us(TimeUs now_us) const {
 }
 
 void FcLink::queue_statustext(std::uint8_t severity, const std::string& text) {
-  // Long texts are split so nothing is lost to the 50-character field.
-  for (std::size_t start = 0; start < text.size() || start == 0; start += mavlink::kStatustextLen) {
-    mavlink::Statustext m;
-    m.severity = severity;
-    m.text = text.substr(start, mavlink::kStatustextLen);
-    outbox_.push_back(m);
-    if (text.empty()) break;
+  mavlink::Statustext m;
+  m.severity = severity;
+  if (text.size() <= mavlink::kStatustextLen) {
+    m.text = text;  // id 0: a message in one chunk
+    queue(m);
+    return;
   }
+  // Longer texts go out in chunks with one non-zero id for the receiver to join them; the last
+  // chunk ends with a NUL, so a text filling whole chunks gets an empty one after them.
+  statustext_id_ = static_cast<std::uint16_t>(statustext_id_ == 0xFFFF ? 1 : statustext_id_ + 1);
+  m.id = statustext_id_;
+  for (std::size_t start = 0; start <= text.size(); start += mavlink::kStatustextLen) {
+    m.text = text.substr(start, mavlink::kStatustextLen);
+    queue(m);
+    ++m.chunk_seq;
+    if (m.text.size() < mavlink::kStatustextLen) break;
+  }
+}
+
+void FcLink::queue_landing_target(const PadTarget& target, TimeUs t_capture_us, TimeUs now_us) {
+  if (options_.landing_target == "none") return;
+  mavlink::LandingTarget m;
+  // The exposure time on the FC's clock: PX4 fuses the measurement at that time.
+  m.time_usec = static_cast<std::uint64_t>(std::max<TimeUs>(0, fc_time_us(t_capture_us, now_us)));
+  m.angle_x_rad = static_cast<float>(target.angle_x_rad);
+  m.angle_y_rad = static_cast<float>(target.angle_y_rad);
+  m.distance_m = static_cast<float>(target.distance_m);
+  m.type = mavlink::kLandingTargetTypeVisionOther;
+  m.position_valid = 1;
+  if (options_.landing_target == "px4") {
+    if (!target.p_ned_m) {
+      ++counters_.landing_targets_unsent;  // PX4 takes local NED only
+      return;
+    }
+    m.frame = mavlink::kMavFrameLocalNed;
+    m.x_m = static_cast<float>(target.p_ned_m->x());
+    m.y_m = static_cast<float>(target.p_ned_m->y());
+    m.z_m = static_cast<float>(target.p_ned_m->z());
+  } else {
+    m.frame = mavlink::kMavFrameBodyFrd;
+    m.x_m = static_cast<float>(target.p_body_m.x());
+    m.y_m = static_cast<float>(target.p_body_m.y());
+    m.z_m = static_cast<float>(target.p_body_m.z());
+  }
+  queue(m);
+  ++counters_.landing_targets;
+}
+
+void FcLink::queue_distance_sensor(double height_m, double min_m, double max_m, TimeUs t_us,
+                                   TimeUs now_us) {
+  if (!options_.distance_sensor) return;
+  mavlink::DistanceSensor m;
+  m.time_boot_ms = static_cast<std::uint32_t>(std::max<TimeUs>(0, fc_time_us(t_us, now_us)) / 1000);
+  m.min_distance_cm = to_cm(min_m);
+  m.max_distance_cm = to_cm(max_m);
+  m.current_distance_cm = to_cm(height_m);
+  m.type = mavlink::kMavDistanceSensorUltrasound;
+  m.orientation = mavlink::kMavSensorRotationPitch270;
+  queue(m);
+}
+
+void FcLink::queue_setpoint(const Eigen::Vector3d& p_ned_m, double yaw_rad, TimeUs now_us) {
+  if (!options_.setpoints) return;
+  mavlink::SetPositionTargetLocalNed m;
+  m.time_boot_ms = fc_time_boot_ms(now_us);
+  m.target_system = static_cast<std::uint8_t>(options_.fc_system_id);
+  m.target_component = static_cast<std::uint8_t>(options_.fc_component_id);
+  m.coordinate_frame = mavlink::kMavFrameLocalNed;
+  // Position and yaw only: everything else is to be ignored by the position controller.
+  m.type_mask = mavlink::kTypeMaskVxIgnore | mavlink::kTypeMaskVyIgnore |
+                mavlink::kTypeMaskVzIgnore | mavlink::kTypeMaskAxIgnore |
+                mavlink::kTypeMaskAyIgnore | mavlink::kTypeMaskAzIgnore |
+                mavlink::kTypeMaskYawRateIgnore;
+  m.x_m = static_cast<float>(p_ned_m.x());
+  m.y_m = static_cast<float>(p_ned_m.y());
+  m.z_m = static_cast<float>(p_ned_m.z());
+  m.yaw_rad = static_cast<float>(yaw_rad);
+  queue(m);
+}
+
+void FcLink::queue_command(std::uint16_t command, const std::array<float, 7>& params) {
+  if (!options_.commands) return;
+  mavlink::CommandLong m;
+  m.command = command;
+  m.target_system = static_cast<std::uint8_t>(options_.fc_system_id);
+  m.target_component = static_cast<std::uint8_t>(options_.fc_component_id);
+  m.param1 = params[0];
+  m.param2 = params[1];
+  m.param3 = params[2];
+  m.param4 = params[3];
+  m.param5 = params[4];
+  m.param6 = params[5];
+  m.param7 = params[6];
+  queue(m);
 }
 
 std::vector<std::vector<std::uint8_t>> FcLink::poll(TimeUs now_us, std::uint8_t mav_state) {
@@ -57,8 +220,18 @@ std::vector<std::vector<std::uint8_t>> FcLink::poll(TimeUs now_us, std::uint8_t 
                              ? *next_heartbeat_us_ + period_us
                              : now_us + period_us;
   }
+  // Our own exchange only once the FC is heard: a request into a dead link is noise.
+  if (last_heartbeat_us_) {
+    if (auto ts1 = timesync_.request(now_us)) {
+      mavlink::Timesync request;
+      request.ts1_ns = *ts1;
+      request.target_system = static_cast<std::uint8_t>(options_.fc_system_id);
+      request.target_component = static_cast<std::uint8_t>(options_.fc_component_id);
+      out.push_back(encoder_.encode(mavlink::kMsgIdTimesync, mavlink::pack(request)));
+    }
+  }
   while (!outbox_.empty()) {
-    out.push_back(encoder_.encode(mavlink::kMsgIdStatustext, mavlink::pack(outbox_.front())));
+    out.push_back(encoder_.encode(outbox_.front().id, outbox_.front().payload));
     outbox_.pop_front();
   }
   counters_.frames_sent += out.size();

@@ -29,7 +29,8 @@ Loop::Loop(const Config& config, LoopDevices devices, LoopTime time, LoopService
       time_(time),
       services_(std::move(services)),
       supervisor_(config.supervisor),
-      fc_link_(config.mavlink) {
+      fc_link_(config.mavlink),
+      sonar_height_(config.sonars, config.height_filter) {
   // One tick per frame: the budget is the camera period.
   summary_.timing.budget_us = s_to_us(1.0 / config_.camera.rate_hz);
   Expected<Perception> perception = Perception::create(config_);
@@ -125,7 +126,6 @@ bool Loop::tick() {
     Expected<AdcSample> sample = devices_.adc.read(now_us);
     if (sample) {
       last_adc_ = *sample;
-      last_sonar_ = sonar_ranges(config_.sonars, *sample);
       adc_new = true;
       if (services_.recorder != nullptr) (void)services_.recorder->adc(*sample);
     }
@@ -146,25 +146,54 @@ bool Loop::tick() {
     if (services_.recorder != nullptr) (void)services_.recorder->link_frame(now_us, f.raw);
     fc_link_.on_frame(f, now_us);
   }
+  // The sonars, tilt-corrected with the attitude at the sample's time, and the FC's altitude go
+  // into the height filter (after the link so that the attitude is the freshest).
+  if (adc_new) {
+    const std::optional<AttitudeSample> att =
+        fc_link_.alive(now_us) ? fc_link_.attitude_at(last_adc_->t_us) : std::nullopt;
+    last_sonar_step_ =
+        sonar_height_.on_sample(*last_adc_, att ? att->roll_rad : 0.0, att ? att->pitch_rad : 0.0);
+    last_sonar_ = last_sonar_step_->legs;
+    if (last_sonar_step_->height.valid && decision_state_ != SupervisorState::kFault)
+      fc_link_.queue_distance_sensor(last_sonar_step_->height.height_m, config_.sonars.min_range_m,
+                                     config_.sonars.max_range_m, last_adc_->t_us, now_us);
+  }
+  if (const auto& alt = fc_link_.altitude(); alt && alt->t_us != last_fc_altitude_us_) {
+    sonar_height_.height_filter().add_fc_altitude(alt->t_us, alt->altitude_m);
+    last_fc_altitude_us_ = alt->t_us;
+  }
   const TimeUs t_vision = prof.now_us();
   timing.at(Stage::kLinkRx).add(t_vision - t_rx);
 
-  // 4. What the frame shows, at its capture time. The attitude is the latest the flight
-  // controller sent while its link is alive (issue 4 interpolates it at the capture time).
+  // 4. What the frame shows, with the vehicle's state at its exposure time.
   std::optional<PerceptionOutput> seen;
+  std::optional<PadTarget> target;
   if (frame && perception_) {
     PerceptionInput pin;
     pin.t_capture_us = frame->t_capture_us;
-    // A stale reading is no height: only while the ADC is healthy.
-    if (devices_.adc.health().status(now_us) == DeviceStatus::kOk)
+    // The camera's height from the filter at the exposure; before it is valid, from the last
+    // good legs while the ADC is healthy (a stale reading is no height).
+    const HeightEstimate h = sonar_height_.height_filter().estimate(frame->t_capture_us);
+    if (h.valid) {
+      pin.height_m = h.height_m - config_.mount.z_m;
+    } else if (devices_.adc.health().status(now_us) == DeviceStatus::kOk) {
       pin.height_m = camera_height_hint_m(config_.sonars, last_sonar_, config_.mount);
-    if (fc_link_.attitude() && fc_link_.alive(now_us)) {
-      const mavlink::Attitude& a = *fc_link_.attitude();
-      pin.attitude =
-          VehicleAttitude{a.roll_rad, a.pitch_rad, a.yaw_rad,
-                          BodyRates{a.rollspeed_rad_s, a.pitchspeed_rad_s, a.yawspeed_rad_s}};
+    }
+    const std::optional<AttitudeSample> attitude =
+        fc_link_.alive(now_us) ? fc_link_.attitude_at(frame->t_capture_us) : std::nullopt;
+    if (attitude) {
+      pin.attitude = VehicleAttitude{attitude->roll_rad, attitude->pitch_rad, attitude->yaw_rad,
+                                     BodyRates{attitude->rates_rad_s.x(), attitude->rates_rad_s.y(),
+                                               attitude->rates_rad_s.z()}};
     }
     seen = perception_->step(frame->image, pin);
+    if (seen->flow.divergence.valid)
+      sonar_height_.height_filter().add_time_to_contact(
+          frame->t_capture_us, seen->flow.divergence.tau_s, config_.mount.z_m);
+    if (seen->pad.found && attitude && pin.height_m) {
+      target = pad_target(perception_->camera(), seen->pad.u_px, seen->pad.v_px, *attitude,
+                          *pin.height_m, fc_link_.local_position_at(frame->t_capture_us));
+    }
   }
   const bool frame_size_ok = !seen || seen->frame_size_ok;
   const TimeUs t_decide = prof.now_us();
@@ -205,7 +234,10 @@ bool Loop::tick() {
   const TimeUs t_tx = prof.now_us();
   timing.at(Stage::kDecide).add(t_tx - t_decide);
 
-  // 6. Tell the flight controller; show the state.
+  // 6. Tell the flight controller; show the state. The pad goes out only while we may engage:
+  // a degraded or faulty autopilot's measurements are not to be landed on.
+  if (target && decision.state == SupervisorState::kStandby)
+    fc_link_.queue_landing_target(*target, frame->t_capture_us, now_us);
   for (const std::vector<std::uint8_t>& out : fc_link_.poll(now_us, decision.mav_state))
     send(now_us, out);
   (void)devices_.light.show(decision.light, now_us);
@@ -239,21 +271,16 @@ bool Loop::tick() {
       .field("crc_errors", parser_.stats().crc_errors);
   line.field("link", link);
   if (adc_new) {
-    std::vector<double> ranges;
-    std::vector<std::string> statuses;
-    for (const SonarRange& r : last_sonar_) {
-      ranges.push_back(r.valid() ? r.range_m : std::numeric_limits<double>::quiet_NaN());
-      statuses.push_back(to_string(r.status));
-    }
-    line.field("sonar", JsonObject()
-                            .field("t_us", last_adc_->t_us)
-                            .field("range_m", ranges)
-                            .field("status", statuses));
+    JsonObject sonar;
+    sonar.field("t_us", last_adc_->t_us);
+    add_sonar_height_fields(sonar, config_.sonars, *last_adc_, *last_sonar_step_);
+    line.field("sonar", sonar);
   }
   if (seen && seen->frame_size_ok) {
     line.field("pad", pad_json(seen->pad));
     line.field("flow", flow_json(seen->flow));
   }
+  if (target) line.field("target", target_json(*target));
   if (!events.empty()) line.field("events", events);
 
   if (services_.recorder != nullptr) {
@@ -275,6 +302,7 @@ bool Loop::tick() {
 
   ++summary_.ticks;
   summary_.final_state = decision.state;
+  decision_state_ = decision.state;
   summary_.parser = parser_.stats();
   summary_.link = fc_link_.counters();
   // Only a tick that completed pets the watchdog: a stalled loop lets systemd restart us.

@@ -70,4 +70,20 @@ JsonObject flow_json(const FlowResult& flow) {
   return o;
 }
 
+JsonObject target_json(const PadTarget& target) {
+  JsonObject o;
+  o.field("p_body_m",
+          std::vector<double>{target.p_body_m.x(), target.p_body_m.y(), target.p_body_m.z()});
+  o.field("distance_m", target.distance_m)
+      .field("angle_x_rad", target.angle_x_rad)
+      .field("angle_y_rad", target.angle_y_rad);
+  if (target.p_ned_m) {
+    o.field("p_ned_m",
+            std::vector<double>{target.p_ned_m->x(), target.p_ned_m->y(), target.p_ned_m->z()});
+  } else {
+    o.null_field("p_ned_m");
+  }
+  return o;
+}
+
 }  // namespace vtol

@@ -2,7 +2,12 @@
 // record → replay round trip and the golden decisions of the sample flight.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
 #include "support/test_support.hpp"
+#include "vtolpilot/link/tlog.hpp"
 
 namespace vtol {
 namespace {
@@ -157,6 +162,38 @@ TEST(Replay, RecordThenReplayRoundTrip) {
   EXPECT_FALSE(decisions.empty());
   EXPECT_EQ(test::read_file(out.file("decisions.jsonl")), decisions);
   EXPECT_EQ(test::read_file(out.file("flight.tlog")), test::read_file(rec.file("flight.tlog")));
+}
+
+TEST(Replay, SendsThePadToTheFlightControllerWhereTheRendererPutIt) {
+  // GIVEN the sample flight: a descent from 5 m over a pad at the local origin, the flight
+  // controller streaming ATTITUDE, LOCAL_POSITION_NED and ALTITUDE
+  test::TempDir out;
+  const auto r =
+      test::run_command(vtolpilot("replay --config " + config("replay.xml") + " --flight " +
+                                  sample_flight() + " --out " + out.path()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // WHEN the replay's own frames are read back from its tlog
+  Expected<mavlink::TlogReader> tlog = mavlink::TlogReader::open(out.file("flight.tlog"));
+  ASSERT_TRUE(tlog.has_value());
+  int targets = 0, distances = 0;
+  double worst_m = 0;
+  while (std::optional<mavlink::TlogRecord> rec = tlog->next()) {
+    if (rec->frame.system_id != 1 || rec->frame.component_id != 191) continue;  // ours only
+    if (auto lt = mavlink::unpack_landing_target(rec->frame)) {
+      ++targets;
+      EXPECT_EQ(lt->frame, mavlink::kMavFrameLocalNed);  // config/replay.xml: the PX4 form
+      EXPECT_EQ(lt->position_valid, 1);
+      worst_m = std::max(worst_m, std::hypot(double{lt->x_m}, double{lt->y_m}));
+    }
+    distances += mavlink::unpack_distance_sensor(rec->frame).has_value();
+  }
+  // THEN every frame's LANDING_TARGET is within 10 cm of the pad, and the fused height went out
+  std::printf(
+      "[ figures  ] %d LANDING_TARGETs, worst horizontal error %.3f m; %d DISTANCE_SENSORs\n",
+      targets, worst_m, distances);
+  EXPECT_EQ(targets, 41);
+  EXPECT_LT(worst_m, 0.10);
+  EXPECT_GE(distances, 40);
 }
 
 TEST(Replay, MissingFlightDirectoryIsAnError) {

@@ -8,46 +8,15 @@
 #include <string>
 #include <vector>
 
+#include "link/mavlink_test_support.hpp"
+
 namespace vtol::mavlink {
 namespace {
 
 using Bytes = std::vector<std::uint8_t>;
 
-// Independent bit-wise CRC-16/MCRF4XX (reflected poly 0x8408, init 0xFFFF), not the codec's.
-std::uint16_t reference_crc(const Bytes& bytes, std::size_t from, std::size_t to,
-                            std::uint8_t extra) {
-  std::uint16_t crc = 0xFFFF;
-  auto feed = [&crc](std::uint8_t b) {
-    crc ^= b;
-    for (int i = 0; i < 8; ++i)
-      crc = (crc & 1) ? static_cast<std::uint16_t>((crc >> 1) ^ 0x8408)
-                      : static_cast<std::uint16_t>(crc >> 1);
-  };
-  for (std::size_t i = from; i < to; ++i) feed(bytes[i]);
-  feed(extra);
-  return crc;
-}
-
-// A frame assembled by hand: header fields, payload as given (no trimming), reference CRC.
-Bytes hand_v2(std::uint8_t seq, std::uint8_t sys, std::uint8_t comp, std::uint32_t id,
-              const Bytes& payload, std::uint8_t crc_extra, std::uint8_t incompat = 0) {
-  Bytes f = {0xFD,
-             static_cast<std::uint8_t>(payload.size()),
-             incompat,
-             0x00,
-             seq,
-             sys,
-             comp,
-             static_cast<std::uint8_t>(id),
-             static_cast<std::uint8_t>(id >> 8),
-             static_cast<std::uint8_t>(id >> 16)};
-  // Byte by byte: GCC 12 at -O3 warns falsely (-Warray-bounds) on a range insert here.
-  for (const std::uint8_t b : payload) f.push_back(b);
-  const std::uint16_t crc = reference_crc(f, 1, f.size(), crc_extra);
-  f.push_back(static_cast<std::uint8_t>(crc & 0xFF));
-  f.push_back(static_cast<std::uint8_t>(crc >> 8));
-  return f;
-}
+using test::encode_at;
+using test::hand_v2;
 
 std::vector<Frame> parse_all(Parser& parser, const Bytes& bytes) {
   std::vector<Frame> out;
@@ -127,12 +96,6 @@ TEST(MavlinkEncoder, MatchesFramesFromAnIndependentImplementation) {
                         0x00, 0x04, 0x00, 0xf9, 0xff, 0xff, 0xff, 0x2a, 0xbf, 0xf5, 0x86};
 
   // WHEN our encoder produces the same messages with the same sequence numbers
-  auto encode_at = [](std::uint8_t sys, std::uint8_t comp, std::uint8_t seq, std::uint32_t id,
-                      const Bytes& payload) {
-    Encoder e(sys, comp);
-    for (int i = 0; i < seq; ++i) e.encode(id, payload);  // advance the sequence
-    return e.encode(id, payload);
-  };
   Statustext st;
   st.severity = kMavSeverityWarning;
   st.text = "vtolpilot: hello";
@@ -296,7 +259,7 @@ TEST(MavlinkMessages, StatustextCutsAt50AndEncodesZeroExtensions) {
   EXPECT_EQ(unpack_statustext(frames[0])->text, std::string(50, 'x'));
 }
 
-TEST(MavlinkMessages, StatustextIgnoresExtensionFieldsOnDecode) {
+TEST(MavlinkMessages, StatustextDecodesTheChunkExtensions) {
   // GIVEN a STATUSTEXT from a sender that uses chunking (id = 0x1234, chunk_seq = 3)
   Bytes payload(54, 0);
   payload[0] = kMavSeverityError;
@@ -307,21 +270,20 @@ TEST(MavlinkMessages, StatustextIgnoresExtensionFieldsOnDecode) {
   payload[53] = 3;
   Parser parser;
   const auto frames = parse_all(parser, hand_v2(0, 1, 1, kMsgIdStatustext, payload, 83));
-  // THEN the text and severity decode and the extension bytes do not leak into the text
+  // THEN text, severity and the extension fields decode, and the extension bytes do not leak
+  // into the text
   ASSERT_EQ(frames.size(), 1u);
   const Statustext st = *unpack_statustext(frames[0]);
   EXPECT_EQ(st.severity, kMavSeverityError);
   EXPECT_EQ(st.text, "ok");
+  EXPECT_EQ(st.id, 0x1234);
+  EXPECT_EQ(st.chunk_seq, 3);
 }
 
 TEST(MavlinkParser, AcceptsV1Frames) {
   // GIVEN a MAVLink 1 heartbeat built by hand (magic 0xFE, 1-byte id, no flags)
   const Bytes payload = {0x04, 0x03, 0x02, 0x01, 0x02, 0x0C, 0x51, 0x04, 0x03};
-  Bytes f = {0xFE, 0x09, /*seq=*/5, /*sys=*/1, /*comp=*/1, /*id=*/0};
-  f.insert(f.end(), payload.begin(), payload.end());
-  const std::uint16_t crc = reference_crc(f, 1, f.size(), 50);
-  f.push_back(static_cast<std::uint8_t>(crc));
-  f.push_back(static_cast<std::uint8_t>(crc >> 8));
+  const Bytes f = test::hand_v1(/*seq=*/5, /*sys=*/1, /*comp=*/1, /*id=*/0, payload, 50);
   // (node-mavlink produces the same bytes)
   const Bytes v1_ref = {0xfe, 0x09, 0x05, 0x01, 0x01, 0x00, 0x04, 0x03, 0x02,
                         0x01, 0x02, 0x0c, 0x51, 0x04, 0x03, 0xf3, 0xc8};
@@ -497,8 +459,7 @@ TEST(MavlinkParser, UnknownIdIsDroppedCountedAndSkippedWhole) {
 TEST(MavlinkParser, SignedFramesAreRejectedWithTheirSignature) {
   // GIVEN a signed heartbeat (incompat bit 0, 13 signature bytes full of magic bytes)
   const Bytes payload = {0x04, 0x03, 0x02, 0x01, 0x02, 0x0C, 0x51, 0x04, 0x03};
-  Bytes signed_frame = hand_v2(0, 1, 1, kMsgIdHeartbeat, payload, 50, kIncompatFlagSigned);
-  for (int i = 0; i < 13; ++i) signed_frame.push_back(i % 2 ? 0xFD : 0xFE);
+  const Bytes signed_frame = hand_v2(0, 1, 1, kMsgIdHeartbeat, payload, 50, kIncompatFlagSigned);
   Encoder encoder(1, 1);
   encoder.encode(kMsgIdHeartbeat, pack(Heartbeat{}));  // seq 0 used by the signed frame
   const Bytes good = encoder.encode(kMsgIdHeartbeat, pack(sample_heartbeat()));
@@ -539,9 +500,12 @@ TEST(MavlinkParser, CountsSequenceGapsPerSender) {
   // WHEN parsed
   Parser parser;
   const auto frames = parse_all(parser, stream);
-  // THEN three frames are estimated lost
+  // THEN three frames are estimated lost, all of them from sender A
   EXPECT_EQ(frames.size(), 7u + 4u);
   EXPECT_EQ(parser.stats().lost_frames, 3u);
+  EXPECT_EQ(parser.lost_frames(1, 1), 3u);
+  EXPECT_EQ(parser.lost_frames(2, 1), 0u);
+  EXPECT_EQ(parser.lost_frames(9, 9), 0u);  // never heard
 }
 
 TEST(MavlinkDecode, NeverReadsPastTheGivenBytes) {

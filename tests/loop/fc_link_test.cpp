@@ -2,6 +2,8 @@
 // heartbeat on schedule and splits long status texts.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "vtolpilot/loop/fc_link.hpp"
 
 namespace vtol {
@@ -68,21 +70,228 @@ TEST(FcLink, SendsHeartbeatAtItsRate) {
   EXPECT_EQ(heartbeats, 4);
 }
 
-TEST(FcLink, LongStatusTextIsSplit) {
+TEST(FcLink, LongStatusTextGoesOutInNumberedChunks) {
   FcLink link(MavlinkOptions{});
-  const std::string text(120, 'x');
-  link.queue_statustext(mavlink::kMavSeverityWarning, text);
+  // GIVEN a 120-character text and one of exactly 100
+  link.queue_statustext(mavlink::kMavSeverityWarning, std::string(120, 'x'));
+  link.queue_statustext(mavlink::kMavSeverityInfo, std::string(100, 'y'));
+  link.queue_statustext(mavlink::kMavSeverityInfo, "short");
   const auto out = link.poll(0, 0);
-  // THEN heartbeat + 3 chunks of at most 50 characters that add up to the text
-  ASSERT_EQ(out.size(), 4u);
-  std::string joined;
-  for (std::size_t i = 1; i < out.size(); ++i) {
-    auto st = mavlink::unpack_statustext(decode_one(out[i]));
-    ASSERT_TRUE(st);
-    EXPECT_EQ(st->severity, mavlink::kMavSeverityWarning);
-    joined += st->text;
+  // THEN heartbeat + 3 chunks sharing an id, + 2 full chunks and an empty last one with the next
+  // id, + the short text alone with id 0
+  ASSERT_EQ(out.size(), 1u + 3u + 3u + 1u);
+  std::vector<mavlink::Statustext> st;
+  for (std::size_t i = 1; i < out.size(); ++i)
+    st.push_back(*mavlink::unpack_statustext(decode_one(out[i])));
+  EXPECT_EQ(st[0].text + st[1].text + st[2].text, std::string(120, 'x'));
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(st[i].id, st[0].id);
+    EXPECT_EQ(st[i].chunk_seq, i);
+    EXPECT_EQ(st[i].severity, mavlink::kMavSeverityWarning);
   }
-  EXPECT_EQ(joined, text);
+  EXPECT_NE(st[0].id, 0);
+  EXPECT_NE(st[3].id, st[0].id);
+  EXPECT_EQ(st[3].text + st[4].text, std::string(100, 'y'));
+  EXPECT_EQ(st[5].text, "");
+  EXPECT_EQ(st[5].chunk_seq, 2);
+  EXPECT_EQ(st[6].text, "short");
+  EXPECT_EQ(st[6].id, 0);
+}
+
+template <class Message>
+mavlink::Frame from_fc(const Message& m, std::uint8_t sysid = 1, std::uint8_t compid = 1) {
+  mavlink::Encoder e(sysid, compid);
+  return decode_one(e.encode(Message::kId, mavlink::pack(m)));
+}
+
+// Every frame of a poll decoded, in order.
+std::vector<mavlink::Frame> poll_frames(FcLink& link, TimeUs now_us) {
+  std::vector<mavlink::Frame> frames;
+  for (const auto& bytes : link.poll(now_us, mavlink::kMavStateStandby))
+    frames.push_back(decode_one(bytes));
+  return frames;
+}
+
+TEST(FcLink, AnswersTheFlightControllersTimesyncRequest) {
+  FcLink link(MavlinkOptions{});
+  // GIVEN a TIMESYNC request from the FC
+  mavlink::Timesync request;
+  request.ts1_ns = 987'654'321'000;
+  link.on_frame(from_fc(request), 2'000'000);
+  // WHEN we poll THEN one answer carries our time and its stamp, addressed to it
+  int answers = 0;
+  for (const mavlink::Frame& f : poll_frames(link, 2'000'000)) {
+    auto ts = mavlink::unpack_timesync(f);
+    if (!ts || ts->tc1_ns == 0) continue;
+    ++answers;
+    EXPECT_EQ(ts->tc1_ns, 2'000'000'000);
+    EXPECT_EQ(ts->ts1_ns, 987'654'321'000);
+    EXPECT_EQ(ts->target_system, 1);
+    EXPECT_EQ(ts->target_component, 1);
+  }
+  EXPECT_EQ(answers, 1);
+}
+
+// A flight controller whose clock reads ours + offset, answering our TIMESYNC requests at once.
+void sync(FcLink& link, TimeUs offset_us, TimeUs& now_us, int exchanges) {
+  link.on_frame(heartbeat_from(1, 1), now_us);
+  for (int i = 0; i < exchanges; ++i) {
+    for (const mavlink::Frame& f : poll_frames(link, now_us)) {
+      auto ts = mavlink::unpack_timesync(f);
+      if (!ts || ts->tc1_ns != 0) continue;
+      mavlink::Timesync answer;
+      answer.ts1_ns = ts->ts1_ns;
+      answer.tc1_ns = (now_us + 2'000 + offset_us) * 1000;  // 2 ms each way
+      link.on_frame(from_fc(answer), now_us + 4'000);
+    }
+    now_us += kUsPerSecond;
+    link.on_frame(heartbeat_from(1, 1), now_us);
+  }
+}
+
+TEST(FcLink, AttitudeIsStampedOnOurClockThroughTheTimesyncOffset) {
+  // GIVEN a synchronised link to an FC whose boot clock is 40 s behind ours
+  FcLink link(MavlinkOptions{});
+  TimeUs now = 100 * kUsPerSecond;
+  sync(link, -40 * kUsPerSecond, now, 4);
+  ASSERT_TRUE(link.timesync().offset_us(now));
+  EXPECT_EQ(*link.timesync().offset_us(now), -40 * kUsPerSecond);
+  // WHEN two ATTITUDEs measured at FC times 64.00 s and 64.02 s arrive 15 ms late each
+  mavlink::Attitude a, b;
+  a.time_boot_ms = 64'000;
+  a.pitch_rad = 0.0f;
+  b.time_boot_ms = 64'020;
+  b.pitch_rad = 0.02f;
+  link.on_frame(from_fc(a), 104'015'000);
+  link.on_frame(from_fc(b), 104'035'000);
+  // THEN a frame exposed at 104.010 s on our clock gets the attitude of 64.010 s FC time
+  const std::optional<AttitudeSample> at = link.attitude_at(104'010'000);
+  ASSERT_TRUE(at);
+  EXPECT_NEAR(at->pitch_rad, 0.01, 1e-6);
+}
+
+TEST(FcLink, WithoutTimesyncAttitudeIsStampedAtArrivalMinusTheAssumedLatency) {
+  MavlinkOptions options;
+  options.assumed_latency_us = 10'000;
+  FcLink link(options);
+  mavlink::Attitude a, b;
+  a.time_boot_ms = 1;
+  b.time_boot_ms = 2;
+  b.roll_rad = 0.1f;
+  link.on_frame(from_fc(a), 5'010'000);
+  link.on_frame(from_fc(b), 5'030'000);
+  EXPECT_NEAR(link.attitude_at(5'010'000)->roll_rad, 0.05, 1e-6);
+  EXPECT_FALSE(link.attitude_at(4'990'000));
+}
+
+PadTarget target_at(double x, double y, double z) {
+  PadTarget t;
+  t.p_body_m = Eigen::Vector3d(x, y, z);
+  t.distance_m = t.p_body_m.norm();
+  t.los_body = t.p_body_m.normalized();
+  t.angle_x_rad = std::atan2(y, z);
+  t.angle_y_rad = std::atan2(-x, z);
+  return t;
+}
+
+TEST(FcLink, LandingTargetInThePx4Form) {
+  // GIVEN the PX4 form and a target with a local position
+  FcLink link(MavlinkOptions{});
+  PadTarget t = target_at(0.3, -0.2, 2.0);
+  t.p_ned_m = Eigen::Vector3d(5.3, 1.8, 0.0);
+  // WHEN queued (exposed at 7.5 s) and sent
+  link.queue_landing_target(t, 7'500'000, 7'520'000);
+  PadTarget no_position = target_at(0.3, -0.2, 2.0);
+  link.queue_landing_target(no_position, 7'500'000, 7'520'000);
+  std::vector<mavlink::LandingTarget> sent;
+  for (const mavlink::Frame& f : poll_frames(link, 7'520'000))
+    if (auto lt = mavlink::unpack_landing_target(f)) sent.push_back(*lt);
+  // THEN one LANDING_TARGET in MAV_FRAME_LOCAL_NED with x, y, z and position_valid; the target
+  // without a local position is not sent (PX4 takes nothing else) and counted
+  ASSERT_EQ(sent.size(), 1u);
+  EXPECT_EQ(sent[0].frame, mavlink::kMavFrameLocalNed);
+  EXPECT_EQ(sent[0].position_valid, 1);
+  EXPECT_FLOAT_EQ(sent[0].x_m, 5.3f);
+  EXPECT_FLOAT_EQ(sent[0].y_m, 1.8f);
+  EXPECT_FLOAT_EQ(sent[0].z_m, 0.0f);
+  EXPECT_EQ(sent[0].time_usec, 7'500'000u);  // not synchronised: our clock
+  EXPECT_EQ(link.counters().landing_targets_unsent, 1u);
+}
+
+TEST(FcLink, LandingTargetInTheArduPilotForm) {
+  MavlinkOptions options;
+  options.landing_target = "ardupilot";
+  FcLink link(options);
+  link.queue_landing_target(target_at(0.3, -0.2, 2.0), 1'000'000, 1'000'000);
+  std::vector<mavlink::LandingTarget> sent;
+  for (const mavlink::Frame& f : poll_frames(link, 1'000'000))
+    if (auto lt = mavlink::unpack_landing_target(f)) sent.push_back(*lt);
+  // THEN MAV_FRAME_BODY_FRD with the body position, distance > 0 and the angles
+  ASSERT_EQ(sent.size(), 1u);
+  EXPECT_EQ(sent[0].frame, mavlink::kMavFrameBodyFrd);
+  EXPECT_EQ(sent[0].position_valid, 1);
+  EXPECT_FLOAT_EQ(sent[0].x_m, 0.3f);
+  EXPECT_FLOAT_EQ(sent[0].y_m, -0.2f);
+  EXPECT_FLOAT_EQ(sent[0].z_m, 2.0f);
+  EXPECT_NEAR(sent[0].distance_m, std::sqrt(0.09 + 0.04 + 4.0), 1e-6);
+  EXPECT_NEAR(sent[0].angle_x_rad, std::atan2(-0.2, 2.0), 1e-6);
+  EXPECT_NEAR(sent[0].angle_y_rad, std::atan2(-0.3, 2.0), 1e-6);
+}
+
+TEST(FcLink, DeselectedMessagesAreNotSent) {
+  MavlinkOptions options;
+  options.landing_target = "none";
+  options.distance_sensor = false;
+  options.setpoints = false;
+  options.commands = false;
+  FcLink link(options);
+  link.queue_landing_target(target_at(0, 0, 1), 0, 0);
+  link.queue_distance_sensor(1.0, 0.2, 7.0, 0, 0);
+  link.queue_setpoint(Eigen::Vector3d(1, 2, -3), 0, 0);
+  link.queue_command(mavlink::kMavCmdComponentArmDisarm, {1, 0, 0, 0, 0, 0, 0});
+  const auto frames = poll_frames(link, 0);
+  ASSERT_EQ(frames.size(), 1u);  // the heartbeat only
+  EXPECT_TRUE(mavlink::unpack_heartbeat(frames[0]));
+}
+
+TEST(FcLink, SetpointIgnoresAllButPositionAndYaw) {
+  FcLink link(MavlinkOptions{});
+  link.queue_setpoint(Eigen::Vector3d(1.5, -2.0, -5.0), 0.7, 0);
+  link.queue_command(mavlink::kMavCmdComponentArmDisarm, {1, 0, 0, 0, 0, 0, 0});
+  link.queue_distance_sensor(1.234, 0.2, 7.0, 0, 0);
+  std::optional<mavlink::SetPositionTargetLocalNed> sp;
+  std::optional<mavlink::CommandLong> cmd;
+  std::optional<mavlink::DistanceSensor> ds;
+  for (const mavlink::Frame& f : poll_frames(link, 0)) {
+    if (auto m = mavlink::unpack_set_position_target_local_ned(f)) sp = m;
+    if (auto m = mavlink::unpack_command_long(f)) cmd = m;
+    if (auto m = mavlink::unpack_distance_sensor(f)) ds = m;
+  }
+  ASSERT_TRUE(sp && cmd && ds);
+  // 0b0000_1001_1111_1000: velocity (bits 3–5), acceleration (6–8) and yaw rate (11) ignored
+  EXPECT_EQ(sp->type_mask, 0x09F8);
+  EXPECT_EQ(sp->coordinate_frame, mavlink::kMavFrameLocalNed);
+  EXPECT_EQ(sp->target_system, 1);
+  EXPECT_EQ(sp->target_component, 1);
+  EXPECT_FLOAT_EQ(sp->z_m, -5.0f);
+  EXPECT_FLOAT_EQ(sp->yaw_rad, 0.7f);
+  EXPECT_EQ(cmd->command, mavlink::kMavCmdComponentArmDisarm);
+  EXPECT_FLOAT_EQ(cmd->param1, 1.0f);
+  EXPECT_EQ(ds->current_distance_cm, 123);
+  EXPECT_EQ(ds->min_distance_cm, 20);
+  EXPECT_EQ(ds->max_distance_cm, 700);
+  EXPECT_EQ(ds->orientation, mavlink::kMavSensorRotationPitch270);
+}
+
+TEST(FcLink, SequenceNumbersFollowTheSendingOrder) {
+  FcLink link(MavlinkOptions{});
+  link.queue_statustext(mavlink::kMavSeverityInfo, "a");
+  link.queue_statustext(mavlink::kMavSeverityInfo, "b");
+  const auto frames = poll_frames(link, 0);
+  ASSERT_EQ(frames.size(), 3u);
+  for (std::size_t i = 1; i < frames.size(); ++i)
+    EXPECT_EQ(static_cast<std::uint8_t>(frames[i].seq),
+              static_cast<std::uint8_t>(frames[i - 1].seq + 1));
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include "vtolpilot/hal/backends.hpp"
 #include "vtolpilot/loop/options.hpp"
 #include "vtolpilot/loop/supervisor.hpp"
+#include "vtolpilot/sense/height_filter.hpp"
 #include "vtolpilot/sense/sonar.hpp"
 #include "vtolpilot/vision/camera_options.hpp"
 #include "vtolpilot/vision/optical_flow.hpp"
@@ -21,6 +22,7 @@ struct Config {
   CameraMountOptions mount;
   AdcOptions adc;
   SonarOptions sonars;
+  HeightFilterOptions height_filter;
   SerialOptions serial;
   MavlinkOptions mavlink;
   StatusLightOptions status_light;

@@ -56,8 +56,18 @@ struct TlogRecord {
   Frame frame;
 };
 
+// One well-framed record, usable or not (for tools that show everything, e.g. a dump).
+struct TlogEntry {
+  TimeUs t_epoch_us = 0;
+  // kOk, or why the frame is unusable: kUnknownId, kRejectedIncompat, kCrcError, kBadLength
+  // (then frame has the header fields only, see decode_frame).
+  DecodeResult result = DecodeResult::kOk;
+  Frame frame;
+  std::vector<std::uint8_t> bytes;  // the record's frame bytes exactly as in the file
+};
+
 struct TlogReaderStats {
-  std::uint64_t records = 0;  // frames returned
+  std::uint64_t records = 0;  // usable frames returned
   std::uint64_t skipped = 0;  // well-framed records we cannot use: unknown id, bad CRC, signed
   bool truncated = false;     // the file ends inside a record (a killed writer)
 };
@@ -69,6 +79,8 @@ class TlogReader {
   // The next usable record, or nullopt at the end of the file, at a truncated last record, or
   // at data that is not a record (then error() says where).
   std::optional<TlogRecord> next();
+  // The next record whatever its frame holds (same ends as next(), same counts in stats()).
+  std::optional<TlogEntry> next_entry();
 
   const TlogReaderStats& stats() const { return stats_; }
   const std::optional<Error>& error() const { return error_; }

@@ -1,16 +1,32 @@
 // What we know of the flight controller from its MAVLink stream, and what we send it. Pure:
 // frames and times in, frames out; the loop does the I/O.
+//
+// Listening: only the configured flight controller (system and component id). Its heartbeat
+// tells whether the link is alive; ATTITUDE and LOCAL_POSITION_NED go into short histories
+// stamped on our clock — through the TIMESYNC offset when one is known, else at arrival minus
+// an assumed latency — so that each frame is fused with the state at its exposure time. We
+// answer its TIMESYNC requests and run our own exchange to estimate the offset.
+//
+// Sending: our HEARTBEAT, STATUSTEXTs, TIMESYNC, and — each selectable in <mavlink> —
+// LANDING_TARGET (PX4 or ArduPilot form), DISTANCE_SENSOR, SET_POSITION_TARGET_LOCAL_NED and
+// COMMAND_LONG, queued by the loop and encoded at the next poll.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <deque>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "vtolpilot/core/time.hpp"
 #include "vtolpilot/link/mavlink.hpp"
+#include "vtolpilot/loop/history.hpp"
 #include "vtolpilot/loop/options.hpp"
+#include "vtolpilot/loop/pad_target.hpp"
+#include "vtolpilot/loop/timesync.hpp"
 
 namespace vtol {
 
@@ -18,7 +34,18 @@ struct FcLinkCounters {
   std::uint64_t frames_from_fc = 0;
   std::uint64_t frames_ignored = 0;  // from another system/component than the configured FC
   std::uint64_t heartbeats = 0;
+  std::uint64_t attitudes = 0;
+  std::uint64_t local_positions = 0;
+  std::uint64_t timesync_answered = 0;  // the FC's requests we answered
   std::uint64_t frames_sent = 0;
+  std::uint64_t landing_targets = 0;
+  std::uint64_t landing_targets_unsent = 0;  // PX4 form without a local position to put it in
+};
+
+// The flight controller's altitude, for the height filter (up positive, metres, on our clock).
+struct FcAltitude {
+  TimeUs t_us = 0;
+  double altitude_m = 0.0;  // ALTITUDE.altitude_local, else GLOBAL_POSITION_INT.relative_alt
 };
 
 class FcLink {
@@ -32,22 +59,60 @@ class FcLink {
   bool alive(TimeUs now_us) const;
   std::optional<TimeUs> heartbeat_age_us(TimeUs now_us) const;
   const std::optional<mavlink::Heartbeat>& fc_heartbeat() const { return fc_heartbeat_; }
-  const std::optional<mavlink::Attitude>& attitude() const { return attitude_; }
+  // The state at t_us on our clock (e.g. a frame's exposure), interpolated; nullopt outside
+  // the history.
+  std::optional<AttitudeSample> attitude_at(TimeUs t_us) const { return attitude_.at(t_us); }
+  std::optional<LocalPositionSample> local_position_at(TimeUs t_us) const {
+    return local_position_.at(t_us);
+  }
+  const std::optional<FcAltitude>& altitude() const { return altitude_; }
+  const std::optional<mavlink::CommandAck>& last_command_ack() const { return command_ack_; }
+  const TimesyncEstimator& timesync() const { return timesync_; }
   const FcLinkCounters& counters() const { return counters_; }
 
   void queue_statustext(std::uint8_t severity, const std::string& text);
+  // The pad seen in the frame exposed at t_capture_us, in the configured form.
+  void queue_landing_target(const PadTarget& target, TimeUs t_capture_us, TimeUs now_us);
+  // The fused height above ground measured at t_us.
+  void queue_distance_sensor(double height_m, double min_m, double max_m, TimeUs t_us,
+                             TimeUs now_us);
+  // A desired position (and heading) in local NED: velocity, acceleration and yaw rate ignored.
+  void queue_setpoint(const Eigen::Vector3d& p_ned_m, double yaw_rad, TimeUs now_us);
+  void queue_command(std::uint16_t command, const std::array<float, 7>& params);
 
-  // Encoded frames due now: our HEARTBEAT (reporting mav_state) at its rate, queued texts.
+  // Encoded frames due now: our HEARTBEAT (reporting mav_state) at its rate, a TIMESYNC request
+  // when due, answers and everything queued.
   std::vector<std::vector<std::uint8_t>> poll(TimeUs now_us, std::uint8_t mav_state);
 
  private:
+  // A flight-controller time_boot_ms on our clock.
+  TimeUs local_time_us(std::uint32_t time_boot_ms, TimeUs now_us) const;
+  // Our time (µs) as the FC's clock would show it, when the offset is known, else ours.
+  TimeUs fc_time_us(TimeUs t_us, TimeUs now_us) const;
+  std::uint32_t fc_time_boot_ms(TimeUs now_us) const;
+  // Queued as payloads and encoded at poll, so that sequence numbers follow the sending order.
+  template <class Message>
+  void queue(const Message& m) {
+    outbox_.push_back(Outgoing{Message::kId, mavlink::pack(m)});
+  }
+  struct Outgoing {
+    std::uint32_t id;
+    std::vector<std::uint8_t> payload;
+  };
+
   MavlinkOptions options_;
   mavlink::Encoder encoder_;
+  TimesyncEstimator timesync_;
   std::optional<TimeUs> last_heartbeat_us_;
   std::optional<mavlink::Heartbeat> fc_heartbeat_;
-  std::optional<mavlink::Attitude> attitude_;
+  TimeHistory<AttitudeSample> attitude_;
+  TimeHistory<LocalPositionSample> local_position_;
+  bool history_synced_ = false;  // the histories' stamps came through the TIMESYNC offset
+  std::optional<FcAltitude> altitude_;
+  std::optional<mavlink::CommandAck> command_ack_;
   std::optional<TimeUs> next_heartbeat_us_;
-  std::deque<mavlink::Statustext> outbox_;
+  std::deque<Outgoing> outbox_;
+  std::uint16_t statustext_id_ = 0;  // of the last chunked STATUSTEXT
   FcLinkCounters counters_;
 };
 

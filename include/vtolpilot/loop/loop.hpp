@@ -22,6 +22,7 @@
 #include "vtolpilot/loop/supervisor.hpp"
 #include "vtolpilot/loop/timing.hpp"
 #include "vtolpilot/sense/sonar.hpp"
+#include "vtolpilot/sense/sonar_height.hpp"
 
 namespace vtol {
 
@@ -93,6 +94,9 @@ class Loop {
   Supervisor supervisor_;
   FcLink fc_link_;
   std::optional<Perception> perception_;  // empty when it could not be built: a fault
+  SonarHeight sonar_height_;              // per-leg filter, ground plane, height filter
+  std::optional<SonarHeightStep> last_sonar_step_;
+  std::optional<TimeUs> last_fc_altitude_us_;
   mavlink::Parser parser_;
   bool opened_ = false;
   bool camera_opened_ = false;  // devices that failed to open are not touched again
@@ -108,6 +112,7 @@ class Loop {
   std::vector<mavlink::Frame> rx_frames_;
   bool link_was_alive_ = false;
   bool frame_size_was_ok_ = true;
+  SupervisorState decision_state_ = SupervisorState::kInitialising;  // of the last tick
   LoopSummary summary_;
 };
 

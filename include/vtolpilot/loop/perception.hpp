@@ -11,6 +11,7 @@
 
 #include "vtolpilot/core/expected.hpp"
 #include "vtolpilot/core/json.hpp"
+#include "vtolpilot/loop/pad_target.hpp"
 #include "vtolpilot/sense/sonar.hpp"
 #include "vtolpilot/vision/optical_flow.hpp"
 #include "vtolpilot/vision/pad_detector.hpp"
@@ -47,6 +48,7 @@ class Perception {
   static Expected<Perception> create(const Config& config);
 
   PerceptionOutput step(const cv::Mat& bgr, const PerceptionInput& in);
+  const CameraModel& camera() const { return detector_.camera(); }
 
  private:
   Perception(PadDetector detector, FlowTracker flow);
@@ -66,5 +68,8 @@ std::optional<double> camera_height_hint_m(const SonarOptions& sonars,
 // The decision line's "pad" and "flow" objects.
 JsonObject pad_json(const PadDetection& pad);
 JsonObject flow_json(const FlowResult& flow);
+// The decision line's "target": the pad from the body origin (FRD, m), its distance, the
+// line-of-sight angles and, when the local position is known, its local NED position.
+JsonObject target_json(const PadTarget& target);
 
 }  // namespace vtol

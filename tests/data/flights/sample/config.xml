@@ -5,13 +5,18 @@
     </camera>
     <adc type="csv" bus="/dev/i2c-1" address="35" channel_mask="15" rate="20Hz" path="/work/main/build/synth/adc.csv" timeout="500ms" max_consecutive_failures="5"/>
     <sonars min_range="0.2m" max_range="7m" per_count="0.01m">
+        <filter stuck_time="1s" stuck_variation="0.03m" stuck_timeout="10s" max_vertical_speed="3m/s" spike_margin="0.15m" spike_confirm="3" stale_timeout="300ms"/>
+        <fusion leg_sigma="0.02m" unmodelled_slope="5deg" max_tilt="30deg"/>
         <sonar name="front_right" channel="0" x="0.2m" y="0.2m" z="0.25m"/>
         <sonar name="rear_right" channel="1" x="-0.2m" y="0.2m" z="0.25m"/>
         <sonar name="rear_left" channel="2" x="-0.2m" y="-0.2m" z="0.25m"/>
         <sonar name="front_left" channel="3" x="0.2m" y="-0.2m" z="0.25m"/>
     </sonars>
+    <height_filter rate_walk="0.5m/s" fc_bias_walk="0.05m" fc_altitude_sigma="0.1m" inverse_tau_sigma="0.05Hz" min_tau_height="0.4m" gate="4" reset_after="5" max_delay="200ms" sonar_timeout="500ms" max_height_sigma="0.25m" initial_rate_sigma="1m/s"/>
     <serial type="tlog" device="/dev/ttyO2" baud="57600" path="/work/main/build/synth/fc.tlog" replay_system_id="1" replay_component_id="1" epoch_offset="1767225500s" timeout="3s" max_consecutive_failures="5"/>
-    <mavlink system_id="1" component_id="191" fc_system_id="1" fc_component_id="1" heartbeat_rate="1Hz" link_timeout="3s"/>
+    <mavlink system_id="1" component_id="191" fc_system_id="1" fc_component_id="1" heartbeat_rate="1Hz" link_timeout="3s" history_span="2s" history_max_hold="60ms" assumed_latency="0s" landing_target="px4" distance_sensor="true" setpoints="true" commands="true">
+        <timesync interval="1s" max_rtt="50ms" rtt_outlier_factor="3" window="15" min_samples="3" reset_jump="10ms" reset_after="3" max_age="10s"/>
+    </mavlink>
     <status_light type="memory" path="" active_low="false" max_brightness="1"/>
     <loop clock="replay" adc_margin="2ms" flush_interval="1s"/>
     <supervisor init_timeout="5s" fault_repeat="10s"/>
