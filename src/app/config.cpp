@@ -33,6 +33,8 @@ void describe(config::Schema& s, Config& c) {
           [&c](config::Schema& d) { describe(d, c.detector); });
   s.child("flow", "Optical flow, focus of expansion and time-to-contact",
           [&c](config::Schema& f) { describe(f, c.flow); });
+  s.child("flight", "Landing and take-off logic: pad filter, controller, failsafes",
+          [&c](config::Schema& f) { describe(f, c.flight); });
   // Rules across elements, reported at the root element's line.
   for (const SonarLegOptions& leg : c.sonars.legs) {
     s.require((c.adc.channel_mask >> leg.channel) & 1,

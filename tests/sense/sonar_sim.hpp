@@ -9,23 +9,13 @@
 
 #include <Eigen/Core>
 
+#include "support/random.hpp"
 #include "vtolpilot/hal/adc.hpp"
 #include "vtolpilot/sense/sonar.hpp"
 
 namespace vtol::test {
 
 // Seeded random numbers: every run draws the same.
-class Rng {
- public:
-  explicit Rng(unsigned seed) : gen_(seed) {}
-  double normal(double sigma = 1.0) { return std::normal_distribution<double>(0.0, sigma)(gen_); }
-  double uniform(double lo = 0.0, double hi = 1.0) {
-    return std::uniform_real_distribution<double>(lo, hi)(gen_);
-  }
-
- private:
-  std::mt19937 gen_;
-};
 
 // Ground plane in the level frame (x forward, y right, z down, origin at the body origin):
 // depth z = height + slope_x·x + slope_y·y.

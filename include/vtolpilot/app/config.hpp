@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include "vtolpilot/flight/options.hpp"
 #include "vtolpilot/hal/backends.hpp"
 #include "vtolpilot/loop/options.hpp"
 #include "vtolpilot/loop/supervisor.hpp"
@@ -31,6 +32,7 @@ struct Config {
   RecordOptions record;
   DetectorOptions detector;
   FlowOptions flow;
+  FlightOptions flight;
 };
 void describe(config::Schema& s, Config& c);
 

@@ -1,0 +1,174 @@
+// What the autopilot decides: the landing and take-off state machines of the source design with
+// their failsafes, over the pad filter and the bounded proportional controller. Pure: one
+// timestamped FlightInput per loop tick in, a FlightOutput (state, desired position, commands,
+// STATUSTEXT-worthy events) out. The loop maps the commands to MAVLink and sends the setpoint.
+//
+// Landing:   standby → search → align → descend → touchdown → landed → disarm → standby
+// Take-off:  standby → arm → ascend → hover → hand-back → standby
+// Failsafes: align/descend/ascend → lost → (pad back) resume | (timeout) return → search/hover;
+//            after max_retries, or on a stalled camera, a refused command, no local position,
+//            no control or no valid height at h2: abort → standby; pilot mode change or link
+//            lost: standby at once. The table is in the README ("Flight logic").
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "vtolpilot/core/json.hpp"
+#include "vtolpilot/core/time.hpp"
+#include "vtolpilot/flight/controller.hpp"
+#include "vtolpilot/flight/options.hpp"
+#include "vtolpilot/flight/pad_filter.hpp"
+#include "vtolpilot/flight/search.hpp"
+#include "vtolpilot/loop/history.hpp"
+#include "vtolpilot/sense/height_filter.hpp"
+
+namespace vtol {
+
+enum class FlightState {
+  kStandby,    // not engaged: the flight controller has control, no setpoints
+  kSearch,     // landing: box search around the landing coordinates at h1
+  kAlign,      // landing: hover at h1 centring the pad for align_dwell
+  kDescend,    // landing: h1 → h2 over the pad, pausing while the error is large
+  kTouchdown,  // landing: below h2, slow, on the sonar height
+  kLanded,     // landing: touchdown detected, pressing down for disarm_delay
+  kDisarm,     // landing: disarm requested, waiting for the flight controller
+  kArm,        // take-off: control and arming requested, on the ground over the pad
+  kAscend,     // take-off: climb to h1 over the pad
+  kHover,      // take-off: hold over the pad at h1 for hover_dwell
+  kHandBack,   // take-off done: mode hand-back requested, waiting for it
+  kLost,       // failsafe: pad lost, holding the position and waiting
+  kReturn,     // failsafe: climbing to h1 over the start point
+  kAbort,      // failsafe: holding the position, control handed back
+};
+const char* to_string(FlightState state);
+
+enum class FlightRequest { kNone, kLand, kTakeoff, kAbort };
+const char* to_string(FlightRequest request);
+
+// MAV_LANDED_STATE (EXTENDED_SYS_STATE), when the flight controller reports it.
+enum class LandedState { kUnknown = 0, kOnGround = 1, kInAir = 2, kTakingOff = 3, kLanding = 4 };
+
+// Abstract commands; the loop maps them: kArm/kDisarm → COMMAND_LONG 400 (param1 1/0);
+// kRequestControl → 176 to the mode that takes our setpoints (PX4 OFFBOARD, ArduPilot GUIDED);
+// kHandBack → 176 back to the mode the pilot had before.
+enum class FlightCommand { kRequestControl, kArm, kDisarm, kHandBack };
+const char* to_string(FlightCommand command);
+
+struct FcState {
+  bool link_alive = false;
+  bool armed = false;
+  LandedState landed = LandedState::kUnknown;
+  // The flight controller is in the mode that takes our setpoints (OFFBOARD/GUIDED). Once seen,
+  // leaving it means the pilot took over (or, after a hand-back, that it took).
+  bool guided = false;
+  // Any other sign that the pilot took over (an RC override, a mode change the loop saw).
+  bool pilot_override = false;
+  // The flight controller refused our last command (COMMAND_ACK not accepted).
+  bool command_denied = false;
+};
+
+// Where to land (or the pad to take off from) in local NED, and the heights above the ground.
+// p_ned_m.z is the ground's z at the landing coordinates (the height reference while the sonar
+// height is not valid). For a take-off the pad's position comes from the pad filter; p_ned_m
+// gives the ground's z only.
+struct FlightStart {
+  Eigen::Vector3d p_ned_m = Eigen::Vector3d::Zero();
+  double h1_m = 5.0;
+  double h2_m = 2.0;
+};
+FlightStart default_start(const LandingOptions& options, const Eigen::Vector3d& p_ned_m);
+
+struct FlightInput {
+  TimeUs t_us = 0;
+  bool may_engage = false;     // the supervisor is in standby (checked when a request comes)
+  std::string engage_blocker;  // why not, for the refusal message
+  FcState fc;
+  std::optional<LocalPositionSample> local;  // the vehicle now
+  std::optional<AttitudeSample> attitude;    // now
+  std::optional<PadMeasurement> pad;         // a pad found in this tick's frame
+  std::optional<FlowMeasurement> flow;       // this tick's flow ground velocity
+  std::optional<TimeUs> last_frame_us;       // exposure of the newest frame processed
+  HeightEstimate height;                     // at t_us
+  FlightRequest request = FlightRequest::kNone;
+  FlightStart start;  // with kLand / kTakeoff
+};
+
+struct FlightEvent {
+  std::uint8_t severity = 6;  // MAV_SEVERITY
+  std::string text;
+};
+
+struct FlightOutput {
+  FlightState state = FlightState::kStandby;
+  bool changed = false;
+  bool engaged = false;
+  std::optional<Setpoint> setpoint;  // the desired position to send, while engaged
+  std::vector<FlightCommand> commands;
+  std::vector<FlightEvent> events;  // to log and send as STATUSTEXT
+  // For the decisions log.
+  PadEstimate pad;
+  std::optional<double> height_m;  // the height used (sonar when valid, else from ground_z)
+  bool height_valid = false;
+  std::optional<double> ground_z_ned_m;  // the ground's z in local NED (last valid height)
+  std::optional<double> height_target_m;
+  std::optional<double> horizontal_error_m;  // |pad − vehicle|
+  bool descent_paused = false;
+  int retries = 0;
+  ControllerReport controller;
+};
+JsonObject to_json(const FlightOutput& out);
+
+class FlightLogic {
+ public:
+  explicit FlightLogic(const FlightOptions& options);
+  FlightOutput step(const FlightInput& in);
+  FlightState state() const { return state_; }
+  const PadFilter& pad_filter() const { return pad_filter_; }
+  const FlightOptions& options() const { return options_; }
+
+ private:
+  enum class Mission { kNone, kLanding, kTakeoff };
+  struct Tick;  // the per-step context (flight_logic.cpp)
+
+  void enter(FlightState next, Tick& k, const std::string& reason = "", std::uint8_t severity = 6);
+  void handle_request(Tick& k);
+  bool global_failsafes(Tick& k);
+  void transition(Tick& k);
+  Demand demand(Tick& k);
+  void command(Tick& k, FlightCommand c);
+  bool pad_found(const Tick& k) const;
+  bool camera_stalled(const Tick& k) const;
+  bool blind_touchdown(const Tick& k) const;
+
+  FlightOptions options_;
+  PadFilter pad_filter_;
+  Controller controller_;
+  FlightState state_ = FlightState::kStandby;
+  Mission mission_ = Mission::kNone;
+  FlightStart start_;
+  Eigen::Vector2d start_xy_ = Eigen::Vector2d::Zero();  // landing coordinates, or the pad
+  TimeUs entered_us_ = 0;
+  TimeUs engaged_us_ = 0;
+  std::optional<TimeUs> prev_t_us_;
+  FlightState resume_ = FlightState::kAlign;  // where kLost goes back to
+  int retries_ = 0;
+  double height_target_m_ = 0.0;
+  std::optional<double> ground_z_ned_m_;
+  std::optional<double> last_valid_height_m_;
+  Eigen::Vector2d hold_xy_ = Eigen::Vector2d::Zero();
+  std::optional<SearchPath> search_;
+  double search_s_m_ = 0.0;
+  std::optional<TimeUs> since_us_;  // align dwell, landed dwell, invalid height at h2
+  bool paused_ = false;
+  bool control_requested_ = false;
+  TimeUs control_request_us_ = 0;
+  bool guided_seen_ = false;
+  std::optional<TimeUs> last_command_us_;  // of the state's repeated command
+};
+
+}  // namespace vtol

@@ -1,0 +1,109 @@
+#include "vtolpilot/flight/options.hpp"
+
+namespace vtol {
+
+using config::Dimension;
+
+void describe(config::Schema& s, LandingOptions& o) {
+  s.number("h1", o.h1_m, Dimension::kLength, 0.5, 100,
+           "Search and align height above the ground (default of a landing request)");
+  s.number("h2", o.h2_m, Dimension::kLength, 0.3, 50,
+           "End of the vision descent; below it the touchdown is driven by the sonars and needs "
+           "a valid height");
+  s.integer("min_fixes", o.min_fixes, 1, 100,
+            "Pad fixes, without a rejected one or a coast timeout between, that end a search, "
+            "resume after a loss and allow a take-off");
+  s.number("align_tolerance", o.align_tolerance_m, Dimension::kLength, 0.01, 10,
+           "Horizontal distance to the pad that counts as centred");
+  s.duration("align_dwell", o.align_dwell_us, 0, 60 * kUsPerSecond,
+             "Centred for this long before the descent starts");
+  s.number("descent_rate", o.descent_rate_m_s, Dimension::kSpeed, 0.01, 5,
+           "Descent rate from h1 to h2");
+  s.number("pause_error", o.pause_error_m, Dimension::kLength, 0.01, 20,
+           "The descent pauses while the horizontal error exceeds this, and resumes when centred "
+           "again (align_tolerance)");
+  s.number("height_tolerance", o.height_tolerance_m, Dimension::kLength, 0.01, 5,
+           "A height within this is reached");
+  s.number("touchdown_rate", o.touchdown_rate_m_s, Dimension::kSpeed, 0.01, 5,
+           "Descent rate below h2");
+  s.number("blind_height", o.blind_height_m, Dimension::kLength, 0, 5,
+           "Below this height the sonars cannot see the ground (minimum range plus mounting): "
+           "losing the sonar height there (up to height_tolerance above it) does not stop the "
+           "touchdown, which goes on on the flight controller's altitude");
+  s.number("landed_height", o.landed_height_m, Dimension::kLength, 0, 5,
+           "Height of the body origin standing on the ground, plus a margin: touchdown below it");
+  s.number("landed_speed", o.landed_speed_m_s, Dimension::kSpeed, 0.001, 2,
+           "Vertical speed below which the vehicle counts as stopped");
+  s.number("touchdown_push", o.touchdown_push_m, Dimension::kLength, 0, 2,
+           "The final height target lies this far below landed_height, pressing the vehicle on "
+           "the ground");
+  s.duration("landed_dwell", o.landed_dwell_us, 0, 10 * kUsPerSecond,
+             "Touchdown conditions held this long mean landed");
+  s.duration("disarm_delay", o.disarm_delay_us, 0, 10 * kUsPerSecond,
+             "Wait after touchdown before disarming");
+  s.duration("disarm_timeout", o.disarm_timeout_us, 100'000, 60 * kUsPerSecond,
+             "Give up waiting for the flight controller to disarm after this");
+  s.child("search", "Box search for the pad around the landing coordinates",
+          [&o](config::Schema& c) { describe(c, o.search); });
+  s.require(o.h2_m < o.h1_m, "h2 must be below h1");
+  s.require(o.landed_height_m < o.h2_m, "landed_height must be below h2");
+  s.require(o.blind_height_m < o.h2_m, "blind_height must be below h2");
+}
+
+void describe(config::Schema& s, TakeoffOptions& o) {
+  s.number("ascent_rate", o.ascent_rate_m_s, Dimension::kSpeed, 0.01, 5, "Climb rate to h1");
+  s.number("track_height", o.track_height_m, Dimension::kLength, 0, 20,
+           "Below this height the pad may fill the view and its loss is expected (the climb "
+           "goes on over its last estimate); above it the target-lost failsafe applies");
+  s.duration("hover_dwell", o.hover_dwell_us, 0, 60 * kUsPerSecond,
+             "Hold over the pad at h1 this long before handing control back");
+  s.duration("arm_timeout", o.arm_timeout_us, 100'000, 60 * kUsPerSecond,
+             "The flight controller must report armed this soon, or the take-off aborts");
+}
+
+void describe(config::Schema& s, FailsafeOptions& o) {
+  s.duration("lost_timeout", o.lost_timeout_us, 0, 120 * kUsPerSecond,
+             "Target lost: hold the position and wait this long for the pad to come back");
+  s.integer("max_retries", o.max_retries, 0, 100,
+            "Returns to the start point (searching again) before the autopilot aborts");
+  s.number("return_tolerance", o.return_tolerance_m, Dimension::kLength, 0.05, 20,
+           "The start point at h1 counts as reached within this");
+  s.duration("camera_timeout", o.camera_timeout_us, 10'000, 60 * kUsPerSecond,
+             "No camera frame for this long means the camera stalled");
+  s.duration("height_timeout", o.height_timeout_us, 0, 120 * kUsPerSecond,
+             "Waiting at h2 for a valid height longer than this aborts");
+  s.duration("control_request_delay", o.control_request_delay_us, 0, 10 * kUsPerSecond,
+             "Stream setpoints this long before asking the flight controller for control (PX4 "
+             "accepts OFFBOARD only after a setpoint stream)");
+  s.duration("control_timeout", o.control_timeout_us, 100'000, 60 * kUsPerSecond,
+             "The flight controller must be in our mode this soon after the request");
+  s.duration("command_retry", o.command_retry_us, 100'000, 60 * kUsPerSecond,
+             "Arm, disarm and hand-back requests are repeated this often until they take");
+  s.duration("hand_back_timeout", o.hand_back_timeout_us, 100'000, 60 * kUsPerSecond,
+             "Stop waiting for the flight controller to leave our mode after a hand-back");
+}
+
+void describe(config::Schema& s, FlightOptions& o) {
+  s.child("pad_filter", "Kalman filter of the pad's position in local NED",
+          [&o](config::Schema& c) { describe(c, o.pad_filter); });
+  s.child("controller", "Proportional controller and the bounds of the desired position",
+          [&o](config::Schema& c) { describe(c, o.controller); });
+  s.child("landing", "The landing state machine",
+          [&o](config::Schema& c) { describe(c, o.landing); });
+  s.child("takeoff", "The take-off state machine",
+          [&o](config::Schema& c) { describe(c, o.takeoff); });
+  s.child("failsafe", "Target loss, retries, stalled devices, hand-back",
+          [&o](config::Schema& c) { describe(c, o.failsafe); });
+  // The phases' rates are what the controller's bounds let through; a faster phase would
+  // silently run at the bound.
+  const ControllerOptions& c = o.controller;
+  s.require(o.landing.descent_rate_m_s <= c.max_descent_rate_m_s &&
+                o.landing.touchdown_rate_m_s <= c.max_descent_rate_m_s,
+            "landing descent_rate and touchdown_rate must not exceed controller max_descent_rate");
+  s.require(o.takeoff.ascent_rate_m_s <= c.max_climb_rate_m_s,
+            "takeoff ascent_rate must not exceed controller max_climb_rate");
+  s.require(o.landing.search.speed_m_s <= c.max_speed_m_s,
+            "landing search speed must not exceed controller max_speed");
+}
+
+}  // namespace vtol
