@@ -47,7 +47,14 @@ Expected<FrameSource> FrameSource::open(const std::string& input, double rate_hz
       for (const FrameRecord& r : *rows) s.times_[r.file] = r.t_us;
     }
   } else if (std::filesystem::is_regular_file(input, ec)) {
-    s.video_.emplace(input);
+    s.video_.emplace();
+    try {
+      // FFmpeg only, as the video camera fake: OpenCV then neither probes GStreamer (which loads
+      // plugins and leaks in them) nor reads "x.avi" as an image sequence.
+      s.video_->open(input, cv::CAP_FFMPEG);
+    } catch (const cv::Exception& e) {
+      return make_error(ErrorCode::kIo, "cannot decode video " + input + ": " + e.what());
+    }
     if (!s.video_->isOpened()) return make_error(ErrorCode::kIo, "cannot decode video " + input);
     const double fps = s.video_->get(cv::CAP_PROP_FPS);
     if (fps > 0 && fps < 1000) rate_hz = fps;
