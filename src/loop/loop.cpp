@@ -153,8 +153,7 @@ bool Loop::tick() {
         fc_link_.alive(now_us) ? fc_link_.attitude_at(last_adc_->t_us) : std::nullopt;
     last_sonar_step_ =
         sonar_height_.on_sample(*last_adc_, att ? att->roll_rad : 0.0, att ? att->pitch_rad : 0.0);
-    last_sonar_ = last_sonar_step_->legs;
-    if (last_sonar_step_->height.valid && decision_state_ != SupervisorState::kFault)
+    if (last_sonar_step_->height.valid && summary_.final_state != SupervisorState::kFault)
       fc_link_.queue_distance_sensor(last_sonar_step_->height.height_m, config_.sonars.min_range_m,
                                      config_.sonars.max_range_m, last_adc_->t_us, now_us);
   }
@@ -171,13 +170,14 @@ bool Loop::tick() {
   if (frame && perception_) {
     PerceptionInput pin;
     pin.t_capture_us = frame->t_capture_us;
-    // The camera's height from the filter at the exposure; before it is valid, from the last
-    // good legs while the ADC is healthy (a stale reading is no height).
+    // The camera's height from the filter at the exposure; before it is valid, the ground fit of
+    // the last sample while the ADC is healthy (a stale reading is no height).
     const HeightEstimate h = sonar_height_.height_filter().estimate(frame->t_capture_us);
     if (h.valid) {
       pin.height_m = h.height_m - config_.mount.z_m;
-    } else if (devices_.adc.health().status(now_us) == DeviceStatus::kOk) {
-      pin.height_m = camera_height_hint_m(config_.sonars, last_sonar_, config_.mount);
+    } else if (last_sonar_step_ && last_sonar_step_->ground.valid &&
+               devices_.adc.health().status(now_us) == DeviceStatus::kOk) {
+      pin.height_m = last_sonar_step_->ground.height_m - config_.mount.z_m;
     }
     const std::optional<AttitudeSample> attitude =
         fc_link_.alive(now_us) ? fc_link_.attitude_at(frame->t_capture_us) : std::nullopt;
@@ -302,7 +302,6 @@ bool Loop::tick() {
 
   ++summary_.ticks;
   summary_.final_state = decision.state;
-  decision_state_ = decision.state;
   summary_.parser = parser_.stats();
   summary_.link = fc_link_.counters();
   // Only a tick that completed pets the watchdog: a stalled loop lets systemd restart us.

@@ -1,7 +1,5 @@
 #include "vtolpilot/loop/perception.hpp"
 
-#include <algorithm>
-
 #include "vtolpilot/app/config.hpp"
 #include "vtolpilot/vision/camera_model.hpp"
 #include "vtolpilot/vision/vision_json.hpp"
@@ -43,18 +41,6 @@ PerceptionOutput Perception::step(const cv::Mat& bgr, const PerceptionInput& in)
   out.pad = detector_.detect(bgr, in.t_capture_us, in.height_m, down_camera);
   out.flow = flow_.track(bgr, in.t_capture_us, rates);
   return out;
-}
-
-std::optional<double> camera_height_hint_m(const SonarOptions& sonars,
-                                           const std::vector<SonarRange>& ranges,
-                                           const CameraMountOptions& mount) {
-  std::vector<double> valid;
-  for (std::size_t i = 0; i < ranges.size() && i < sonars.legs.size(); ++i)
-    if (ranges[i].valid()) valid.push_back(ranges[i].range_m + sonars.legs[i].z_m - mount.z_m);
-  if (valid.empty()) return std::nullopt;
-  std::sort(valid.begin(), valid.end());
-  const std::size_t n = valid.size();
-  return n % 2 == 1 ? valid[n / 2] : 0.5 * (valid[n / 2 - 1] + valid[n / 2]);
 }
 
 JsonObject pad_json(const PadDetection& pad) {

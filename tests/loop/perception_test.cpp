@@ -76,26 +76,6 @@ TEST(Perception, MissingHsvProfileIsAnErrorAtCreation) {
   EXPECT_NE(p.error().message.find("sunset"), std::string::npos) << p.error().message;
 }
 
-TEST(CameraHeightHint, MedianOfValidLegsPlusTheirDepthBelowTheCamera) {
-  // GIVEN the default legs 0.25 m below a camera mounted 0.05 m below the body origin
-  SonarOptions sonars;
-  CameraMountOptions mount;
-  mount.z_m = 0.05;
-  std::vector<SonarRange> r(4);
-  for (SonarRange& s : r) s.status = SonarStatus::kOk;
-  r[0].range_m = 1.00;
-  r[1].range_m = 1.10;
-  r[2].range_m = 5.00;  // a spike the median ignores
-  r[3].range_m = 1.20;
-  // THEN the hint is the median range + 0.25 − 0.05
-  EXPECT_NEAR(*camera_height_hint_m(sonars, r, mount), 0.5 * (1.10 + 1.20) + 0.20, 1e-12);
-  // AND invalid legs do not count, and none valid gives no hint
-  r[2].status = SonarStatus::kAboveRange;
-  EXPECT_NEAR(*camera_height_hint_m(sonars, r, mount), 1.10 + 0.20, 1e-12);
-  for (SonarRange& s : r) s.status = SonarStatus::kNoReading;
-  EXPECT_FALSE(camera_height_hint_m(sonars, r, mount).has_value());
-}
-
 TEST(PerceptionJson, PadAndFlowFieldsAreNullWhenNotMeasured) {
   const std::string pad = pad_json(PadDetection{}).str();
   EXPECT_EQ(pad, R"({"found":false,"u":null,"v":null,"r":null,"confidence":0,"tracked":false})");

@@ -107,12 +107,10 @@ class Loop {
   std::optional<TimeUs> next_adc_us_;
   std::optional<TimeUs> next_idle_tick_us_;
   std::optional<AdcSample> last_adc_;
-  std::vector<SonarRange> last_sonar_;
   std::vector<std::uint8_t> rx_buffer_;
   std::vector<mavlink::Frame> rx_frames_;
   bool link_was_alive_ = false;
   bool frame_size_was_ok_ = true;
-  SupervisorState decision_state_ = SupervisorState::kInitialising;  // of the last tick
   LoopSummary summary_;
 };
 

@@ -12,7 +12,6 @@
 #include "vtolpilot/core/expected.hpp"
 #include "vtolpilot/core/json.hpp"
 #include "vtolpilot/loop/pad_target.hpp"
-#include "vtolpilot/sense/sonar.hpp"
 #include "vtolpilot/vision/optical_flow.hpp"
 #include "vtolpilot/vision/pad_detector.hpp"
 
@@ -57,13 +56,6 @@ class Perception {
   FlowTracker flow_;
   cv::Size frame_size_;  // the configured camera size
 };
-
-// The camera's height above the ground from the sonars, as a hint for the detector: the median
-// over the valid legs of range + the leg's depth below the camera (level flight; the beams' tilt
-// and the ground plane are the sonar fusion's job); nullopt when no leg is valid.
-std::optional<double> camera_height_hint_m(const SonarOptions& sonars,
-                                           const std::vector<SonarRange>& ranges,
-                                           const CameraMountOptions& mount);
 
 // The decision line's "pad" and "flow" objects.
 JsonObject pad_json(const PadDetection& pad);
