@@ -181,11 +181,7 @@ bool Loop::tick() {
     }
     const std::optional<AttitudeSample> attitude =
         fc_link_.alive(now_us) ? fc_link_.attitude_at(frame->t_capture_us) : std::nullopt;
-    if (attitude) {
-      pin.attitude = VehicleAttitude{attitude->roll_rad, attitude->pitch_rad, attitude->yaw_rad,
-                                     BodyRates{attitude->rates_rad_s.x(), attitude->rates_rad_s.y(),
-                                               attitude->rates_rad_s.z()}};
-    }
+    pin.attitude = attitude;
     seen = perception_->step(frame->image, pin);
     if (seen->flow.divergence.valid)
       sonar_height_.height_filter().add_time_to_contact(

@@ -36,7 +36,8 @@ PerceptionOutput Perception::step(const cv::Mat& bgr, const PerceptionInput& in)
         CameraModel::rotation_ned_body(in.attitude->roll_rad, in.attitude->pitch_rad, 0.0);
     down_camera =
         (R_ned_body * detector_.camera().R_body_camera()).transpose() * Eigen::Vector3d::UnitZ();
-    rates = in.attitude->rates;
+    const Eigen::Vector3d& w = in.attitude->rates_rad_s;
+    rates = BodyRates{w.x(), w.y(), w.z()};
   }
   out.pad = detector_.detect(bgr, in.t_capture_us, in.height_m, down_camera);
   out.flow = flow_.track(bgr, in.t_capture_us, rates);

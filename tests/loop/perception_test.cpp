@@ -16,8 +16,8 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
-VehicleAttitude attitude_of(const VehiclePose& pose, const BodyRates& rates = BodyRates{}) {
-  return VehicleAttitude{pose.roll_rad, pose.pitch_rad, pose.yaw_rad, rates};
+AttitudeSample attitude_of(const VehiclePose& pose) {
+  return AttitudeSample{pose.roll_rad, pose.pitch_rad, pose.yaw_rad, Eigen::Vector3d::Zero()};
 }
 
 TEST(Perception, FindsThePadAndTracksFlowOnADescent) {
@@ -38,7 +38,7 @@ TEST(Perception, FindsThePadAndTracksFlowOnADescent) {
     PerceptionInput in;
     in.t_capture_us = i * 100'000;
     in.height_m = f.truth.height_m;
-    in.attitude = attitude_of(pose, BodyRates{});
+    in.attitude = attitude_of(pose);
     // WHEN each frame goes through the stage
     last = perception.step(f.bgr, in);
     // THEN the pad is found at the truth

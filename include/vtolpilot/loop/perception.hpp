@@ -11,6 +11,7 @@
 
 #include "vtolpilot/core/expected.hpp"
 #include "vtolpilot/core/json.hpp"
+#include "vtolpilot/loop/history.hpp"
 #include "vtolpilot/loop/pad_target.hpp"
 #include "vtolpilot/vision/optical_flow.hpp"
 #include "vtolpilot/vision/pad_detector.hpp"
@@ -19,18 +20,10 @@ namespace vtol {
 
 struct Config;
 
-// Attitude of the body in NED and its rates, as the flight controller reports them.
-struct VehicleAttitude {
-  double roll_rad = 0.0;
-  double pitch_rad = 0.0;
-  double yaw_rad = 0.0;
-  BodyRates rates;
-};
-
 struct PerceptionInput {
   TimeUs t_capture_us = 0;
-  std::optional<double> height_m;           // camera height above the ground, when known
-  std::optional<VehicleAttitude> attitude;  // at (about) the capture time, when known
+  std::optional<double> height_m;          // camera height above the ground, when known
+  std::optional<AttitudeSample> attitude;  // at the capture time (rates derotate the flow)
 };
 
 struct PerceptionOutput {
