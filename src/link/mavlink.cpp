@@ -270,6 +270,12 @@ const std::vector<MessageInfo>& known_messages() {
         {"q", T::kF32, 42, 4, kExt},
         {"type", T::kU8, 58, 1, kExt},
         {"position_valid", T::kU8, 59, 1, kExt}}},
+      {kMsgIdExtendedSysState,
+       "EXTENDED_SYS_STATE",
+       130,
+       2,
+       2,
+       {{"vtol_state", T::kU8, 0, 1, kBase}, {"landed_state", T::kU8, 1, 1, kBase}}},
       {kMsgIdStatustext,
        "STATUSTEXT",
        83,
@@ -1012,6 +1018,22 @@ std::optional<Altitude> unpack_altitude(const Frame& frame) {
   m.altitude_relative_m = r.f32(20);
   m.altitude_terrain_m = r.f32(24);
   m.bottom_clearance_m = r.f32(28);
+  return m;
+}
+
+std::vector<std::uint8_t> pack(const ExtendedSysState& m) {
+  PayloadWriter w(full_len(ExtendedSysState::kId));
+  w.u8(0, m.vtol_state);
+  w.u8(1, m.landed_state);
+  return w.take();
+}
+
+std::optional<ExtendedSysState> unpack_extended_sys_state(const Frame& frame) {
+  if (frame.message_id != ExtendedSysState::kId) return std::nullopt;
+  const PayloadReader r(frame.payload);
+  ExtendedSysState m;
+  m.vtol_state = r.u8(0);
+  m.landed_state = r.u8(1);
   return m;
 }
 

@@ -205,6 +205,9 @@ MESSAGES = [
         ("float[4]", "q", [1.0, 0.0, 0.0, 0.0], E),
         ("uint8_t", "type", 2, E),
         ("uint8_t", "position_valid", 1, E)]),
+    ("kExtendedSysStateRef", 12, 1, 1, 245, "EXTENDED_SYS_STATE", [
+        ("uint8_t", "vtol_state", 0, B),
+        ("uint8_t", "landed_state", 2, B)]),
     ("kStatustextChunkRef", 11, 42, 191, 253, "STATUSTEXT", [
         ("uint8_t", "severity", 4, B),
         ("char[50]", "text", "chunk two of a long message", B),

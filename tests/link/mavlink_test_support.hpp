@@ -258,6 +258,9 @@ inline NamedValues fields_of(const Altitude& m) {
           {"altitude_terrain", canon_f(m.altitude_terrain_m)},
           {"bottom_clearance", canon_f(m.bottom_clearance_m)}};
 }
+inline NamedValues fields_of(const ExtendedSysState& m) {
+  return {{"vtol_state", canon_u(m.vtol_state)}, {"landed_state", canon_u(m.landed_state)}};
+}
 inline NamedValues fields_of(const LandingTarget& m) {
   return {{"time_usec", canon_u(m.time_usec)},
           {"angle_x", canon_f(m.angle_x_rad)},
@@ -296,6 +299,7 @@ inline NamedValues fields_of_frame(const Frame& f) {
   if (auto m = unpack_timesync(f)) return fields_of(*m);
   if (auto m = unpack_distance_sensor(f)) return fields_of(*m);
   if (auto m = unpack_altitude(f)) return fields_of(*m);
+  if (auto m = unpack_extended_sys_state(f)) return fields_of(*m);
   if (auto m = unpack_landing_target(f)) return fields_of(*m);
   if (auto m = unpack_statustext(f)) return fields_of(*m);
   return {};
@@ -539,6 +543,11 @@ inline std::vector<Sample> sample_messages() {
   al.altitude_terrain_m = -1001.0f;
   al.bottom_clearance_m = -1.0f;
   s.push_back(make_sample(al));
+
+  ExtendedSysState es;
+  es.vtol_state = 4;
+  es.landed_state = kMavLandedStateLanding;
+  s.push_back(make_sample(es));
 
   LandingTarget lt;  // PX4's form: local NED position
   lt.time_usec = 1700000000000001;

@@ -41,6 +41,7 @@ constexpr std::uint32_t kMsgIdTimesync = 111;
 constexpr std::uint32_t kMsgIdDistanceSensor = 132;
 constexpr std::uint32_t kMsgIdAltitude = 141;
 constexpr std::uint32_t kMsgIdLandingTarget = 149;
+constexpr std::uint32_t kMsgIdExtendedSysState = 245;
 constexpr std::uint32_t kMsgIdStatustext = 253;
 
 // MAV_TYPE
@@ -464,6 +465,21 @@ struct Altitude {
 };
 std::vector<std::uint8_t> pack(const Altitude& m);
 std::optional<Altitude> unpack_altitude(const Frame& frame);
+
+// MAV_LANDED_STATE in EXTENDED_SYS_STATE.landed_state.
+constexpr std::uint8_t kMavLandedStateUndefined = 0;
+constexpr std::uint8_t kMavLandedStateOnGround = 1;
+constexpr std::uint8_t kMavLandedStateInAir = 2;
+constexpr std::uint8_t kMavLandedStateTakeoff = 3;
+constexpr std::uint8_t kMavLandedStateLanding = 4;
+
+struct ExtendedSysState {
+  static constexpr std::uint32_t kId = kMsgIdExtendedSysState;
+  std::uint8_t vtol_state = 0;  // MAV_VTOL_STATE_UNDEFINED for a multicopter
+  std::uint8_t landed_state = kMavLandedStateUndefined;
+};
+std::vector<std::uint8_t> pack(const ExtendedSysState& m);
+std::optional<ExtendedSysState> unpack_extended_sys_state(const Frame& frame);
 
 struct LandingTarget {
   static constexpr std::uint32_t kId = kMsgIdLandingTarget;
