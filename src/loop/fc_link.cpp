@@ -39,6 +39,14 @@ std::uint32_t FcLink::fc_time_boot_ms(TimeUs now_us) const {
 }
 
 void FcLink::on_frame(const mavlink::Frame& frame, TimeUs now_us) {
+  if (auto cmd = mavlink::unpack_command_long(frame);
+      cmd && cmd->target_system == options_.system_id &&
+      (cmd->target_component == options_.component_id || cmd->target_component == 0)) {
+    ++counters_.companion_commands;
+    companion_commands_.push_back(
+        CompanionCommand{now_us, *cmd, frame.system_id, frame.component_id});
+    return;
+  }
   if (frame.system_id != options_.fc_system_id || frame.component_id != options_.fc_component_id) {
     ++counters_.frames_ignored;
     return;
@@ -74,6 +82,8 @@ void FcLink::on_frame(const mavlink::Frame& frame, TimeUs now_us) {
   } else if (auto alt = mavlink::unpack_altitude(frame)) {
     altitude_ = FcAltitude{now_us - options_.assumed_latency_us, alt->altitude_local_m};
   } else if (auto gpi = mavlink::unpack_global_position_int(frame)) {
+    global_ = GlobalFix{local_time_us(gpi->time_boot_ms, now_us), gpi->lat_degE7 * 1e-7,
+                        gpi->lon_degE7 * 1e-7};
     // Only when ALTITUDE is not streamed: it is the better (local) altitude.
     if (!altitude_ || now_us - altitude_->t_us > options_.link_timeout_us) {
       altitude_ = FcAltitude{local_time_us(gpi->time_boot_ms, now_us), gpi->relative_alt_mm * 1e-3};
@@ -96,7 +106,44 @@ void FcLink::on_frame(const mavlink::Frame& frame, TimeUs now_us) {
     }
   } else if (auto ack = mavlink::unpack_command_ack(frame)) {
     command_ack_ = *ack;
+    ++counters_.command_acks;
+  } else if (auto ess = mavlink::unpack_extended_sys_state(frame)) {
+    landed_state_ = std::make_pair(now_us, ess->landed_state);
   }
+}
+
+std::optional<std::uint8_t> FcLink::landed_state(TimeUs now_us) const {
+  if (!landed_state_ || now_us - landed_state_->first > options_.link_timeout_us)
+    return std::nullopt;
+  return landed_state_->second;
+}
+
+std::optional<Eigen::Vector2d> FcLink::global_to_local_ne(double lat_deg, double lon_deg) const {
+  if (!global_) return std::nullopt;
+  const std::optional<LocalPositionSample> here = local_position_.at(global_->t_us);
+  if (!here) return std::nullopt;
+  // Flat earth over the few metres to hundreds of metres a landing point is away.
+  constexpr double kEarthRadius_m = 6378137.0;
+  constexpr double kDegToRad = M_PI / 180.0;
+  const double dn = (lat_deg - global_->lat_deg) * kDegToRad * kEarthRadius_m;
+  const double de = (lon_deg - global_->lon_deg) * kDegToRad * kEarthRadius_m *
+                    std::cos(global_->lat_deg * kDegToRad);
+  return Eigen::Vector2d(here->p_ned_m.x() + dn, here->p_ned_m.y() + de);
+}
+
+std::vector<CompanionCommand> FcLink::take_companion_commands() {
+  std::vector<CompanionCommand> out;
+  out.swap(companion_commands_);
+  return out;
+}
+
+void FcLink::queue_command_ack(const CompanionCommand& to, std::uint8_t result) {
+  mavlink::CommandAck ack;
+  ack.command = to.command.command;
+  ack.result = result;
+  ack.target_system = to.from_system;
+  ack.target_component = to.from_component;
+  queue(ack);
 }
 
 bool FcLink::alive(TimeUs now_us) const {

@@ -1,11 +1,18 @@
 #include "vtolpilot/loop/loop.hpp"
 
+#include <cmath>
 #include <limits>
 
 #include "vtolpilot/core/json.hpp"
 #include "vtolpilot/record/flight_dir.hpp"
 
 namespace vtol {
+
+namespace {
+// 1σ of a camera height from one sonar ground fit, before the height filter is valid: the fit is
+// centimetre-exact on flat ground, this allows for grass, slopes and an unfiltered spike.
+constexpr double kUnfilteredHeightSigma_m = 0.1;
+}  // namespace
 
 const char* to_string(StopReason reason) {
   switch (reason) {
@@ -30,7 +37,8 @@ Loop::Loop(const Config& config, LoopDevices devices, LoopTime time, LoopService
       services_(std::move(services)),
       supervisor_(config.supervisor),
       fc_link_(config.mavlink),
-      sonar_height_(config.sonars, config.height_filter) {
+      sonar_height_(config.sonars, config.height_filter),
+      flight_(config.flight) {
   // One tick per frame: the budget is the camera period.
   summary_.timing.budget_us = s_to_us(1.0 / config_.camera.rate_hz);
   Expected<Perception> perception = Perception::create(config_);
@@ -166,7 +174,8 @@ bool Loop::tick() {
 
   // 4. What the frame shows, with the vehicle's state at its exposure time.
   std::optional<PerceptionOutput> seen;
-  std::optional<PadTarget> target;
+  std::optional<PadMeasurement> pad_fix;  // the pad seen, with the state it was seen in
+  std::optional<FlowMeasurement> flow_fix;
   if (frame && perception_) {
     PerceptionInput pin;
     pin.t_capture_us = frame->t_capture_us;
@@ -186,9 +195,25 @@ bool Loop::tick() {
     if (seen->flow.divergence.valid)
       sonar_height_.height_filter().add_time_to_contact(
           frame->t_capture_us, seen->flow.divergence.tau_s, config_.mount.z_m);
+    last_frame_us_ = frame->t_capture_us;
+    const std::optional<LocalPositionSample> local_then =
+        fc_link_.local_position_at(frame->t_capture_us);
     if (seen->pad.found && attitude && pin.height_m) {
-      target = pad_target(perception_->camera(), seen->pad.u_px, seen->pad.v_px, *attitude,
-                          *pin.height_m, fc_link_.local_position_at(frame->t_capture_us));
+      if (std::optional<PadTarget> t =
+              pad_target(perception_->camera(), seen->pad.u_px, seen->pad.v_px, *attitude,
+                         *pin.height_m, local_then)) {
+        // The height's uncertainty scales the fix's: the filter's σ, or a coarse one for the
+        // single sonar sample used before it is valid.
+        pad_fix.emplace();
+        pad_fix->t_capture_us = frame->t_capture_us;
+        pad_fix->target = std::move(*t);
+        pad_fix->attitude = *attitude;
+        pad_fix->height_sigma_m = h.valid ? h.height_sigma_m() : kUnfilteredHeightSigma_m;
+      }
+    }
+    if (seen->ground && seen->ground->valid && attitude && local_then) {
+      flow_fix =
+          FlowMeasurement{frame->t_capture_us, *seen->ground, *attitude, local_then->v_ned_m_s};
     }
   }
   const bool frame_size_ok = !seen || seen->frame_size_ok;
@@ -225,6 +250,38 @@ bool Loop::tick() {
     fc_link_.queue_statustext(m.severity, m.text);
     events.push_back(m.text);
   }
+
+  // 5b. The flight logic: landing, take-off and their failsafes, on the state at this tick.
+  FlightInput fin;
+  fin.t_us = now_us;
+  fin.may_engage = decision.state == SupervisorState::kStandby;
+  if (!fin.may_engage) fin.engage_blocker = std::string("autopilot ") + to_string(decision.state);
+  fin.fc = fc_state(now_us);
+  if (fin.fc.link_alive) {
+    fin.local = fc_link_.local_position_at(now_us);
+    fin.attitude = fc_link_.attitude_at(now_us);
+  }
+  fin.pad = pad_fix;
+  fin.flow = flow_fix;
+  fin.last_frame_us = last_frame_us_;
+  fin.height = sonar_height_.height_filter().estimate(now_us);
+  take_requests(now_us, fin, events);
+  const FlightOutput flight = flight_.step(fin);
+  if (pending_request_ && fin.request != FlightRequest::kNone) {
+    const bool taken =
+        flight.state != FlightState::kStandby || fin.request == FlightRequest::kAbort;
+    fc_link_.queue_command_ack(*pending_request_,
+                               taken ? mavlink::kMavResultAccepted : mavlink::kMavResultDenied);
+    pending_request_.reset();
+  }
+  if (flight.setpoint)
+    fc_link_.queue_setpoint(flight.setpoint->p_ned_m, flight.setpoint->yaw_rad, now_us);
+  send_commands(flight);
+  if (flight.changed) events.push_back(std::string("flight ") + to_string(flight.state));
+  for (const FlightEvent& e : flight.events) {
+    fc_link_.queue_statustext(e.severity, e.text);
+    events.push_back(e.text);
+  }
   for (const std::string& e : events) log(e);
   if (decision.changed) services_.notifier.status(to_string(decision.state));
   const TimeUs t_tx = prof.now_us();
@@ -232,11 +289,13 @@ bool Loop::tick() {
 
   // 6. Tell the flight controller; show the state. The pad goes out only while we may engage:
   // a degraded or faulty autopilot's measurements are not to be landed on.
-  if (target && decision.state == SupervisorState::kStandby)
-    fc_link_.queue_landing_target(*target, frame->t_capture_us, now_us);
-  for (const std::vector<std::uint8_t>& out : fc_link_.poll(now_us, decision.mav_state))
+  if (pad_fix && decision.state == SupervisorState::kStandby)
+    fc_link_.queue_landing_target(pad_fix->target, frame->t_capture_us, now_us);
+  const bool engaged = flight.engaged && decision.state != SupervisorState::kFault;
+  for (const std::vector<std::uint8_t>& out :
+       fc_link_.poll(now_us, engaged ? mavlink::kMavStateActive : decision.mav_state))
     send(now_us, out);
-  (void)devices_.light.show(decision.light, now_us);
+  (void)devices_.light.show(engaged ? LightPattern::kEngaged : decision.light, now_us);
   const TimeUs t_record = prof.now_us();
   timing.at(Stage::kLinkTx).add(t_record - t_tx);
 
@@ -276,7 +335,8 @@ bool Loop::tick() {
     line.field("pad", pad_json(seen->pad));
     line.field("flow", flow_json(seen->flow));
   }
-  if (target) line.field("target", target_json(*target));
+  if (pad_fix) line.field("target", target_json(pad_fix->target));
+  line.field("flight", to_json(flight));
   if (!events.empty()) line.field("events", events);
 
   if (services_.recorder != nullptr) {
@@ -298,11 +358,104 @@ bool Loop::tick() {
 
   ++summary_.ticks;
   summary_.final_state = decision.state;
+  summary_.final_flight_state = flight.state;
+  last_flight_ = flight;
   summary_.parser = parser_.stats();
   summary_.link = fc_link_.counters();
   // Only a tick that completed pets the watchdog: a stalled loop lets systemd restart us.
   services_.notifier.watchdog(t_end);
   return true;
+}
+
+FcState Loop::fc_state(TimeUs now_us) {
+  FcState fc;
+  fc.link_alive = fc_link_.alive(now_us);
+  const std::optional<mavlink::Heartbeat>& hb = fc_link_.fc_heartbeat();
+  if (fc.link_alive && hb) {
+    fc.armed = mavlink::armed(*hb);
+    fc.guided = mavlink::flight_mode_of(fc_link_.autopilot(), hb->custom_mode) ==
+                mavlink::FlightMode::kGuided;
+  }
+  if (const std::optional<std::uint8_t> landed = fc_link_.landed_state(now_us);
+      landed && *landed <= static_cast<std::uint8_t>(LandedState::kLanding)) {
+    fc.landed = static_cast<LandedState>(*landed);
+  }
+  // A refusal of the arm, disarm or mode command we sent since the last tick.
+  if (fc_link_.counters().command_acks != acks_seen_) {
+    acks_seen_ = fc_link_.counters().command_acks;
+    const mavlink::CommandAck& ack = *fc_link_.last_command_ack();
+    const bool ours = ack.command == mavlink::kMavCmdDoSetMode ||
+                      ack.command == mavlink::kMavCmdComponentArmDisarm;
+    fc.command_denied = ours && ack.result != mavlink::kMavResultAccepted &&
+                        ack.result != mavlink::kMavResultInProgress;
+  }
+  return fc;
+}
+
+void Loop::take_requests(TimeUs now_us, FlightInput& in, std::vector<std::string>& events) {
+  for (const CompanionCommand& c : fc_link_.take_companion_commands()) {
+    const std::uint16_t id = c.command.command;
+    const bool land = id == mavlink::kMavCmdNavLand;
+    const bool takeoff = id == mavlink::kMavCmdNavTakeoff;
+    if (!land && !takeoff) {
+      fc_link_.queue_command_ack(c, mavlink::kMavResultUnsupported);
+      continue;
+    }
+    if (pending_request_)
+      fc_link_.queue_command_ack(*pending_request_, mavlink::kMavResultCancelled);
+    pending_request_ = c;
+    events.push_back(std::string("request ") + (land ? "land" : "take-off") + " from " +
+                     std::to_string(c.from_system) + "/" + std::to_string(c.from_component));
+  }
+  if (!pending_request_) return;
+  const mavlink::CommandLong& cmd = pending_request_->command;
+  const bool land = cmd.command == mavlink::kMavCmdNavLand;
+  in.request = land ? FlightRequest::kLand : FlightRequest::kTakeoff;
+  // Where: the command's latitude/longitude when given (NAV_LAND params 5, 6), else here. The
+  // ground's z: below us by the fused height, else the local frame's origin (home, on the ground).
+  Eigen::Vector3d p = in.local ? in.local->p_ned_m : Eigen::Vector3d::Zero();
+  if (land && std::isfinite(cmd.param5) && std::isfinite(cmd.param6) &&
+      (cmd.param5 != 0.0f || cmd.param6 != 0.0f)) {
+    if (auto ne = fc_link_.global_to_local_ne(cmd.param5, cmd.param6)) p.head<2>() = *ne;
+  }
+  const double ground_z =
+      in.local && in.height.valid ? in.local->p_ned_m.z() + in.height.height_m : 0.0;
+  in.start = default_start(config_.flight.landing, Eigen::Vector3d(p.x(), p.y(), ground_z));
+  // NAV_TAKEOFF param7 / NAV_LAND param7: the altitude of h1 above the ground when given.
+  if (std::isfinite(cmd.param7) && cmd.param7 > in.start.h2_m) in.start.h1_m = cmd.param7;
+  (void)now_us;
+}
+
+void Loop::send_commands(const FlightOutput& out) {
+  const mavlink::Autopilot autopilot = fc_link_.autopilot();
+  const std::optional<mavlink::Heartbeat>& hb = fc_link_.fc_heartbeat();
+  for (FlightCommand c : out.commands) {
+    switch (c) {
+      case FlightCommand::kRequestControl:
+        if (hb &&
+            mavlink::flight_mode_of(autopilot, hb->custom_mode) != mavlink::FlightMode::kGuided)
+          hand_back_mode_ = hb->custom_mode;
+        fc_link_.queue_command(
+            mavlink::kMavCmdDoSetMode,
+            mavlink::set_mode_params(
+                autopilot, mavlink::custom_mode_of(autopilot, mavlink::FlightMode::kGuided)));
+        break;
+      case FlightCommand::kArm:
+      case FlightCommand::kDisarm:
+        fc_link_.queue_command(mavlink::kMavCmdComponentArmDisarm,
+                               {c == FlightCommand::kArm ? 1.0f : 0.0f, 0, 0, 0, 0, 0, 0});
+        break;
+      case FlightCommand::kHandBack:
+        // Back to the pilot's mode; without one, the FC's own position hold.
+        fc_link_.queue_command(
+            mavlink::kMavCmdDoSetMode,
+            mavlink::set_mode_params(
+                autopilot, hand_back_mode_
+                               ? *hand_back_mode_
+                               : mavlink::custom_mode_of(autopilot, mavlink::FlightMode::kHold)));
+        break;
+    }
+  }
 }
 
 LoopSummary Loop::run(std::uint64_t max_ticks) {

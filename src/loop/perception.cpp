@@ -41,6 +41,11 @@ PerceptionOutput Perception::step(const cv::Mat& bgr, const PerceptionInput& in)
   }
   out.pad = detector_.detect(bgr, in.t_capture_us, in.height_m, down_camera);
   out.flow = flow_.track(bgr, in.t_capture_us, rates);
+  if (out.flow.has_flow && out.flow.derotated && in.height_m) {
+    out.ground =
+        estimate_ground_velocity(out.flow.vectors, out.flow.dt_s, *in.height_m,
+                                 in.attitude->roll_rad, in.attitude->pitch_rad, detector_.camera());
+  }
   return out;
 }
 

@@ -296,3 +296,76 @@ TEST(FcLink, SequenceNumbersFollowTheSendingOrder) {
 
 }  // namespace
 }  // namespace vtol
+
+namespace vtol {
+namespace {
+
+template <class Message>
+mavlink::Frame frame_from(std::uint8_t sysid, std::uint8_t compid, const Message& m) {
+  mavlink::Encoder e(sysid, compid);
+  return decode_one(e.encode(m));
+}
+
+TEST(FcLink, CommandsAddressedToUsAreQueuedFromAnySenderAndAnswered) {
+  FcLink link(MavlinkOptions{});
+  // GIVEN a ground station's NAV_LAND to us (1/191) and one to the FC (1/1)
+  mavlink::CommandLong land;
+  land.command = mavlink::kMavCmdNavLand;
+  land.target_system = 1;
+  land.target_component = 191;
+  link.on_frame(frame_from(255, 190, land), 1'000);
+  land.target_component = 1;
+  link.on_frame(frame_from(255, 190, land), 2'000);
+  // THEN only ours is taken, once, with its sender
+  std::vector<CompanionCommand> got = link.take_companion_commands();
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].from_system, 255);
+  EXPECT_EQ(got[0].t_us, 1'000);
+  EXPECT_TRUE(link.take_companion_commands().empty());
+  // WHEN answered THEN the ACK goes back to the sender
+  link.queue_command_ack(got[0], mavlink::kMavResultAccepted);
+  bool acked = false;
+  for (const auto& bytes : link.poll(3'000, mavlink::kMavStateStandby)) {
+    if (auto ack = mavlink::unpack_command_ack(decode_one(bytes))) {
+      acked = ack->command == mavlink::kMavCmdNavLand && ack->target_system == 255 &&
+              ack->target_component == 190;
+    }
+  }
+  EXPECT_TRUE(acked);
+}
+
+TEST(FcLink, LandedStateIsKeptWhileFresh) {
+  MavlinkOptions options;
+  options.link_timeout_us = 3 * kUsPerSecond;
+  FcLink link(options);
+  mavlink::ExtendedSysState ess;
+  ess.landed_state = mavlink::kMavLandedStateOnGround;
+  link.on_frame(frame_from(1, 1, ess), 1'000'000);
+  ASSERT_TRUE(link.landed_state(2'000'000));
+  EXPECT_EQ(*link.landed_state(2'000'000), mavlink::kMavLandedStateOnGround);
+  EXPECT_FALSE(link.landed_state(4'000'001));
+}
+
+TEST(FcLink, LatitudeLongitudeBecomeLocalNorthEast) {
+  FcLink link(MavlinkOptions{});
+  // GIVEN the FC at 47.0 N 8.0 E, local position (10, -5)
+  mavlink::LocalPositionNed lp;
+  lp.time_boot_ms = 1000;
+  lp.x_m = 10.0f;
+  lp.y_m = -5.0f;
+  link.on_frame(frame_from(1, 1, lp), 1'000'000);
+  mavlink::GlobalPositionInt gp;
+  gp.time_boot_ms = 1000;
+  gp.lat_degE7 = 470000000;
+  gp.lon_degE7 = 80000000;
+  link.on_frame(frame_from(1, 1, gp), 1'000'000);
+  // WHEN asked for a point 1e-4° north and east of it
+  const std::optional<Eigen::Vector2d> ne = link.global_to_local_ne(47.0001, 8.0001);
+  // THEN it is 11.13 m north and 11.13·cos 47° = 7.59 m east of the vehicle
+  ASSERT_TRUE(ne);
+  EXPECT_NEAR(ne->x(), 10.0 + 11.132, 0.01);
+  EXPECT_NEAR(ne->y(), -5.0 + 7.592, 0.01);
+}
+
+}  // namespace
+}  // namespace vtol

@@ -3,147 +3,16 @@
 // completed ticks, and writes one decision line per tick.
 #include <gtest/gtest.h>
 
-#include <deque>
-
-#include "support/test_support.hpp"
-#include "vtolpilot/hal/light_backends.hpp"
-#include "vtolpilot/loop/loop.hpp"
+#include "loop/loop_rig.hpp"
 #include "vtolpilot/record/flight_dir.hpp"
 
 namespace vtol {
 namespace {
 
-constexpr TimeUs kStartUs = 50 * kUsPerSecond;
-constexpr TimeUs kFramePeriodUs = 100'000;  // 10 Hz
-
-class ScriptedCamera final : public Camera {
- public:
-  explicit ScriptedCamera(int frames, bool open_ok = true)
-      : Camera("camera", HealthOptions{}), frames_(frames), open_ok_(open_ok) {}
-  Expected<Frame> grab() override {
-    if (next_ >= frames_) return make_error(ErrorCode::kEndOfStream, "no more frames");
-    Frame f;
-    f.image = cv::Mat(48, 64, CV_8UC3, cv::Scalar(0, 0, 0));
-    f.t_capture_us = kStartUs + next_ * kFramePeriodUs;
-    f.sequence = static_cast<std::uint64_t>(next_++);
-    mutable_health().on_success(f.t_capture_us);
-    return f;
-  }
-
- protected:
-  Status do_open() override {
-    return open_ok_ ? ok_status()
-                    : Status(make_error(ErrorCode::kNotFound, "/dev/video9: no such device"));
-  }
-
- private:
-  int frames_;
-  bool open_ok_;
-  int next_ = 0;
-};
-
-class ScriptedAdc final : public Adc {
- public:
-  ScriptedAdc() : Adc("adc", HealthOptions{}) {}
-  Expected<AdcSample> read(TimeUs now_us) override {
-    ++reads;
-    AdcSample s;
-    s.t_us = now_us;
-    for (int ch = 0; ch < 4; ++ch)
-      s.counts[static_cast<std::size_t>(ch)] = static_cast<std::uint16_t>(100 + ch);
-    s.valid_mask = 0x0F;
-    mutable_health().on_success(now_us);
-    return s;
-  }
-  int reads = 0;
-
- protected:
-  Status do_open() override { return ok_status(); }
-};
-
-// A flight controller that sends a heartbeat every second; captures what we write.
-class ScriptedSerial final : public SerialLink {
- public:
-  ScriptedSerial() : SerialLink("serial", HealthOptions{}), fc_(1, 1) {}
-  Expected<std::size_t> read(TimeUs now_us, std::vector<std::uint8_t>& out) override {
-    std::size_t n = 0;
-    while (fc_alive_until_us_ > next_heartbeat_us_ && next_heartbeat_us_ <= now_us) {
-      mavlink::Heartbeat hb;
-      hb.autopilot = mavlink::kMavAutopilotPx4;
-      const auto bytes = fc_.encode(mavlink::kMsgIdHeartbeat, mavlink::pack(hb));
-      out.insert(out.end(), bytes.begin(), bytes.end());
-      n += bytes.size();
-      next_heartbeat_us_ += kUsPerSecond;
-    }
-    mutable_health().on_success(now_us);
-    return n;
-  }
-  Status write(TimeUs, const std::uint8_t* data, std::size_t size) override {
-    std::vector<mavlink::Frame> frames;
-    parser_.push(data, size, frames);
-    for (auto& f : frames) written.push_back(std::move(f));
-    return ok_status();
-  }
-  std::vector<std::string> statustexts() const {
-    std::vector<std::string> texts;
-    for (const auto& f : written) {
-      if (auto st = mavlink::unpack_statustext(f)) texts.push_back(st->text);
-    }
-    return texts;
-  }
-  TimeUs fc_alive_until_us_ = std::numeric_limits<TimeUs>::max();
-  std::vector<mavlink::Frame> written;
-
- protected:
-  Status do_open() override { return ok_status(); }
-
- private:
-  mavlink::Encoder fc_;
-  mavlink::Parser parser_;
-  TimeUs next_heartbeat_us_ = kStartUs;
-};
-
-class CountingNotifier final : public ServiceNotifier {
- public:
-  void ready() override { ++ready_calls; }
-  void watchdog(TimeUs) override { ++pets; }
-  void status(const std::string& text) override { statuses.push_back(text); }
-  void stopping() override { ++stopping_calls; }
-  int ready_calls = 0, pets = 0, stopping_calls = 0;
-  std::vector<std::string> statuses;
-};
-
-class StopAfter final : public StopSource {
- public:
-  explicit StopAfter(int polls) : remaining_(polls) {}
-  bool stop_requested() override { return remaining_-- <= 0; }
-
- private:
-  int remaining_;
-};
-
-struct Rig {
-  explicit Rig(int frames, bool camera_opens = true) : camera(frames, camera_opens) {
-    config.camera.rate_hz = 10.0;
-    config.adc.rate_hz = 5.0;
-    config.loop.clock = "replay";
-  }
-  LoopSummary run(StopSource& stop, FlightRecorder* recorder = nullptr) {
-    Loop loop(
-        config, LoopDevices{camera, adc, serial, light}, LoopTime{clock, &clock, profiler, {}},
-        LoopServices{notifier, stop, recorder, [this](const std::string& l) { log.push_back(l); }});
-    return loop.run();
-  }
-  Config config;
-  ScriptedCamera camera;
-  ScriptedAdc adc;
-  ScriptedSerial serial;
-  MemoryStatusLight light;
-  SimClock clock;
-  MonotonicClock profiler;
-  CountingNotifier notifier;
-  std::vector<std::string> log;
-};
+using test::kFramePeriodUs;
+using test::kStartUs;
+using test::Rig;
+using test::StopAfter;
 
 TEST(Loop, RunsEveryFrameAndStopsAtTheEnd) {
   // GIVEN 30 recorded frames and healthy devices

@@ -34,7 +34,8 @@ TEST(TimingReport, TableAndJsonNameEveryStage) {
   r.at(Stage::kWork).add(40'000);
   const std::string table = r.table();
   const std::string json = r.json();
-  for (const char* stage : {"grab", "adc", "link_rx", "vision", "decide", "link_tx", "record", "work"}) {
+  for (const char* stage :
+       {"grab", "adc", "link_rx", "vision", "decide", "link_tx", "record", "work"}) {
     EXPECT_NE(table.find(stage), std::string::npos) << stage;
     EXPECT_NE(json.find(std::string("\"") + stage + "\""), std::string::npos) << stage;
   }

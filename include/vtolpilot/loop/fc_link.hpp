@@ -22,6 +22,7 @@
 #include <Eigen/Core>
 
 #include "vtolpilot/core/time.hpp"
+#include "vtolpilot/link/autopilot_modes.hpp"
 #include "vtolpilot/link/mavlink.hpp"
 #include "vtolpilot/loop/history.hpp"
 #include "vtolpilot/loop/options.hpp"
@@ -40,6 +41,17 @@ struct FcLinkCounters {
   std::uint64_t frames_sent = 0;
   std::uint64_t landing_targets = 0;
   std::uint64_t landing_targets_unsent = 0;  // PX4 form without a local position to put it in
+  std::uint64_t command_acks = 0;            // the FC's answers to our commands
+  std::uint64_t companion_commands = 0;      // COMMAND_LONGs addressed to us
+};
+
+// A COMMAND_LONG addressed to us (the companion) by anyone on the link — a ground station's
+// NAV_LAND relayed by the flight controller, say. The loop decides and answers it.
+struct CompanionCommand {
+  TimeUs t_us = 0;
+  mavlink::CommandLong command;
+  std::uint8_t from_system = 0;
+  std::uint8_t from_component = 0;
 };
 
 // The flight controller's altitude, for the height filter (up positive, metres, on our clock).
@@ -67,6 +79,17 @@ class FcLink {
   }
   const std::optional<FcAltitude>& altitude() const { return altitude_; }
   const std::optional<mavlink::CommandAck>& last_command_ack() const { return command_ack_; }
+  mavlink::Autopilot autopilot() const {
+    return fc_heartbeat_ ? mavlink::autopilot_of(*fc_heartbeat_) : mavlink::Autopilot::kUnknown;
+  }
+  // EXTENDED_SYS_STATE.landed_state while younger than the link timeout.
+  std::optional<std::uint8_t> landed_state(TimeUs now_us) const;
+  // A latitude/longitude (degrees) as local NED north/east, by the flat-earth offset from the
+  // FC's latest GLOBAL_POSITION_INT and its local position at the same time; nullopt without them.
+  std::optional<Eigen::Vector2d> global_to_local_ne(double lat_deg, double lon_deg) const;
+  // The commands addressed to us since the last call.
+  std::vector<CompanionCommand> take_companion_commands();
+  void queue_command_ack(const CompanionCommand& to, std::uint8_t result);
   const TimesyncEstimator& timesync() const { return timesync_; }
   const FcLinkCounters& counters() const { return counters_; }
 
@@ -110,6 +133,13 @@ class FcLink {
   bool history_synced_ = false;  // the histories' stamps came through the TIMESYNC offset
   std::optional<FcAltitude> altitude_;
   std::optional<mavlink::CommandAck> command_ack_;
+  std::optional<std::pair<TimeUs, std::uint8_t>> landed_state_;
+  struct GlobalFix {
+    TimeUs t_us = 0;
+    double lat_deg = 0.0, lon_deg = 0.0;
+  };
+  std::optional<GlobalFix> global_;
+  std::vector<CompanionCommand> companion_commands_;
   std::optional<TimeUs> next_heartbeat_us_;
   std::deque<Outgoing> outbox_;
   std::uint16_t statustext_id_ = 0;  // of the last chunked STATUSTEXT

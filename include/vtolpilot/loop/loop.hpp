@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "vtolpilot/app/config.hpp"
+#include "vtolpilot/flight/flight_logic.hpp"
 #include "vtolpilot/hal/adc.hpp"
 #include "vtolpilot/hal/camera.hpp"
 #include "vtolpilot/hal/serial_link.hpp"
@@ -60,6 +61,7 @@ struct LoopSummary {
   std::uint64_t frames = 0;
   StopReason reason = StopReason::kNone;
   SupervisorState final_state = SupervisorState::kInitialising;
+  FlightState final_flight_state = FlightState::kStandby;
   TimingReport timing;
   mavlink::ParserStats parser;
   FcLinkCounters link;
@@ -80,11 +82,18 @@ class Loop {
   const LoopSummary& summary() const { return summary_; }
   const Supervisor& supervisor() const { return supervisor_; }
   const FcLink& fc_link() const { return fc_link_; }
+  const FlightLogic& flight() const { return flight_; }
+  // The flight logic's output of the last tick (for the simulator's judge).
+  const FlightOutput& last_flight_output() const { return last_flight_; }
 
  private:
   TimeUs now() const { return time_.clock.now_us(); }
   void send(TimeUs now_us, const std::vector<std::uint8_t>& frame);
   void log(const std::string& line) const;
+  FcState fc_state(TimeUs now_us);
+  // Turns the commands addressed to us into at most one flight request (answering each).
+  void take_requests(TimeUs now_us, FlightInput& in, std::vector<std::string>& events);
+  void send_commands(const FlightOutput& out);
 
   const Config& config_;
   LoopDevices devices_;
@@ -95,6 +104,13 @@ class Loop {
   FcLink fc_link_;
   std::optional<Perception> perception_;  // empty when it could not be built: a fault
   SonarHeight sonar_height_;              // per-leg filter, ground plane, height filter
+  FlightLogic flight_;
+  FlightOutput last_flight_;
+  std::optional<CompanionCommand> pending_request_;  // answered once the flight logic decided
+  std::uint64_t acks_seen_ = 0;
+  // The FC's mode when we asked for control: where a hand-back returns it to.
+  std::optional<std::uint32_t> hand_back_mode_;
+  std::optional<TimeUs> last_frame_us_;
   std::optional<SonarHeightStep> last_sonar_step_;
   std::optional<TimeUs> last_fc_altitude_us_;
   mavlink::Parser parser_;

@@ -32,6 +32,9 @@ struct PerceptionOutput {
   bool frame_size_ok = true;
   PadDetection pad;
   FlowResult flow;
+  // The camera's velocity over the ground from the derotated flow, when the height and the
+  // attitude were known.
+  std::optional<GroundVelocity> ground;
 };
 
 class Perception {

@@ -1,0 +1,308 @@
+// A simulated flight controller (PX4 or ArduPilot copter, as seen over MAVLink v2) for the
+// software-in-the-loop simulator. It reads the companion's bytes, streams telemetry, answers
+// COMMAND_LONG and TIMESYNC, flies the vehicle model with a cascaded multicopter controller and
+// detects landings. Pure: times, bytes and the vehicle's true state in; motor commands and bytes
+// out.
+//
+// Estimator: the controller and the telemetry see the TRUE state plus errors, as from an EKF
+// with GPS: a local-position bias (horizontal magnitude position_bias, random direction from the
+// seed; a small vertical part) that drifts (its rate is a Gauss–Markov process), plus
+// band-limited noise on position, velocity and attitude. The local frame is otherwise the true
+// NED frame (ground at z = 0). Setpoints are in this ESTIMATED frame, so the vehicle truly
+// ends up offset by the bias, as a real one does.
+//
+// Modes (FcMode) and their HEARTBEAT custom_mode:
+//   kHold      PX4 AUTO_LOITER (main 4, sub 3)   ArduPilot BRAKE (17)
+//   kPosition  PX4 POSCTL (main 3)               ArduPilot LOITER (5; POSHOLD 16 is taken too)
+//   kOffboard  PX4 OFFBOARD (main 6)             ArduPilot GUIDED (4)
+//   kLand      PX4 AUTO_LAND (main 4, sub 6)     ArduPilot LAND (9)
+// (The same numbers as link/autopilot_modes.hpp, the daemon's side.) Hold and position keep the
+// estimated position (and heading) where the mode was entered; the pilot's sticks are centred.
+// Offboard flies to the last SET_POSITION_TARGET_LOCAL_NED (or holds where it was entered while
+// none has arrived). Land descends at land_speed over the entry point and disarms when the land
+// detector says landed.
+//
+// Offboard loss: PX4 switches to AUTO_LOITER when no setpoint arrived for setpoint_timeout;
+// ArduPilot's GUIDED keeps flying to the last position target (as the real one does).
+//
+// Commands (COMMAND_LONG to this system, component or broadcast), each answered by COMMAND_ACK:
+//   400 ARM_DISARM  arm: accepted on the ground in any mode but land (already armed: accepted),
+//                   else 1; disarm: accepted when landed or with param2 = 21196, else 1.
+//   176 DO_SET_MODE param1 bit 0 set, param2 = PX4 main mode (param3 sub mode) or ArduPilot
+//                   mode number; unknown modes 4. PX4 OFFBOARD needs setpoints at > 2 Hz over
+//                   the last 0.5 s (else 1); ArduPilot GUIDED is always accepted.
+//   anything else   3 (unsupported). ArduPilot's GUIDED take-off (NAV_TAKEOFF) is not modelled:
+//                   in both flavours an armed, landed vehicle takes off towards a setpoint above.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "vtolpilot/config/schema.hpp"
+#include "vtolpilot/core/time.hpp"
+#include "vtolpilot/link/mavlink.hpp"
+#include "vtolpilot/sim/vehicle.hpp"
+
+namespace vtol {
+
+enum class FcFlavour { kPx4, kArduPilot };
+enum class FcMode { kHold, kPosition, kOffboard, kLand };
+const char* to_string(FcMode mode);
+
+// MAV_LANDED_STATE (EXTENDED_SYS_STATE.landed_state).
+enum class LandedState : std::uint8_t {
+  kUndefined = 0,
+  kOnGround = 1,
+  kInAir = 2,
+  kTakeoff = 3,
+  kLanding = 4
+};
+
+// PX4 custom_mode: main mode in byte 2, sub mode in byte 3.
+constexpr std::uint32_t px4_custom_mode(int main_mode, int sub_mode) {
+  return (static_cast<std::uint32_t>(main_mode & 0xFF) << 16) |
+         (static_cast<std::uint32_t>(sub_mode & 0xFF) << 24);
+}
+constexpr int kPx4MainPosctl = 3;
+constexpr int kPx4MainAuto = 4;
+constexpr int kPx4MainOffboard = 6;
+constexpr int kPx4SubAutoLoiter = 3;
+constexpr int kPx4SubAutoLand = 6;
+constexpr std::uint32_t kApCopterGuided = 4;
+constexpr std::uint32_t kApCopterLoiter = 5;
+constexpr std::uint32_t kApCopterLand = 9;
+constexpr std::uint32_t kApCopterPoshold = 16;
+constexpr std::uint32_t kApCopterBrake = 17;
+constexpr float kForceDisarmMagic = 21196.0f;
+
+std::uint32_t custom_mode(FcFlavour flavour, FcMode mode);
+// nullopt for a mode this simulator does not fly.
+std::optional<FcMode> mode_from_custom(FcFlavour flavour, std::uint32_t custom_mode);
+std::uint8_t mav_autopilot(FcFlavour flavour);
+
+struct FcSimOptions {
+  std::string flavour = "px4";  // "px4" | "ardupilot"
+  int system_id = 1;
+  int component_id = 1;
+  int companion_system_id = 1;
+  int companion_component_id = 191;
+  TimeUs boot_time_offset_us = 0;  // added to the sim time since construction in time_boot_ms
+
+  double heartbeat_rate_hz = 1.0;
+  double attitude_rate_hz = 50.0;
+  double local_position_rate_hz = 30.0;
+  double altitude_rate_hz = 10.0;
+  double extended_sys_state_rate_hz = 5.0;
+
+  // Estimator errors.
+  double position_bias_m = 2.0;           // horizontal magnitude of the initial bias
+  double position_bias_vertical_m = 0.1;  // sigma of its vertical part
+  double bias_drift_sigma_m_s = 0.02;     // sigma of the bias rate (Gauss–Markov, per axis)
+  TimeUs bias_drift_correlation_us = 60 * kUsPerSecond;
+  double position_noise_m = 0.05;
+  double velocity_noise_m_s = 0.05;
+  double attitude_noise_rad = 0.2 * 3.14159265358979323846 / 180.0;
+  TimeUs noise_correlation_us = 20'000;  // an EKF output is smooth at the control rate
+  double altitude_bias_m = 0.0;          // extra (baro) offset of ALTITUDE.altitude_local
+
+  // Controller (cascade: position P → velocity PI → acceleration → tilt and collective →
+  // attitude P → rate P → torque).
+  double position_p_xy = 0.95;  // 1/s
+  double position_p_z = 1.0;
+  double velocity_p_xy = 1.8;  // (m/s²)/(m/s)
+  double velocity_i_xy = 0.4;
+  double velocity_p_z = 4.0;
+  double velocity_i_z = 2.0;
+  double attitude_p_rp = 6.5;  // (rad/s)/rad
+  double attitude_p_yaw = 2.8;
+  double rate_p_rp = 20.0;  // (rad/s²)/(rad/s)
+  double rate_p_yaw = 8.0;
+  double max_rate_rp_rad_s = 220.0 * 3.14159265358979323846 / 180.0;
+  double max_rate_yaw_rad_s = 120.0 * 3.14159265358979323846 / 180.0;
+  double max_tilt_rad = 25.0 * 3.14159265358979323846 / 180.0;
+  double max_speed_xy_m_s = 3.0;
+  double max_speed_up_m_s = 2.0;
+  double max_speed_down_m_s = 1.0;
+  double land_speed_m_s = 0.7;
+  double idle_command = 0.05;  // armed on the ground
+
+  TimeUs setpoint_timeout_us = kUsPerSecond;  // PX4 COM_OF_LOSS_T
+  // Land detector: true contact, |vz| below land_max_vz and collective below land_thrust_ratio
+  // of the hover thrust, all for land_detect_time.
+  double land_max_vz_m_s = 0.3;
+  double land_thrust_ratio = 0.85;
+  TimeUs land_detect_time_us = 500'000;
+  TimeUs disarm_after_landing_us = 2 * kUsPerSecond;  // PX4 COM_DISARM_LAND; 0 never
+  TimeUs disarm_preflight_us = 10 * kUsPerSecond;     // armed without take-off; 0 never
+};
+void describe(config::Schema& s, FcSimOptions& o);
+
+struct FcSimCounters {
+  std::uint64_t frames_received = 0;
+  std::uint64_t crc_errors = 0;
+  std::uint64_t companion_heartbeats = 0;
+  std::uint64_t setpoints_received = 0;
+  std::uint64_t setpoints_ignored = 0;  // wrong frame, target or type mask
+  std::uint64_t commands_received = 0;
+  std::uint64_t acks_sent = 0;
+  std::uint64_t timesync_answered = 0;
+  std::uint64_t landing_targets = 0;
+  std::uint64_t distance_sensors = 0;
+  std::uint64_t frames_sent = 0;
+};
+
+// A COMMAND_LONG the FC took, with the result it answered.
+struct FcCommandRecord {
+  TimeUs t_us = 0;
+  mavlink::CommandLong command;
+  std::uint8_t result = 0;
+};
+
+// The FC's estimate of the vehicle (what the telemetry reports).
+struct FcEstimate {
+  Eigen::Vector3d p_ned_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_ned_m_s = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_ned_body = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d omega_body_rad_s = Eigen::Vector3d::Zero();
+  double roll_rad = 0.0, pitch_rad = 0.0, yaw_rad = 0.0;
+};
+
+class FcSim {
+ public:
+  // Disarmed in kPosition, assuming the vehicle on the ground; call start() for another state.
+  FcSim(const FcSimOptions& options, const AirframeOptions& airframe, std::uint64_t seed,
+        TimeUs t0_us);
+
+  // Initial condition: mode and arming at t_us for a vehicle in `truth` (hovering — e.g.
+  // hover_state() — or resting). The hold point is the estimate of truth; the controller starts
+  // settled (the FC knows the mass, so hover needs no integrator).
+  void start(FcMode mode, bool armed, const VehicleState& truth, TimeUs t_us);
+
+  // Bytes from the companion, received at t_us. Answers go out at the next step.
+  void receive(TimeUs t_us, const std::uint8_t* data, std::size_t n);
+
+  // One control step at t_us (dt_s since the last) with the vehicle's true state: returns the
+  // motor commands (0..1) and appends the bytes due at t_us (telemetry, answers) to `out`.
+  std::array<double, 4> step(TimeUs t_us, double dt_s, const VehicleState& truth,
+                             std::vector<std::uint8_t>& out);
+
+  // The pilot or GCS side. A pilot mode switch (RC) is not checked, as on the real ones.
+  void set_mode(FcMode mode, TimeUs t_us);
+  // A GCS COMMAND_LONG routed to the companion (e.g. 21 NAV_LAND, 22 NAV_TAKEOFF), sent with
+  // the FC's system/component ids at the next step.
+  void send_companion_command(std::uint16_t command, const std::array<float, 7>& params);
+
+  // Introspection.
+  FcFlavour flavour() const { return flavour_; }
+  FcMode mode() const { return mode_; }
+  bool armed() const { return armed_; }
+  bool landed() const { return landed_; }
+  LandedState landed_state() const;
+  const FcEstimate& estimate() const { return estimate_; }
+  Eigen::Vector3d position_error_ned_m() const { return position_error_ned_m_; }  // est − true
+  Eigen::Vector3d position_bias_ned_m() const { return bias_ned_m_; }  // without the noise
+  // Where the controller flies to now, in the estimated frame.
+  Eigen::Vector3d target_ned_m() const { return target_ned_m_; }
+  double target_yaw_rad() const { return target_yaw_rad_; }
+  std::optional<mavlink::SetPositionTargetLocalNed> last_setpoint() const { return setpoint_; }
+  std::optional<TimeUs> last_setpoint_us() const { return last_setpoint_us_; }
+  double collective_thrust_n() const { return collective_n_; }
+  std::uint32_t time_boot_ms(TimeUs t_us) const;
+  const FcSimCounters& counters() const { return counters_; }
+  const std::vector<FcCommandRecord>& commands() const { return commands_; }
+  const std::vector<mavlink::CommandAck>& companion_acks() const { return companion_acks_; }
+  const std::vector<std::string>& statustexts() const { return statustexts_; }
+  const std::optional<mavlink::LandingTarget>& last_landing_target() const {
+    return landing_target_;
+  }
+  const std::optional<mavlink::DistanceSensor>& last_distance_sensor() const {
+    return distance_sensor_;
+  }
+
+ private:
+  struct Stream {
+    TimeUs period_us = 0;
+    TimeUs next_us = 0;
+    bool due(TimeUs t_us);
+  };
+  void handle(const mavlink::Frame& frame, TimeUs t_us);
+  void handle_command(const mavlink::CommandLong& c, const mavlink::Frame& frame, TimeUs t_us);
+  std::uint8_t command_arm(const mavlink::CommandLong& c, TimeUs t_us);
+  std::uint8_t command_set_mode(const mavlink::CommandLong& c, TimeUs t_us);
+  bool offboard_stream_ok(TimeUs t_us) const;
+  void enter_mode(FcMode mode, TimeUs t_us);
+  void arm(TimeUs t_us);
+  void disarm();
+  void update_estimate(double dt_s, const VehicleState& truth);
+  void update_land_detector(TimeUs t_us, double dt_s, const VehicleState& truth);
+  std::array<double, 4> control(double dt_s);
+  void emit_telemetry(TimeUs t_us, std::vector<std::uint8_t>& out);
+  template <class Message>
+  void send(const Message& m, std::vector<std::uint8_t>& out);
+  Eigen::Vector3d gauss_markov(const Eigen::Vector3d& x, double sigma, double tau_s, double dt_s);
+
+  FcSimOptions options_;
+  AirframeOptions airframe_;
+  FcFlavour flavour_;
+  TimeUs t0_us_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  mavlink::Parser parser_;
+  mavlink::Encoder encoder_;
+  std::vector<mavlink::Frame> frames_;
+  std::vector<std::uint8_t> pending_;  // encoded answers, sent at the next step
+  Stream heartbeat_, attitude_, local_position_, altitude_, extended_sys_state_;
+
+  // Estimator.
+  Eigen::Vector3d bias_ned_m_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d bias_rate_ned_m_s_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d noise_p_m_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d noise_v_m_s_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d noise_att_rad_ = Eigen::Vector3d::Zero();
+  FcEstimate estimate_;
+  Eigen::Vector3d position_error_ned_m_ = Eigen::Vector3d::Zero();
+  bool estimate_valid_ = false;
+
+  // Modes and arming.
+  FcMode mode_ = FcMode::kPosition;
+  bool armed_ = false;
+  bool flown_since_arming_ = false;
+  TimeUs armed_us_ = 0;
+  bool landed_ = true;
+  TimeUs land_condition_us_ = 0;  // how long the land conditions have held
+  TimeUs landed_since_us_ = 0;
+  TimeUs airborne_since_us_ = 0;
+  bool hold_pending_ = true;  // hold point to be taken from the next estimate
+  Eigen::Vector3d hold_ned_m_ = Eigen::Vector3d::Zero();
+  double hold_yaw_rad_ = 0.0;
+  std::optional<mavlink::SetPositionTargetLocalNed> setpoint_;
+  std::optional<TimeUs> last_setpoint_us_;
+  std::deque<TimeUs> setpoint_times_us_;  // the last second of setpoint arrivals
+  double setpoint_yaw_rad_ = 0.0;
+  TimeUs now_us_ = 0;
+
+  // Controller.
+  Eigen::Vector3d target_ned_m_ = Eigen::Vector3d::Zero();
+  double target_yaw_rad_ = 0.0;
+  Eigen::Vector3d velocity_integral_ = Eigen::Vector3d::Zero();  // m/s² of correction
+  double collective_n_ = 0.0;
+  bool xy_limited_ = false;  // the tilt limit cut the last horizontal demand
+
+  FcSimCounters counters_;
+  std::vector<FcCommandRecord> commands_;
+  std::vector<mavlink::CommandAck> companion_acks_;
+  std::vector<std::string> statustexts_;
+  std::uint16_t statustext_chunk_id_ = 0;
+  std::optional<mavlink::LandingTarget> landing_target_;
+  std::optional<mavlink::DistanceSensor> distance_sensor_;
+};
+
+}  // namespace vtol

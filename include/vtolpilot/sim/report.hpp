@@ -1,0 +1,173 @@
+// Results of `vtolpilot sim`: what one simulated landing or take-off did (RunResult with its true
+// trajectory), the Monte-Carlo summary over all runs, and the files written from them (JSON,
+// human text, per-run trajectory CSV, PNG plots, an annotated video of one run).
+//
+// Everything but the writers is pure. The writers use OpenCV only (imgproc drawing, imgcodecs,
+// videoio); angles are radians in the structs and degrees in the outputs, as the names say.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core/mat.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "vtolpilot/core/expected.hpp"
+#include "vtolpilot/core/json.hpp"
+
+namespace vtol {
+
+enum class RunOutcome {
+  kLanded,         // landing: touched down
+  kReached,        // take-off: reached h1 and handed back
+  kAbortedSafely,  // held or handed back, never engaged, FC kept control, vehicle not crashed
+  kUnsafe,         // anything else (crash, tilt limit, touchdown off the pad, ...)
+};
+// "landed", "reached", "aborted_safely", "unsafe".
+const char* to_string(RunOutcome outcome);
+
+// One per loop tick (30 Hz) of one run.
+struct TrajectorySample {
+  double t_s = 0;                                     // since the run's start
+  Eigen::Vector3d p_ned_m = Eigen::Vector3d::Zero();  // TRUE position (world NED, ground z = 0)
+  Eigen::Vector3d v_ned_m_s = Eigen::Vector3d::Zero();
+  double roll_rad = 0, pitch_rad = 0, yaw_rad = 0;
+  double height_m = 0;                            // true height of the body origin above the ground
+  std::optional<double> height_est_m;             // the autopilot's height estimate, when valid
+  std::string state;                              // flight state name ("search", "descend", ...)
+  bool pad_seen = false;                          // the pad was detected in this tick's frame
+  std::optional<Eigen::Vector3d> setpoint_ned_m;  // in the FC's frame (may be offset by GPS bias)
+  Eigen::Vector3d wind_ned_m_s = Eigen::Vector3d::Zero();
+};
+
+struct RunResult {
+  int index = 0;  // 0-based; progress_line() prints index + 1
+  std::uint64_t seed = 0;
+  std::string scenario;
+  RunOutcome outcome = RunOutcome::kUnsafe;
+  std::string reason;  // why, e.g. "touchdown 0.07 m from the pad", "aborted: pad never found"
+  std::optional<double> touchdown_error_m;  // landing: horizontal body origin → pad centre
+  std::optional<double> final_drift_m;      // take-off: horizontal distance from the pad at h1
+  double max_tilt_deg = 0;                  // max over the run of max(|roll|, |pitch|) engaged
+  double max_roll_deg = 0, max_pitch_deg = 0;
+  std::optional<double> time_to_land_s;  // or to reach h1 for take-off
+  int retries = 0;
+  double sim_time_s = 0, wall_time_s = 0;  // for the real-time factor
+  Eigen::Vector2d pad_ne_m = Eigen::Vector2d::Zero();
+  std::vector<TrajectorySample> trajectory;
+};
+
+// p95 is the nearest-rank percentile: the ceil(0.95·n)-th smallest value (n = 20 → the 19th,
+// n = 1 → the value itself), always one of the values. All zero when n = 0.
+struct Stats {
+  std::size_t n = 0;
+  double mean = 0, p95 = 0, max = 0;
+};
+Stats stats_of(std::vector<double> values);
+
+struct SimSummary {
+  std::string scenario;
+  std::uint64_t seed = 0;
+  int runs = 0;
+  int landed = 0;   // runs with kLanded
+  int reached = 0;  // runs with kReached (take-off)
+  int aborted_safely = 0;
+  int unsafe = 0;
+  Stats touchdown_error_m;  // over landed runs that have a touchdown error
+  Stats final_drift_m;      // over reached runs that have a drift
+  Stats time_to_land_s;     // over landed or reached runs that have a time
+  double max_roll_deg = 0, max_pitch_deg = 0, max_tilt_deg = 0;  // over all runs
+  int retries_total = 0, retries_max = 0;                        // over all runs
+  double real_time_factor = 0;  // total sim time / total wall time; 0 when no wall time
+};
+SimSummary summarise(const std::string& scenario, std::uint64_t seed,
+                     const std::vector<RunResult>& runs);
+
+// {"scenario","seed","runs","landed","reached","aborted_safely","unsafe",
+//  "touchdown_error_m":{"n","mean","p95","max"},"final_drift_m":{...},"time_to_land_s":{...},
+//  "max_roll_deg","max_pitch_deg","max_tilt_deg","retries" (total),"retries_max",
+//  "real_time_factor"}; mean/p95/max are null when n = 0, real_time_factor null when unknown.
+JsonObject to_json(const SimSummary& summary);
+// One run without its trajectory: {"index","seed","scenario","outcome","reason",
+//  "touchdown_error_m","final_drift_m","time_to_land_s" (null when absent),"max_tilt_deg",
+//  "max_roll_deg","max_pitch_deg","retries","sim_time_s","wall_time_s","pad_ne_m":[n,e],
+//  "samples"}.
+JsonObject to_json(const RunResult& run);
+
+// "run 3/100 seed 1234: landed 0.06 m in 41.2 s, max tilt 6.1°, 0 retries".
+std::string progress_line(const RunResult& run, int runs_total);
+// A few lines for people, each ending in '\n'.
+std::string summary_text(const SimSummary& summary);
+
+// header + one row per sample, columns:
+//   t_s, north_m, east_m, down_m            true position (world NED)
+//   vn_m_s, ve_m_s, vd_m_s                  true velocity
+//   roll_deg, pitch_deg, yaw_deg
+//   height_m, height_est_m                  true height, estimate (empty when not valid)
+//   state, pad_seen (0/1)
+//   sp_north_m, sp_east_m, sp_down_m        FC-frame setpoint (empty when none)
+//   wind_n_m_s, wind_e_m_s, wind_d_m_s
+// Numbers in their shortest round-trip form; a state with a comma or quote is CSV-quoted.
+inline constexpr const char* kTrajectoryCsvHeader =
+    "t_s,north_m,east_m,down_m,vn_m_s,ve_m_s,vd_m_s,roll_deg,pitch_deg,yaw_deg,height_m,"
+    "height_est_m,state,pad_seen,sp_north_m,sp_east_m,sp_down_m,wind_n_m_s,wind_e_m_s,wind_d_m_s";
+Status write_trajectory_csv(const std::string& path, const RunResult& run);
+
+// Image sizes of the plots (width × height, px).
+inline constexpr int kTopViewWidthPx = 1000, kTopViewHeightPx = 800;
+inline constexpr int kHeightPlotWidthPx = 1000, kHeightPlotHeightPx = 500;
+inline constexpr int kHistogramWidthPx = 800, kHistogramHeightPx = 500;
+
+// A plot's data → pixel mapping: x to the right, y up.
+struct PlotAxes {
+  cv::Rect area_px;  // the plot area inside the image
+  double x_min = 0, x_max = 1, y_min = 0, y_max = 1;
+  cv::Point2d to_px(double x, double y) const;
+};
+// The top view's mapping (x = east, y = north, metres; equal scale on both): every trajectory
+// and every pad disc plus a margin, at least 2 m across.
+PlotAxes top_view_axes(const std::vector<RunResult>& runs, double pad_radius_m);
+
+// Writes into dir (created if missing):
+//   top_view.png   north/east of every trajectory (north up, east right), each run's pad disc
+//                  (red, pad_radius_m), run ends marked by outcome, metre grid, legend
+//   height.png     true height over time of every run, state changes marked in state colours
+//   error_hist.png touchdown errors of the landed runs (take-off drift of reached runs when
+//                  none landed) with mean/p95/max lines and the 0.10/0.20/0.30 m targets
+// Lines are coloured by outcome; red is only ever the pad.
+Status write_plots(const std::string& dir, const std::vector<RunResult>& runs,
+                   double pad_radius_m = 0.75);
+
+// The camera view of one run with text overlays, as Motion-JPEG in an AVI (FFmpeg backend,
+// else OpenCV's built-in MJPEG writer). Frames of another size are an error; grey frames are
+// converted.
+class AnnotatedVideo {
+ public:
+  struct Overlay {
+    double t_s = 0;
+    std::string state;
+    double height_m = 0;
+    std::optional<double> height_est_m;
+    double tilt_deg = 0;
+    Eigen::Vector3d wind_ned_m_s = Eigen::Vector3d::Zero();
+    std::optional<cv::Point2d> pad_px;  // the detected pad centre; set = "pad seen"
+    std::optional<double> pad_radius_px;
+  };
+
+  Status open(const std::string& path, cv::Size size, double fps);
+  Status add(const cv::Mat& bgr, const Overlay& overlay);
+  Status close();
+  int frames_written() const { return frames_; }
+
+ private:
+  cv::VideoWriter writer_;
+  std::string path_;
+  cv::Size size_;
+  int frames_ = 0;
+};
+
+}  // namespace vtol

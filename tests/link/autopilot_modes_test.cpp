@@ -1,0 +1,52 @@
+// The flight modes of PX4 and ArduPilot as HEARTBEAT custom_mode and DO_SET_MODE parameters.
+#include <gtest/gtest.h>
+
+#include "vtolpilot/link/autopilot_modes.hpp"
+
+namespace vtol::mavlink {
+namespace {
+
+TEST(AutopilotModes, Px4CustomModeCarriesMainAndSubModeInTheHighBytes) {
+  // px4_custom_mode.h: OFFBOARD is main mode 6, AUTO.LOITER main 4 sub 3
+  EXPECT_EQ(custom_mode_of(Autopilot::kPx4, FlightMode::kGuided), 0x00060000u);
+  EXPECT_EQ(custom_mode_of(Autopilot::kPx4, FlightMode::kHold), 0x03040000u);
+  EXPECT_EQ(flight_mode_of(Autopilot::kPx4, 0x00060000u), FlightMode::kGuided);
+  EXPECT_EQ(flight_mode_of(Autopilot::kPx4, 0x06040000u), FlightMode::kLand);
+  EXPECT_EQ(flight_mode_of(Autopilot::kPx4, 0x00020000u), FlightMode::kOther);  // ALTCTL
+}
+
+TEST(AutopilotModes, ArduCopterModesAreTheirNumbers) {
+  EXPECT_EQ(custom_mode_of(Autopilot::kArduPilot, FlightMode::kGuided), 4u);
+  EXPECT_EQ(flight_mode_of(Autopilot::kArduPilot, 5), FlightMode::kPosition);
+  EXPECT_EQ(flight_mode_of(Autopilot::kArduPilot, 0), FlightMode::kOther);  // STABILIZE
+  // An unknown autopilot names no mode
+  EXPECT_EQ(flight_mode_of(Autopilot::kUnknown, 4), FlightMode::kOther);
+}
+
+TEST(AutopilotModes, SetModeParametersRoundTripEveryNamedMode) {
+  for (Autopilot a : {Autopilot::kPx4, Autopilot::kArduPilot}) {
+    for (FlightMode m :
+         {FlightMode::kPosition, FlightMode::kHold, FlightMode::kGuided, FlightMode::kLand}) {
+      const std::uint32_t custom = custom_mode_of(a, m);
+      const std::array<float, 7> p = set_mode_params(a, custom);
+      EXPECT_EQ(p[0], 1.0f);  // MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
+      const std::uint32_t back =
+          a == Autopilot::kPx4 ? px4_custom_mode(static_cast<int>(p[1]), static_cast<int>(p[2]))
+                               : static_cast<std::uint32_t>(p[1]);
+      EXPECT_EQ(flight_mode_of(a, back), m) << to_string(a) << " " << to_string(m);
+    }
+  }
+}
+
+TEST(AutopilotModes, ArmedIsTheSafetyArmedBit) {
+  Heartbeat hb;
+  hb.base_mode = kMavModeFlagCustomModeEnabled;
+  EXPECT_FALSE(armed(hb));
+  hb.base_mode |= kMavModeFlagSafetyArmed;
+  EXPECT_TRUE(armed(hb));
+  hb.autopilot = kMavAutopilotArdupilotmega;
+  EXPECT_EQ(autopilot_of(hb), Autopilot::kArduPilot);
+}
+
+}  // namespace
+}  // namespace vtol::mavlink
