@@ -1,14 +1,16 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<!-- Synthetic sensors: the loop over the streams tools/synth-flight renders into build/synth
-     (a scripted descent over the pad), on replayed time. tools/make-sample-flight.sh records
-     tests/data/flights/sample with it. The closed-loop simulator replaces these fakes. -->
+<!-- The closed-loop simulator: `vtolpilot sim --config config/sim.xml --scenario S --runs N`.
+     Every device is the simulator's (type="sim"); every algorithm parameter is the daemon's
+     default, as on the aircraft. <sim> sets the world; --scenario presets go over it. -->
 <vtolpilot>
-  <camera type="images" path="../build/synth/frames" width="640" height="480" rate="10Hz">
+  <camera type="sim" width="640" height="480" rate="30Hz">
     <lens model="equidistant" k="203px/rad" cx="320px" cy="240px" fov="175deg"/>
   </camera>
-  <adc type="csv" path="../build/synth/adc.csv" channel_mask="0x0F" rate="20Hz"/>
-  <serial type="tlog" path="../build/synth/fc.tlog" replay_system_id="1" epoch_offset="1767225500s"/>
+  <adc type="sim" channel_mask="0x0F" rate="20Hz"/>
+  <serial type="sim"/>
   <status_light type="memory"/>
-  <loop clock="replay"/>
-  <record frames="jpg" jpeg_quality="85"/>
+  <record frames="png"/>
+  <sim scenario="landing" start_height="5m" max_start_offset="2m">
+    <fc flavour="px4"/>
+  </sim>
 </vtolpilot>

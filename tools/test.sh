@@ -22,10 +22,12 @@ echo "== build (ASan + UBSan)"
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DVTOL_WERROR=ON -DVTOL_SANITIZE=ON -DVTOL_BUILD_BENCH=OFF
 cmake --build build-asan -j"$jobs"
 echo "== ctest (sanitizers)"
-# The statistical vision sets (hundreds of rendered frames each) run in the Release pass above;
-# under the sanitizers they would take minutes of rendering and exercise no code path the other
-# vision tests do not.
+# The statistical vision sets (hundreds of rendered frames each) and the simulator's closed-loop
+# scenarios (thousands of rendered frames each) run in the Release pass above; under the
+# sanitizers they would take many minutes and exercise no code path that the other vision tests
+# and the one scenario kept here (a camera stall: the whole loop over the simulated world, every
+# device, a failsafe) do not.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-asan --output-on-failure -j"$jobs" \
-  -E '^vision\.(PadDetector\.QualityOnGeneratedFramesMeetsTheTargets|FlowTracker\.DescentsFocusOfExpansionAndTimeToContact|OpencvDocAerialPhotos/PhotoGround\.PadIsDetectedAndNothingElseIs/.*)$'
+  -E '^(vision\.(PadDetector\.QualityOnGeneratedFramesMeetsTheTargets|FlowTracker\.DescentsFocusOfExpansionAndTimeToContact|OpencvDocAerialPhotos/PhotoGround\.PadIsDetectedAndNothingElseIs/.*)|sim\.(Scenario\.(Landing.*|RedDistractors.*|TakeOff.*|PadOccluded.*|SonarFailure.*|SerialLink.*|NoPad.*)|SimReplay\..*))$'
 

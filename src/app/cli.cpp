@@ -14,10 +14,12 @@
 #include "vtolpilot/app/cmd_flow.hpp"
 #include "vtolpilot/app/cmd_mavlink.hpp"
 #include "vtolpilot/app/cmd_padsize.hpp"
+#include "vtolpilot/app/cmd_sim.hpp"
 #include "vtolpilot/app/cmd_sonar.hpp"
 #include "vtolpilot/core/build_info.hpp"
 #include "vtolpilot/loop/loop.hpp"
 #include "vtolpilot/record/flight_dir.hpp"
+#include "vtolpilot/sim/world.hpp"
 
 namespace vtol {
 
@@ -399,6 +401,7 @@ const std::vector<Command>& commands() {
       {"padsize", "the pad's apparent radius at heights and offsets", kUsagePadsize, cmd_padsize},
       {"mavlink", "decode a telemetry log (.tlog): one line per message", kUsageMavlink,
        cmd_mavlink},
+      {"sim", "closed-loop simulator and Monte-Carlo evaluation", kUsageSim, cmd_sim},
       {"sonar", "sonar filter, ground plane and height filter, live or from a CSV", kUsageSonar,
        cmd_sonar},
       {"version", "version, git revision, build type, target architecture",
@@ -461,17 +464,29 @@ Expected<double> CommandArgs::get_seconds(const std::string& name, double fallba
   return s;
 }
 
-Expected<OwnedDevices> make_devices(const Config& config, const Clock& clock) {
+Expected<OwnedDevices> make_devices(const Config& config, const Clock& clock, SimWorld* world) {
   OwnedDevices d;
-  auto camera = make_camera(config.camera, clock);
-  if (!camera) return camera.error();
-  d.camera = std::move(camera).value();
-  auto adc = make_adc(config.adc, clock);
-  if (!adc) return adc.error();
-  d.adc = std::move(adc).value();
-  auto serial = make_serial_link(config.serial);
-  if (!serial) return serial.error();
-  d.serial = std::move(serial).value();
+  if (world != nullptr && config.camera.type == "sim") {
+    d.camera = make_sim_camera(*world);
+  } else {
+    auto camera = make_camera(config.camera, clock);
+    if (!camera) return camera.error();
+    d.camera = std::move(camera).value();
+  }
+  if (world != nullptr && config.adc.type == "sim") {
+    d.adc = make_sim_adc(*world);
+  } else {
+    auto adc = make_adc(config.adc, clock);
+    if (!adc) return adc.error();
+    d.adc = std::move(adc).value();
+  }
+  if (world != nullptr && config.serial.type == "sim") {
+    d.serial = make_sim_serial(*world);
+  } else {
+    auto serial = make_serial_link(config.serial);
+    if (!serial) return serial.error();
+    d.serial = std::move(serial).value();
+  }
   auto light = make_status_light(config.status_light);
   if (!light) return light.error();
   d.light = std::move(light).value();

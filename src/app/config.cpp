@@ -35,6 +35,8 @@ void describe(config::Schema& s, Config& c) {
           [&c](config::Schema& f) { describe(f, c.flow); });
   s.child("flight", "Landing and take-off logic: pad filter, controller, failsafes",
           [&c](config::Schema& f) { describe(f, c.flight); });
+  s.child("sim", "The closed-loop simulator (vtolpilot sim): vehicle, FC, wind, faults",
+          [&c](config::Schema& m) { describe(m, c.sim); });
   // Rules across elements, reported at the root element's line.
   for (const SonarLegOptions& leg : c.sonars.legs) {
     s.require((c.adc.channel_mask >> leg.channel) & 1,

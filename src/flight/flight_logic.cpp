@@ -629,7 +629,7 @@ FlightOutput FlightLogic::step(const FlightInput& in) {
   if (engaged) out.height_target_m = height_target_m_;
   out.horizontal_error_m = k.error_m;
   out.descent_paused = paused_;
-  out.retries = retries_;
+  out.retries = std::min(retries_, options_.failsafe.max_retries);  // made, not the one refused
   prev_t_us_ = in.t_us;
   return out;
 }

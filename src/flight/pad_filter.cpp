@@ -15,6 +15,10 @@ using config::Dimension;
 void describe(config::Schema& s, PadFilterOptions& o) {
   s.number("los_sigma", o.los_sigma_rad, Dimension::kAngle, 0.001 * M_PI / 180, 20 * M_PI / 180,
            "Noise (1 sigma) of the line of sight to the pad: pixel noise and attitude error");
+  s.number(
+      "min_fix_sigma", o.min_fix_sigma_m, Dimension::kLength, 0, 1,
+      "Noise added to every pad fix, 1σ per axis: the detector's jitter near the ground and the "
+      "flight controller's local-position noise");
   s.number("drift_accel_sigma", o.drift_accel_sigma_m_s2, Dimension::kRatio, 0, 10,
            "Process noise, m/s^2 (1 sigma white acceleration): how fast the drift of the flight "
            "controller's local position (the pad's apparent velocity) may change");
@@ -136,7 +140,9 @@ PadUpdate PadFilter::apply_fix(const PadMeasurement& fix) {
     return PadUpdate::kNoPosition;
   }
   const Eigen::Vector2d z = fix.target.p_ned_m->head<2>();
-  const Eigen::Matrix2d R = pad_fix_covariance(fix, options_.los_sigma_rad);
+  const Eigen::Matrix2d R =
+      pad_fix_covariance(fix, options_.los_sigma_rad) +
+      options_.min_fix_sigma_m * options_.min_fix_sigma_m * Eigen::Matrix2d::Identity();
   const bool lost = last_fix_us_ && fix.t_capture_us - *last_fix_us_ > options_.coast_timeout_us &&
                     t_us_ - *last_fix_us_ > options_.coast_timeout_us;
   if (!initialised_ || lost) {

@@ -5,8 +5,9 @@
 namespace vtol {
 
 void describe(config::Schema& s, AdcOptions& o) {
-  s.choice("type", o.type, {"ad7997", "csv"},
-           "ADC backend: the AD7997 on an I2C bus, or a recorded CSV (t_us,ch0..ch7)");
+  s.choice("type", o.type, {"ad7997", "csv", "sim"},
+           "ADC backend: the AD7997 on an I2C bus, a recorded CSV (t_us,ch0..ch7), or the "
+           "simulator's sonars (vtolpilot sim only)");
   s.path("bus", o.bus, "ad7997: the I2C bus device");
   s.integer("address", o.address, ad7997::kMinAddress, ad7997::kMaxAddress,
             "ad7997: 7-bit I2C address, 32..36 (0x20..0x24) by part and AS pin");
@@ -39,6 +40,7 @@ Expected<std::unique_ptr<Adc>> make_adc(const AdcOptions& options, const Clock& 
       return make_error(ErrorCode::kInvalidArgument, "adc: csv needs a path");
     return make_csv_adc(options);
   }
+  if (options.type == "sim") return make_error(ErrorCode::kInvalidArgument, kSimOnly);
   return make_error(ErrorCode::kInvalidArgument,
                     "adc: unknown type '" + options.type + "' (ad7997, csv)");
 }

@@ -4,8 +4,9 @@
 namespace vtol {
 
 void describe(config::Schema& s, CameraOptions& o) {
-  s.choice("type", o.type, {"v4l2", "video", "images"},
-           "Camera backend: a live V4L2 camera, a recorded video file, or a directory of images");
+  s.choice("type", o.type, {"v4l2", "video", "images", "sim"},
+           "Camera backend: a live V4L2 camera, a recorded video file, a directory of images, or "
+           "the simulator's rendered view (vtolpilot sim only)");
   s.path("device", o.device, "v4l2: the video device node");
   s.integer("width", o.width_px, 16, 8192, "Frame width in pixels; every frame must have it");
   s.integer("height", o.height_px, 16, 8192, "Frame height in pixels; every frame must have it");
@@ -42,6 +43,7 @@ Expected<std::unique_ptr<Camera>> make_camera(const CameraOptions& options, cons
     if (options.type == "video") return make_video_camera(options, clock);
     return make_images_camera(options, clock);
   }
+  if (options.type == "sim") return make_error(ErrorCode::kInvalidArgument, kSimOnly);
   return make_error(ErrorCode::kInvalidArgument,
                     "camera: unknown type '" + options.type + "' (v4l2, video, images)");
 }

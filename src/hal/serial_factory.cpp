@@ -31,9 +31,10 @@ HealthOptions serial_health_options(const SerialOptions& options) {
 }
 
 void describe(config::Schema& s, SerialOptions& o) {
-  s.choice("type", o.type, {"serial", "tlog", "pty"},
+  s.choice("type", o.type, {"serial", "tlog", "pty", "sim"},
            "Link backend: serial = a real UART; tlog = replay a recorded flight.tlog; pty = a "
-           "pseudo-terminal for a flight controller simulator or MAVProxy");
+           "pseudo-terminal for a flight controller simulator or MAVProxy; sim = the closed-loop "
+           "simulator's flight controller (vtolpilot sim only)");
   s.path("device", o.device,
          "serial: the tty device; pty: where to create a symlink to the pseudo-terminal "
          "(an existing symlink is replaced, any other file is an error)");
@@ -75,6 +76,7 @@ Expected<std::unique_ptr<SerialLink>> make_serial_link(const SerialOptions& opti
     }
     return std::unique_ptr<SerialLink>(new TlogReplayLink(options));
   }
+  if (options.type == "sim") return make_error(ErrorCode::kInvalidArgument, kSimOnly);
   return make_error(ErrorCode::kInvalidArgument,
                     "unknown serial link type \"" + options.type + "\" (serial, tlog or pty)");
 }

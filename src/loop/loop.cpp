@@ -187,6 +187,12 @@ bool Loop::tick() {
     } else if (last_sonar_step_ && last_sonar_step_->ground.valid &&
                devices_.adc.health().status(now_us) == DeviceStatus::kOk) {
       pin.height_m = last_sonar_step_->ground.height_m - config_.mount.z_m;
+    } else if (standing_on_the_ground(now_us)) {
+      pin.height_m = config_.sonars.standing_height_m - config_.mount.z_m;
+    } else if (h.started && h.fc_bias_known && fc_link_.alive(now_us)) {
+      // Sonars gone: the filter carries the height on the FC's altitude (its offset to the
+      // ground learnt while they worked), as the source design falls back to the FC's height.
+      pin.height_m = h.height_m - config_.mount.z_m;
     }
     const std::optional<AttitudeSample> attitude =
         fc_link_.alive(now_us) ? fc_link_.attitude_at(frame->t_capture_us) : std::nullopt;
@@ -202,13 +208,16 @@ bool Loop::tick() {
       if (std::optional<PadTarget> t =
               pad_target(perception_->camera(), seen->pad.u_px, seen->pad.v_px, *attitude,
                          *pin.height_m, local_then)) {
-        // The height's uncertainty scales the fix's: the filter's σ, or a coarse one for the
-        // single sonar sample used before it is valid.
+        // The height's uncertainty scales the fix's: the filter's σ while valid, else at least
+        // a coarse one (a single sonar fit, or the FC's altitude without the sonars).
         pad_fix.emplace();
         pad_fix->t_capture_us = frame->t_capture_us;
         pad_fix->target = std::move(*t);
         pad_fix->attitude = *attitude;
-        pad_fix->height_sigma_m = h.valid ? h.height_sigma_m() : kUnfilteredHeightSigma_m;
+        pad_fix->height_sigma_m = h.valid ? h.height_sigma_m()
+                                  : h.started
+                                      ? std::max(h.height_sigma_m(), kUnfilteredHeightSigma_m)
+                                      : kUnfilteredHeightSigma_m;
       }
     }
     if (seen->ground && seen->ground->valid && attitude && local_then) {
@@ -360,11 +369,25 @@ bool Loop::tick() {
   summary_.final_state = decision.state;
   summary_.final_flight_state = flight.state;
   last_flight_ = flight;
+  last_pad_.reset();
+  if (seen && seen->frame_size_ok && seen->pad.found) last_pad_ = seen->pad;
   summary_.parser = parser_.stats();
   summary_.link = fc_link_.counters();
   // Only a tick that completed pets the watchdog: a stalled loop lets systemd restart us.
   services_.notifier.watchdog(t_end);
   return true;
+}
+
+bool Loop::standing_on_the_ground(TimeUs now_us) const {
+  if (!last_sonar_step_ || last_sonar_step_->legs.empty() ||
+      devices_.adc.health().status(now_us) != DeviceStatus::kOk || !fc_link_.alive(now_us))
+    return false;
+  for (const SonarRange& leg : last_sonar_step_->legs) {
+    if (leg.status != SonarStatus::kBelowRange) return false;
+  }
+  const std::optional<std::uint8_t> landed = fc_link_.landed_state(now_us);
+  const std::optional<mavlink::Heartbeat>& hb = fc_link_.fc_heartbeat();
+  return (landed && *landed == mavlink::kMavLandedStateOnGround) || (hb && !mavlink::armed(*hb));
 }
 
 FcState Loop::fc_state(TimeUs now_us) {

@@ -53,6 +53,9 @@ void describe(config::Schema& s, SonarLegOptions& o) {
 void describe(config::Schema& s, SonarOptions& o) {
   s.number("min_range", o.min_range_m, Dimension::kLength, 0, 10, "Shortest valid range");
   s.number("max_range", o.max_range_m, Dimension::kLength, 0.1, 10, "Longest valid range");
+  s.number("standing_height", o.standing_height_m, Dimension::kLength, 0, 2,
+           "Body origin above the ground standing on the legs: the height on the ground, where "
+           "every sonar reads below its minimum range");
   s.number("per_count", o.m_per_count, Dimension::kLength, 0.0001, 1, "Range per ADC count");
   s.child("filter", "Per-sensor rejection: stuck values, spikes, stale readings",
           [&o](config::Schema& f) { describe(f, o.filter); });
@@ -99,7 +102,10 @@ std::vector<SonarRange> sonar_ranges(const SonarOptions& options, const AdcSampl
     r.t_us = sample.t_us;
     if (sample.valid(leg.channel)) {
       r.range_m = sample.counts[static_cast<std::size_t>(leg.channel)] * options.m_per_count;
-      r.status = r.range_m < options.min_range_m   ? SonarStatus::kBelowRange
+      // The MB1210 reports its minimum for anything closer: a reading at the minimum (to half a
+      // count) is the ground at or below it, not a range.
+      r.status = r.range_m <= options.min_range_m + 0.5 * options.m_per_count
+                     ? SonarStatus::kBelowRange
                  : r.range_m > options.max_range_m ? SonarStatus::kAboveRange
                                                    : SonarStatus::kOk;
     }

@@ -16,81 +16,16 @@ constexpr TimeUs kOffboardStreamWindowUs = 500'000;
 constexpr double kIntegrateBelowError_m_s = 1.0;
 constexpr TimeUs kTakeoffReportUs = 3 * kUsPerSecond;
 
+std::uint8_t mav_autopilot(mavlink::Autopilot autopilot) {
+  return autopilot == mavlink::Autopilot::kArduPilot ? mavlink::kMavAutopilotArdupilotmega
+                                                     : mavlink::kMavAutopilotPx4;
+}
+
 TimeUs period_us(double rate_hz) {
   return rate_hz > 0.0 ? static_cast<TimeUs>(std::llround(1e6 / rate_hz)) : 0;
 }
 
 }  // namespace
-
-const char* to_string(FcMode mode) {
-  switch (mode) {
-    case FcMode::kHold:
-      return "hold";
-    case FcMode::kPosition:
-      return "position";
-    case FcMode::kOffboard:
-      return "offboard";
-    case FcMode::kLand:
-      return "land";
-  }
-  return "?";
-}
-
-std::uint32_t custom_mode(FcFlavour flavour, FcMode mode) {
-  if (flavour == FcFlavour::kArduPilot) {
-    switch (mode) {
-      case FcMode::kHold:
-        return kApCopterBrake;
-      case FcMode::kPosition:
-        return kApCopterLoiter;
-      case FcMode::kOffboard:
-        return kApCopterGuided;
-      case FcMode::kLand:
-        return kApCopterLand;
-    }
-  }
-  switch (mode) {
-    case FcMode::kHold:
-      return px4_custom_mode(kPx4MainAuto, kPx4SubAutoLoiter);
-    case FcMode::kPosition:
-      return px4_custom_mode(kPx4MainPosctl, 0);
-    case FcMode::kOffboard:
-      return px4_custom_mode(kPx4MainOffboard, 0);
-    case FcMode::kLand:
-      return px4_custom_mode(kPx4MainAuto, kPx4SubAutoLand);
-  }
-  return 0;
-}
-
-std::optional<FcMode> mode_from_custom(FcFlavour flavour, std::uint32_t custom) {
-  if (flavour == FcFlavour::kArduPilot) {
-    switch (custom) {
-      case kApCopterBrake:
-        return FcMode::kHold;
-      case kApCopterLoiter:
-      case kApCopterPoshold:
-        return FcMode::kPosition;
-      case kApCopterGuided:
-        return FcMode::kOffboard;
-      case kApCopterLand:
-        return FcMode::kLand;
-      default:
-        return std::nullopt;
-    }
-  }
-  const int main_mode = static_cast<int>((custom >> 16) & 0xFF);
-  const int sub_mode = static_cast<int>((custom >> 24) & 0xFF);
-  if (main_mode == kPx4MainPosctl) return FcMode::kPosition;
-  if (main_mode == kPx4MainOffboard) return FcMode::kOffboard;
-  if (main_mode == kPx4MainAuto && sub_mode == kPx4SubAutoLoiter) return FcMode::kHold;
-  if (main_mode == kPx4MainAuto && sub_mode == kPx4SubAutoLand) return FcMode::kLand;
-  return std::nullopt;
-}
-
-std::uint8_t mav_autopilot(FcFlavour flavour) {
-  return flavour == FcFlavour::kArduPilot ? mavlink::kMavAutopilotArdupilotmega
-                                          : mavlink::kMavAutopilotPx4;
-}
 
 void describe(config::Schema& s, FcSimOptions& o) {
   s.choice("flavour", o.flavour, {"px4", "ardupilot"},
@@ -189,7 +124,8 @@ FcSim::FcSim(const FcSimOptions& options, const AirframeOptions& airframe, std::
              TimeUs t0_us)
     : options_(options),
       airframe_(airframe),
-      flavour_(options.flavour == "ardupilot" ? FcFlavour::kArduPilot : FcFlavour::kPx4),
+      autopilot_(options.flavour == "ardupilot" ? mavlink::Autopilot::kArduPilot
+                                                : mavlink::Autopilot::kPx4),
       t0_us_(t0_us),
       rng_(seed),
       encoder_(static_cast<std::uint8_t>(options.system_id),
@@ -219,10 +155,10 @@ FcSim::FcSim(const FcSimOptions& options, const AirframeOptions& airframe, std::
   airborne_since_us_ = t0_us - kTakeoffReportUs;
 }
 
-void FcSim::start(FcMode mode, bool armed, const VehicleState& truth, TimeUs t_us) {
+void FcSim::start(mavlink::FlightMode mode, bool armed, const VehicleState& truth, TimeUs t_us) {
   now_us_ = t_us;
   update_estimate(0.0, truth);
-  mode_ = mode;
+  if (mode != mavlink::FlightMode::kOther) mode_ = mode;
   armed_ = armed;
   landed_ = truth.on_ground;
   flown_since_arming_ = !truth.on_ground;
@@ -242,13 +178,13 @@ std::uint32_t FcSim::time_boot_ms(TimeUs t_us) const {
   return static_cast<std::uint32_t>((t_us - t0_us_ + options_.boot_time_offset_us) / 1000);
 }
 
-LandedState FcSim::landed_state() const {
-  if (landed_) return LandedState::kOnGround;
-  if (armed_ && mode_ == FcMode::kLand) return LandedState::kLanding;
+std::uint8_t FcSim::landed_state() const {
+  if (landed_) return mavlink::kMavLandedStateOnGround;
+  if (armed_ && mode_ == mavlink::FlightMode::kLand) return mavlink::kMavLandedStateLanding;
   if (armed_ && now_us_ - airborne_since_us_ < kTakeoffReportUs && estimate_.v_ned_m_s.z() < -0.2) {
-    return LandedState::kTakeoff;
+    return mavlink::kMavLandedStateTakeoff;
   }
-  return LandedState::kInAir;
+  return mavlink::kMavLandedStateInAir;
 }
 
 // ---- Link ------------------------------------------------------------------------------------
@@ -363,8 +299,10 @@ void FcSim::handle_command(const mavlink::CommandLong& c, const mavlink::Frame& 
 std::uint8_t FcSim::command_arm(const mavlink::CommandLong& c, TimeUs t_us) {
   if (c.param1 > 0.5f) {
     if (armed_) return mavlink::kMavResultAccepted;
-    if (!landed_ || mode_ == FcMode::kLand) return mavlink::kMavResultTemporarilyRejected;
-    if (flavour_ == FcFlavour::kPx4 && mode_ == FcMode::kOffboard && !offboard_stream_ok(t_us)) {
+    if (!landed_ || mode_ == mavlink::FlightMode::kLand)
+      return mavlink::kMavResultTemporarilyRejected;
+    if (autopilot_ == mavlink::Autopilot::kPx4 && mode_ == mavlink::FlightMode::kGuided &&
+        !offboard_stream_ok(t_us)) {
       return mavlink::kMavResultTemporarilyRejected;
     }
     arm(t_us);
@@ -381,15 +319,22 @@ std::uint8_t FcSim::command_set_mode(const mavlink::CommandLong& c, TimeUs t_us)
     return mavlink::kMavResultFailed;
   }
   const auto number = [](float v) { return static_cast<int>(std::lround(v)); };
-  const std::uint32_t custom = flavour_ == FcFlavour::kPx4
-                                   ? px4_custom_mode(number(c.param2), number(c.param3))
-                                   : static_cast<std::uint32_t>(number(c.param2));
-  const std::optional<FcMode> mode = mode_from_custom(flavour_, custom);
-  if (!mode) return mavlink::kMavResultFailed;
-  if (flavour_ == FcFlavour::kPx4 && *mode == FcMode::kOffboard && !offboard_stream_ok(t_us)) {
+  // Mode numbers are bytes; anything outside is not a mode (and must not alias one).
+  const int main_mode = number(c.param2);
+  const int sub_mode = autopilot_ == mavlink::Autopilot::kPx4 ? number(c.param3) : 0;
+  if (main_mode < 0 || main_mode > 0xFF || sub_mode < 0 || sub_mode > 0xFF) {
+    return mavlink::kMavResultFailed;
+  }
+  const std::uint32_t custom = autopilot_ == mavlink::Autopilot::kPx4
+                                   ? mavlink::px4_custom_mode(main_mode, sub_mode)
+                                   : static_cast<std::uint32_t>(main_mode);
+  const mavlink::FlightMode mode = mavlink::flight_mode_of(autopilot_, custom);
+  if (mode == mavlink::FlightMode::kOther) return mavlink::kMavResultFailed;
+  if (autopilot_ == mavlink::Autopilot::kPx4 && mode == mavlink::FlightMode::kGuided &&
+      !offboard_stream_ok(t_us)) {
     return mavlink::kMavResultTemporarilyRejected;
   }
-  enter_mode(*mode, t_us);
+  enter_mode(mode, t_us);
   return mavlink::kMavResultAccepted;
 }
 
@@ -401,8 +346,8 @@ bool FcSim::offboard_stream_ok(TimeUs t_us) const {
   return recent >= 2;
 }
 
-void FcSim::set_mode(FcMode mode, TimeUs t_us) {
-  enter_mode(mode, t_us);
+void FcSim::set_mode(mavlink::FlightMode mode, TimeUs t_us) {
+  if (mode != mavlink::FlightMode::kOther) enter_mode(mode, t_us);
 }
 
 void FcSim::send_companion_command(std::uint16_t command, const std::array<float, 7>& params) {
@@ -422,7 +367,7 @@ void FcSim::send_companion_command(std::uint16_t command, const std::array<float
 
 // ---- Modes -----------------------------------------------------------------------------------
 
-void FcSim::enter_mode(FcMode mode, TimeUs t_us) {
+void FcSim::enter_mode(mavlink::FlightMode mode, TimeUs t_us) {
   now_us_ = std::max(now_us_, t_us);
   if (mode == mode_) return;
   mode_ = mode;
@@ -526,7 +471,7 @@ std::array<double, 4> FcSim::control(double dt_s) {
   target_ned_m_ = hold_ned_m_;
   target_yaw_rad_ = hold_yaw_rad_;
   Eigen::Vector3d v_ff = Eigen::Vector3d::Zero();
-  if (mode_ == FcMode::kOffboard && setpoint_) {
+  if (mode_ == mavlink::FlightMode::kGuided && setpoint_) {
     const auto& sp = *setpoint_;
     target_ned_m_ = Eigen::Vector3d(sp.x_m, sp.y_m, sp.z_m);
     if ((sp.type_mask & mavlink::kTypeMaskYawIgnore) == 0) hold_yaw_rad_ = sp.yaw_rad;
@@ -541,7 +486,7 @@ std::array<double, 4> FcSim::control(double dt_s) {
   Eigen::Vector3d v_sp;
   v_sp.head<2>() =
       options_.position_p_xy * (target_ned_m_ - est.p_ned_m).head<2>() + v_ff.head<2>();
-  v_sp.z() = mode_ == FcMode::kLand
+  v_sp.z() = mode_ == mavlink::FlightMode::kLand
                  ? options_.land_speed_m_s
                  : options_.position_p_z * (target_ned_m_.z() - est.p_ned_m.z()) + v_ff.z();
   const double speed_xy = v_sp.head<2>().norm();
@@ -632,13 +577,13 @@ std::array<double, 4> FcSim::step(TimeUs t_us, double dt_s, const VehicleState& 
   }
   update_land_detector(t_us, dt_s, truth);
 
-  if (flavour_ == FcFlavour::kPx4 && mode_ == FcMode::kOffboard &&
+  if (autopilot_ == mavlink::Autopilot::kPx4 && mode_ == mavlink::FlightMode::kGuided &&
       (!last_setpoint_us_ || t_us - *last_setpoint_us_ > options_.setpoint_timeout_us)) {
-    enter_mode(FcMode::kHold, t_us);  // PX4 COM_OBL_RC_ACT: position hold
+    enter_mode(mavlink::FlightMode::kHold, t_us);  // PX4 COM_OBL_RC_ACT: position hold
   }
   if (armed_ && landed_) {
     const TimeUs since_landed = t_us - std::max(landed_since_us_, armed_us_);
-    if (mode_ == FcMode::kLand) {
+    if (mode_ == mavlink::FlightMode::kLand) {
       disarm();
     } else if (flown_since_arming_ && options_.disarm_after_landing_us > 0 &&
                since_landed >= options_.disarm_after_landing_us) {
@@ -668,10 +613,10 @@ void FcSim::emit_telemetry(TimeUs t_us, std::vector<std::uint8_t>& out) {
   if (heartbeat_.due(t_us)) {
     mavlink::Heartbeat hb;
     hb.type = mavlink::kMavTypeQuadrotor;
-    hb.autopilot = mav_autopilot(flavour_);
+    hb.autopilot = mav_autopilot(autopilot_);
     hb.base_mode =
         mavlink::kMavModeFlagCustomModeEnabled | (armed_ ? mavlink::kMavModeFlagSafetyArmed : 0);
-    hb.custom_mode = custom_mode(flavour_, mode_);
+    hb.custom_mode = mavlink::custom_mode_of(autopilot_, mode_);
     hb.system_status = armed_ ? mavlink::kMavStateActive : mavlink::kMavStateStandby;
     send(hb, out);
   }
@@ -711,7 +656,7 @@ void FcSim::emit_telemetry(TimeUs t_us, std::vector<std::uint8_t>& out) {
   }
   if (extended_sys_state_.due(t_us)) {
     mavlink::ExtendedSysState ess;
-    ess.landed_state = static_cast<std::uint8_t>(landed_state());
+    ess.landed_state = landed_state();
     send(ess, out);
   }
 }

@@ -169,15 +169,59 @@ void add_random_distractors(SceneOptions& scene, int count, const Eigen::Vector2
   }
 }
 
-cv::Mat render_view(const SceneOptions& scene, const LensOptions& lens,
-                    const CameraMountOptions& mount, const VehiclePose& pose) {
-  cv::Mat image(scene.height_px, scene.width_px, CV_8UC3, cv::Scalar(0, 0, 0));
+SceneRenderer::SceneRenderer(const SceneOptions& scene, const LensOptions& lens,
+                             const CameraMountOptions& mount, double bake_m_per_px)
+    : scene_(scene), lens_(lens), mount_(mount) {
   const CameraModel camera(lens, mount, scene.width_px, scene.height_px);
-  const CameraPose cam = camera_pose(mount, pose);
-  cv::Mat photo = scene.texture_image;
-  if (photo.empty() && !scene.texture_path.empty()) {
-    photo = cv::imread(scene.texture_path, cv::IMREAD_COLOR);  // unreadable: procedural
+  scale_px_ = camera.scale_px();
+  rays_.resize(static_cast<std::size_t>(scene.width_px) * scene.height_px);
+  for (int v = 0; v < scene.height_px; ++v) {
+    for (int u = 0; u < scene.width_px; ++u) {
+      const std::optional<Eigen::Vector3d> ray = camera.pixel_to_ray(u, v);
+      // A zero ray: beyond the field of view, left black.
+      rays_[static_cast<std::size_t>(v) * scene.width_px + u] =
+          ray ? Eigen::Vector3f(ray->cast<float>()) : Eigen::Vector3f::Zero();
+    }
   }
+  photo_ = scene.texture_image;
+  if (photo_.empty() && !scene.texture_path.empty()) {
+    photo_ = cv::imread(scene.texture_path, cv::IMREAD_COLOR);  // unreadable: procedural
+  }
+  if (photo_.empty() && bake_m_per_px > 0.0) {
+    // The procedural ground, once, as a photo that repeats every kBakedTilePx pixels.
+    photo_.create(kBakedTilePx, kBakedTilePx, CV_8UC3);
+    for (int row = 0; row < kBakedTilePx; ++row) {
+      auto* p = photo_.ptr<cv::Vec3b>(row);
+      for (int col = 0; col < kBakedTilePx; ++col)
+        p[col] = ground_colour(-row * bake_m_per_px, col * bake_m_per_px, scene);
+    }
+    photo_m_per_px_ = bake_m_per_px;
+    baked_ = true;
+    cv::resize(photo_, coarse_,
+               cv::Size(kBakedTilePx / kCoarseFactor, kBakedTilePx / kCoarseFactor), 0, 0,
+               cv::INTER_AREA);
+    // A bank of sensor-noise images, reused in turn: generating a fresh one costs more than
+    // the rest of the frame.
+    if (scene.noise_sigma > 0.0) {
+      for (std::uint64_t i = 0; i < kNoiseBank; ++i) {
+        cv::Mat noise(scene.height_px, scene.width_px, CV_16SC3);
+        cv::RNG rng(scene.seed + i);
+        rng.fill(noise, cv::RNG::NORMAL, 0.0, scene.noise_sigma);
+        noise_bank_.push_back(noise);
+      }
+    }
+  } else {
+    photo_m_per_px_ = scene.texture_m_per_px;
+  }
+}
+
+cv::Mat SceneRenderer::render(const VehiclePose& pose, bool draw_pad, std::uint64_t seed) const {
+  const SceneOptions& scene = scene_;
+  cv::Mat image(scene.height_px, scene.width_px, CV_8UC3, cv::Scalar(0, 0, 0));
+  const CameraPose cam = camera_pose(mount_, pose);
+  const Eigen::Matrix3f R = cam.R_ned_camera.cast<float>();
+  const auto pz = static_cast<float>(-cam.p_ned_m.z());
+  const double px = cam.p_ned_m.x(), py = cam.p_ned_m.y();
   const double r2_pad = scene.pad_radius_m * scene.pad_radius_m;
   const cv::Vec3b pad = to_vec3b(scene.pad_bgr);
   std::vector<PreparedDistractor> distractors;
@@ -186,18 +230,23 @@ cv::Mat render_view(const SceneOptions& scene, const LensOptions& lens,
         d.shape == RedDistractor::Shape::kDisc ? d.size_m : std::hypot(d.size_m, d.half_width_m);
     distractors.push_back({&d, std::cos(d.angle_rad), std::sin(d.angle_rad), reach * reach});
   }
+  const double inv_m_per_px = 1.0 / photo_m_per_px_;
+  constexpr double kTileOffset = double{kBakedTilePx} * 65536.0;
+  // The ray length past which one pixel (1/scale_px rad) spans two fine texels.
+  const float far_t = static_cast<float>(2.0 * photo_m_per_px_ * scale_px_);
   for (int v = 0; v < image.rows; ++v) {
     auto* row = image.ptr<cv::Vec3b>(v);
+    const Eigen::Vector3f* rays = &rays_[static_cast<std::size_t>(v) * scene.width_px];
     for (int u = 0; u < image.cols; ++u) {
-      const std::optional<Eigen::Vector3d> ray_camera = camera.pixel_to_ray(u, v);
-      if (!ray_camera) continue;  // beyond the field of view: black
-      const Eigen::Vector3d ray_ned = cam.R_ned_camera * *ray_camera;
-      if (ray_ned.z() <= 1e-6) continue;  // at or above the horizon: sky, left black
-      const double t = -cam.p_ned_m.z() / ray_ned.z();
-      const double north = cam.p_ned_m.x() + t * ray_ned.x();
-      const double east = cam.p_ned_m.y() + t * ray_ned.y();
+      const Eigen::Vector3f& c = rays[u];
+      // Float arithmetic: at 640×480 and 30 frames a second the sums here are the cost.
+      const float rz = R(2, 0) * c.x() + R(2, 1) * c.y() + R(2, 2) * c.z();
+      if (rz <= 1e-6f) continue;  // beyond the field of view (zero ray), or sky: black
+      const float t = pz / rz;
+      const double north = px + t * (R(0, 0) * c.x() + R(0, 1) * c.y() + R(0, 2) * c.z());
+      const double east = py + t * (R(1, 0) * c.x() + R(1, 1) * c.y() + R(1, 2) * c.z());
       const double dn = north - scene.pad_ne_m.x(), de = east - scene.pad_ne_m.y();
-      if (scene.draw_pad && dn * dn + de * de <= r2_pad) {
+      if (draw_pad && dn * dn + de * de <= r2_pad) {
         row[u] = pad;
         continue;
       }
@@ -210,12 +259,42 @@ cv::Mat render_view(const SceneOptions& scene, const LensOptions& lens,
         }
       }
       if (covered) continue;
-      row[u] = photo.empty() ? ground_colour(north, east, scene)
-                             : photo_colour(north, east, photo, scene.texture_m_per_px);
+      if (baked_) {
+        // The tile repeats: a mask instead of floor and modulo (the offset keeps it positive).
+        // Far ground, where a pixel covers several texels, reads the coarse level: as a lens
+        // averages it, and the reads stay in the cache.
+        const bool far = t > far_t;
+        const cv::Mat& tile = far ? coarse_ : photo_;
+        const double inv = far ? inv_m_per_px / kCoarseFactor : inv_m_per_px;
+        const int mask = (far ? kBakedTilePx / kCoarseFactor : kBakedTilePx) - 1;
+        const int col = static_cast<int>(east * inv + kTileOffset) & mask;
+        const int r = static_cast<int>(-north * inv + kTileOffset) & mask;
+        row[u] = tile.ptr<cv::Vec3b>(r)[col];
+      } else {
+        row[u] = photo_.empty() ? ground_colour(north, east, scene)
+                                : photo_colour(north, east, photo_, photo_m_per_px_);
+      }
     }
   }
-  apply_photometry(scene, lens, image);
+  if (noise_bank_.empty()) {
+    SceneOptions photometry = scene;
+    photometry.seed = seed;
+    apply_photometry(photometry, lens_, image);
+  } else {
+    SceneOptions photometry = scene;
+    photometry.noise_sigma = 0.0;  // from the bank below
+    apply_photometry(photometry, lens_, image);
+    cv::Mat wide;
+    image.convertTo(wide, CV_16SC3);
+    wide += noise_bank_[seed % noise_bank_.size()];
+    wide.convertTo(image, CV_8UC3);
+  }
   return image;
+}
+
+cv::Mat render_view(const SceneOptions& scene, const LensOptions& lens,
+                    const CameraMountOptions& mount, const VehiclePose& pose) {
+  return SceneRenderer(scene, lens, mount).render(pose, scene.draw_pad, scene.seed);
 }
 
 GroundTruth scene_truth(const SceneOptions& scene, const LensOptions& lens,

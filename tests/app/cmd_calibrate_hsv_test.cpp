@@ -33,7 +33,7 @@ TEST(CmdCalibrateHsv, PrintsAProfileTheDetectorFindsThePadWith) {
   // WHEN calibrating automatically with the sim configuration
   std::ostringstream out, err;
   const int rc = cmd_calibrate_hsv({"--input", dir.path(), "--profile", "dusk", "--config",
-                                    test::source_dir() + "/config/sim.xml"},
+                                    test::source_dir() + "/config/synth.xml"},
                                    out, err);
   ASSERT_EQ(rc, 0) << err.str();
   // THEN the element is printed and the detector finds the pad in every frame with it

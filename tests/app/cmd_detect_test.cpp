@@ -13,7 +13,7 @@ namespace vtol {
 namespace {
 
 std::string sim_config() {
-  return test::source_dir() + "/config/sim.xml";
+  return test::source_dir() + "/config/synth.xml";
 }
 
 // Frames 0 and 1 show the pad, frame 2 only ground.

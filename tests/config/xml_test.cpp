@@ -204,7 +204,7 @@ TEST(ConfigDocs, ReferenceInDocsMatchesTheLoader) {
 
 TEST(ConfigFiles, ShippedConfigsLoad) {
   // GIVEN every configuration in config/ WHEN loaded THEN none has an error
-  for (const char* name : {"pandaboard.xml", "replay.xml", "sim.xml"}) {
+  for (const char* name : {"pandaboard.xml", "replay.xml", "synth.xml", "sim.xml"}) {
     Expected<Config> c = load_config(test::source_dir() + "/config/" + name);
     EXPECT_TRUE(c) << name << ": " << (c ? "" : c.error().message);
   }

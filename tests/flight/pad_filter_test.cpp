@@ -21,8 +21,15 @@ PadMeasurement fix_at(TimeUs t_us, const Eigen::Vector2d& pad_ne,
   return m;
 }
 
+// The geometric noise model alone (no min_fix_sigma floor) in the next two tests.
+PadFilterOptions geometric_only() {
+  PadFilterOptions o;
+  o.min_fix_sigma_m = 0.0;
+  return o;
+}
+
 TEST(PadFilter, FirstFixStartsItWithTheFixNoise) {
-  PadFilter f{PadFilterOptions{}};
+  PadFilter f{geometric_only()};
   EXPECT_FALSE(f.estimate(0).initialised);
   const PadMeasurement m = fix_at(1'000'000, Eigen::Vector2d(1, 2));
   const PadEstimate e = f.step(1'000'000, m, std::nullopt);
@@ -47,7 +54,7 @@ TEST(PadFilter, AveragesNoisyFixesAndKnowsItsError) {
   std::uint64_t gated = 0;
   const int runs = 200;
   for (int run = 0; run < runs; ++run) {
-    PadFilter f{PadFilterOptions{}};
+    PadFilter f{geometric_only()};
     PadEstimate e;
     for (int k = 0; k < 50; ++k) {
       const TimeUs t = 1'000'000 + k * 100'000;
@@ -183,6 +190,28 @@ TEST(PadFilter, FlowOutlierIsGated) {
   f.step(1'100'000, std::nullopt, flow);
   EXPECT_EQ(f.stats().flow_gated, 1u);
   EXPECT_NEAR(f.estimate(1'100'000).v_ned_m_s.norm(), 0.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace vtol
+
+namespace vtol {
+namespace {
+
+TEST(PadFilter, EveryFixCarriesAtLeastTheNoiseFloor) {
+  // GIVEN a fix 0.3 m straight below (the angular model alone: about 3 mm)
+  PadFilterOptions o;
+  o.min_fix_sigma_m = 0.05;
+  PadFilter f{o};
+  const PadMeasurement m = fix_at(1'000'000, Eigen::Vector2d(1, 2), Eigen::Vector3d(1, 2, -0.3));
+  const PadEstimate e = f.step(1'000'000, m, std::nullopt);
+  // THEN the filter starts with the floor added on each axis
+  const Eigen::Matrix2d geometric = pad_fix_covariance(m, o.los_sigma_rad);
+  EXPECT_NEAR(e.covariance(0, 0), geometric(0, 0) + 0.05 * 0.05, 1e-12);
+  EXPECT_NEAR(e.covariance(1, 1), geometric(1, 1) + 0.05 * 0.05, 1e-12);
+  // AND a fix 6 cm away (beyond 3.7σ of the geometry alone) is fused, not gated
+  PadMeasurement next = fix_at(1'100'000, Eigen::Vector2d(1.06, 2), Eigen::Vector3d(1, 2, -0.3));
+  EXPECT_EQ(f.step(1'100'000, next, std::nullopt).last_update, PadUpdate::kFused);
 }
 
 }  // namespace

@@ -23,7 +23,7 @@ TEST(CameraOptions, DescribeDeclaresEveryFieldWithDefaultsInRange) {
             (std::vector<std::string>{"type", "device", "width", "height", "rate", "fourcc", "path",
                                       "timestamps", "timeout", "max_consecutive_failures"}));
   EXPECT_TRUE(schema.out_of_range.empty());
-  EXPECT_EQ(schema.choices["type"], (std::vector<std::string>{"v4l2", "video", "images"}));
+  EXPECT_EQ(schema.choices["type"], (std::vector<std::string>{"v4l2", "video", "images", "sim"}));
   EXPECT_EQ(options.width_px, 320);
   EXPECT_EQ(options.rate_hz, 15.0);
   EXPECT_EQ(options.type, "images");
@@ -51,6 +51,32 @@ TEST(MakeCamera, RejectsBadOptionsBeforeOpening) {
   EXPECT_EQ(b.error().code, ErrorCode::kInvalidArgument);
   ASSERT_FALSE(c);
   EXPECT_EQ(c.error().code, ErrorCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace vtol
+
+namespace vtol {
+namespace {
+
+TEST(SimDevices, OutsideTheSimulatorTypeSimIsAnErrorThatSaysWhereItBelongs) {
+  // GIVEN a configuration naming the simulator's devices, used by `run`
+  MonotonicClock clock;
+  CameraOptions camera;
+  camera.type = "sim";
+  AdcOptions adc;
+  adc.type = "sim";
+  SerialOptions serial;
+  serial.type = "sim";
+  // THEN every factory refuses, pointing at `vtolpilot sim`
+  auto c = make_camera(camera, clock);
+  auto a = make_adc(adc, clock);
+  auto s = make_serial_link(serial);
+  ASSERT_FALSE(c);
+  ASSERT_FALSE(a);
+  ASSERT_FALSE(s);
+  for (const std::string& m : {c.error().message, a.error().message, s.error().message})
+    EXPECT_NE(m.find("vtolpilot sim"), std::string::npos) << m;
 }
 
 }  // namespace

@@ -47,7 +47,7 @@ TEST(SerialFactory, DescribeDeclaresEveryOption) {
   describe(schema, options);
   // THEN each member is an attribute of the right kind
   EXPECT_EQ(schema.kinds["type"], "choice");
-  EXPECT_EQ(schema.type_choices, (std::vector<std::string>{"serial", "tlog", "pty"}));
+  EXPECT_EQ(schema.type_choices, (std::vector<std::string>{"serial", "tlog", "pty", "sim"}));
   EXPECT_EQ(schema.kinds["device"], "path");
   EXPECT_EQ(schema.kinds["baud"], "integer");
   EXPECT_EQ(schema.kinds["path"], "path");

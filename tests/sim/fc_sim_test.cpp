@@ -8,6 +8,7 @@
 #include <map>
 #include <vector>
 
+#include "vtolpilot/link/autopilot_modes.hpp"
 #include "vtolpilot/sim/fc_sim.hpp"
 #include "vtolpilot/sim/vehicle.hpp"
 
@@ -20,8 +21,8 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 // The FC and the vehicle at 500 Hz, and the companion's end of the serial link.
 class Loop {
  public:
-  Loop(const FcSimOptions& options, const VehicleState& initial, FcMode mode, bool armed,
-       std::uint64_t seed = 5)
+  Loop(const FcSimOptions& options, const VehicleState& initial, mavlink::FlightMode mode,
+       bool armed, std::uint64_t seed = 5)
       : vehicle(airframe, initial), fc(options, airframe, seed, t_us) {
     fc.start(mode, armed, vehicle.state(), t_us);
   }
@@ -85,8 +86,11 @@ class Loop {
     }
     return -1;
   }
-  std::optional<FcMode> reported_mode(FcFlavour flavour) const {
-    return last_heartbeat ? mode_from_custom(flavour, last_heartbeat->custom_mode) : std::nullopt;
+  // The mode the last HEARTBEAT reports, read as the daemon reads it.
+  std::optional<mavlink::FlightMode> reported_mode() const {
+    if (!last_heartbeat) return std::nullopt;
+    return mavlink::flight_mode_of(mavlink::autopilot_of(*last_heartbeat),
+                                   last_heartbeat->custom_mode);
   }
 
   AirframeOptions airframe;
@@ -122,7 +126,7 @@ void set_mode_px4(Loop& loop, int main_mode, int sub_mode = 0) {
 
 TEST(FcSim, StreamsTelemetryAtItsRates) {
   // GIVEN a PX4 hovering in hold
-  Loop loop(FcSimOptions{}, hover5(), FcMode::kHold, true);
+  Loop loop(FcSimOptions{}, hover5(), mavlink::FlightMode::kHold, true);
   // WHEN 10 s of telemetry are parsed by the companion
   loop.run(10.0);
   // THEN the counts match the rates, from system 1 component 1, with a PX4 quad heartbeat
@@ -140,7 +144,7 @@ TEST(FcSim, StreamsTelemetryAtItsRates) {
   ASSERT_TRUE(loop.last_heartbeat);
   EXPECT_EQ(loop.last_heartbeat->type, mavlink::kMavTypeQuadrotor);
   EXPECT_EQ(loop.last_heartbeat->autopilot, mavlink::kMavAutopilotPx4);
-  EXPECT_EQ(loop.last_heartbeat->custom_mode, px4_custom_mode(4, 3));
+  EXPECT_EQ(loop.last_heartbeat->custom_mode, mavlink::px4_custom_mode(4, 3));
   EXPECT_EQ(loop.last_heartbeat->base_mode, 1 | 128);
   EXPECT_EQ(loop.last_heartbeat->system_status, mavlink::kMavStateActive);
   // AND time_boot_ms counts from the FC's creation
@@ -154,7 +158,7 @@ TEST(FcSim, StreamsTelemetryAtItsRates) {
 
 TEST(FcSim, HoldsItsEstimatedPositionSoTheTruePositionIsOffsetByTheBias) {
   // GIVEN a PX4 hovering at 5 m in AUTO_LOITER with a 2 m position bias
-  Loop loop(FcSimOptions{}, hover5(), FcMode::kHold, true);
+  Loop loop(FcSimOptions{}, hover5(), mavlink::FlightMode::kHold, true);
   const Eigen::Vector3d hold = loop.fc.target_ned_m();
   // WHEN it holds for 15 s (the last 10 s averaged, from the telemetry and the truth)
   loop.run(5.0);
@@ -182,14 +186,14 @@ TEST(FcSim, HoldsItsEstimatedPositionSoTheTruePositionIsOffsetByTheBias) {
       break;
     }
   }
-  EXPECT_EQ(loop.fc.landed_state(), LandedState::kInAir);
+  EXPECT_EQ(loop.fc.landed_state(), mavlink::kMavLandedStateInAir);
 }
 
 TEST(FcSim, Px4OffboardNeedsASetpointStreamThenTracksAStepWithinItsTiltLimit) {
   // GIVEN a PX4 hovering in hold
   FcSimOptions options;
   options.max_tilt_rad = 20 * kDeg;
-  Loop loop(options, hover5(), FcMode::kHold, true);
+  Loop loop(options, hover5(), mavlink::FlightMode::kHold, true);
   loop.run(1.0);
   const Eigen::Vector3d hold = loop.fc.target_ned_m();
   // WHEN OFFBOARD is asked without setpoints
@@ -203,14 +207,14 @@ TEST(FcSim, Px4OffboardNeedsASetpointStreamThenTracksAStepWithinItsTiltLimit) {
   set_mode_px4(loop, 6);
   loop.run(0.1);
   EXPECT_EQ(loop.last_ack(mavlink::kMavCmdDoSetMode), mavlink::kMavResultTemporarilyRejected);
-  EXPECT_EQ(loop.fc.mode(), FcMode::kHold);
+  EXPECT_EQ(loop.fc.mode(), mavlink::FlightMode::kHold);
   // WHEN setpoints at 20 Hz have streamed for 1 s
   loop.run(1.0, stream(loop, hold));
   set_mode_px4(loop, 6);
   loop.run(1.1, stream(loop, hold));
   // THEN it is accepted and reported
   EXPECT_EQ(loop.last_ack(mavlink::kMavCmdDoSetMode), mavlink::kMavResultAccepted);
-  EXPECT_EQ(loop.reported_mode(FcFlavour::kPx4), FcMode::kOffboard);
+  EXPECT_EQ(loop.reported_mode(), mavlink::FlightMode::kGuided);
   // WHEN the setpoint steps 3 m north
   const Eigen::Vector3d goal = hold + Eigen::Vector3d(3, 0, 0);
   double furthest = 0.0, worst_z = 0.0;
@@ -231,23 +235,23 @@ TEST(FcSim, Px4OffboardNeedsASetpointStreamThenTracksAStepWithinItsTiltLimit) {
 
 TEST(FcSim, Px4FallsBackToHoldWhenTheSetpointStreamStops) {
   // GIVEN a PX4 in OFFBOARD tracking a setpoint 1 m east of its hold point
-  Loop loop(FcSimOptions{}, hover5(), FcMode::kHold, true);
+  Loop loop(FcSimOptions{}, hover5(), mavlink::FlightMode::kHold, true);
   loop.run(0.5);
   const Eigen::Vector3d goal = loop.fc.target_ned_m() + Eigen::Vector3d(0, 1, 0);
   loop.run(1.0, stream(loop, goal));
   set_mode_px4(loop, 6);
   loop.run(5.0, stream(loop, goal));
-  ASSERT_EQ(loop.fc.mode(), FcMode::kOffboard);
+  ASSERT_EQ(loop.fc.mode(), mavlink::FlightMode::kGuided);
   // WHEN the stream stops: 0.9 s later it is still in OFFBOARD, 1.2 s later in AUTO_LOITER
   const TimeUs stopped_us = *loop.fc.last_setpoint_us();
   loop.run(0.9);
-  EXPECT_EQ(loop.fc.mode(), FcMode::kOffboard);
+  EXPECT_EQ(loop.fc.mode(), mavlink::FlightMode::kGuided);
   loop.run(0.3);
-  EXPECT_EQ(loop.fc.mode(), FcMode::kHold);
+  EXPECT_EQ(loop.fc.mode(), mavlink::FlightMode::kHold);
   EXPECT_GT(loop.t_us - stopped_us, FcSimOptions{}.setpoint_timeout_us);
   // THEN the next heartbeat says AUTO_LOITER and it holds where it was
   loop.run(1.5);
-  EXPECT_EQ(loop.last_heartbeat->custom_mode, px4_custom_mode(4, 3));
+  EXPECT_EQ(loop.last_heartbeat->custom_mode, mavlink::px4_custom_mode(4, 3));
   loop.run(3.0);
   EXPECT_LT((loop.fc.estimate().p_ned_m - goal).norm(), 0.2);
 }
@@ -255,7 +259,7 @@ TEST(FcSim, Px4FallsBackToHoldWhenTheSetpointStreamStops) {
 TEST(FcSim, ArmIsRefusedInTheAirAndAcceptedOnTheGround) {
   // GIVEN a disarmed vehicle falling from 20 m
   Loop air(FcSimOptions{}, hover_state(AirframeOptions{}, Eigen::Vector3d(0, 0, -20)),
-           FcMode::kPosition, false);
+           mavlink::FlightMode::kPosition, false);
   air.run(0.1);
   // WHEN asked to arm
   air.send_command(mavlink::kMavCmdComponentArmDisarm, 1);
@@ -267,7 +271,7 @@ TEST(FcSim, ArmIsRefusedInTheAirAndAcceptedOnTheGround) {
 
   // GIVEN a disarmed vehicle standing in POSCTL, motors off
   Loop ground(FcSimOptions{}, resting_state(AirframeOptions{}, Eigen::Vector2d(0, 0)),
-              FcMode::kPosition, false);
+              mavlink::FlightMode::kPosition, false);
   ground.run(1.5);
   EXPECT_EQ(ground.last_heartbeat->system_status, mavlink::kMavStateStandby);
   EXPECT_EQ(ground.last_heartbeat->base_mode & 128, 0);
@@ -291,7 +295,7 @@ TEST(FcSim, OffboardDescentLandsAndDisarmIsAcceptedOnlyAfterLanding) {
   // GIVEN a PX4 in OFFBOARD at 5 m, no automatic disarm, a setpoint 0.5 m below the ground
   FcSimOptions options;
   options.disarm_after_landing_us = 0;
-  Loop loop(options, hover5(), FcMode::kHold, true);
+  Loop loop(options, hover5(), mavlink::FlightMode::kHold, true);
   const Eigen::Vector3d hold = loop.fc.target_ned_m();
   Eigen::Vector3d below = hold;
   below.z() = 0.5;
@@ -327,7 +331,7 @@ TEST(FcSim, OffboardDescentLandsAndDisarmIsAcceptedOnlyAfterLanding) {
 
 TEST(FcSim, LandModeDescendsAtLandSpeedReportsLandingAndDisarms) {
   // GIVEN a PX4 hovering at 5 m
-  Loop loop(FcSimOptions{}, hover5(), FcMode::kHold, true);
+  Loop loop(FcSimOptions{}, hover5(), mavlink::FlightMode::kHold, true);
   loop.run(1.0);
   // WHEN AUTO_LAND is commanded
   set_mode_px4(loop, 4, 6);
@@ -352,14 +356,14 @@ TEST(FcSim, LandModeDescendsAtLandSpeedReportsLandingAndDisarms) {
   EXPECT_EQ(loop.landed_states.back(), mavlink::kMavLandedStateOnGround);
   EXPECT_TRUE(loop.vehicle.state().on_ground);
   EXPECT_FALSE(loop.fc.armed());
-  EXPECT_EQ(loop.last_heartbeat->custom_mode, px4_custom_mode(4, 6));
+  EXPECT_EQ(loop.last_heartbeat->custom_mode, mavlink::px4_custom_mode(4, 6));
   EXPECT_LT(loop.vehicle.last_touchdown_speed_m_s(), 0.8);
 }
 
 TEST(FcSim, TakesOffFromTheGroundInOffboardTo5m) {
   // GIVEN a PX4 standing disarmed in POSCTL
   Loop loop(FcSimOptions{}, resting_state(AirframeOptions{}, Eigen::Vector2d(0, 0)),
-            FcMode::kPosition, false);
+            mavlink::FlightMode::kPosition, false);
   loop.run(0.5);
   Eigen::Vector3d goal = loop.fc.estimate().p_ned_m;
   goal.z() = -5.0;
@@ -392,7 +396,7 @@ TEST(FcSim, AnswersTimesyncRequestsWithItsBootTime) {
   // GIVEN an FC that booted 30 s before the simulation
   FcSimOptions options;
   options.boot_time_offset_us = 30 * kUsPerSecond;
-  Loop loop(options, hover5(), FcMode::kHold, true);
+  Loop loop(options, hover5(), mavlink::FlightMode::kHold, true);
   loop.run(2.0);
   // WHEN the companion sends a TIMESYNC request
   mavlink::Timesync request;
@@ -414,20 +418,20 @@ TEST(FcSim, AnswersTimesyncRequestsWithItsBootTime) {
 
 TEST(FcSim, PilotModeSwitchShowsInTheNextHeartbeat) {
   // GIVEN a PX4 in AUTO_LOITER whose heartbeat has just gone out
-  Loop loop(FcSimOptions{}, hover5(), FcMode::kHold, true);
+  Loop loop(FcSimOptions{}, hover5(), mavlink::FlightMode::kHold, true);
   loop.run(0.01);
   ASSERT_EQ(loop.count[mavlink::kMsgIdHeartbeat], 1);
   // WHEN the pilot flips to POSCTL
-  loop.fc.set_mode(FcMode::kPosition, loop.t_us);
+  loop.fc.set_mode(mavlink::FlightMode::kPosition, loop.t_us);
   loop.run(1.0);
   // THEN the next heartbeat carries POSCTL
   EXPECT_EQ(loop.count[mavlink::kMsgIdHeartbeat], 2);
-  EXPECT_EQ(loop.last_heartbeat->custom_mode, px4_custom_mode(3, 0));
+  EXPECT_EQ(loop.last_heartbeat->custom_mode, mavlink::px4_custom_mode(3, 0));
 }
 
 TEST(FcSim, RelaysGcsCommandsAndKeepsTheCompanionsAcksAndTexts) {
   // GIVEN a hovering FC
-  Loop loop(FcSimOptions{}, hover5(), FcMode::kHold, true);
+  Loop loop(FcSimOptions{}, hover5(), mavlink::FlightMode::kHold, true);
   // WHEN the GCS asks the companion to land
   loop.fc.send_companion_command(mavlink::kMavCmdNavLand, {0, 0, 0, 0, 47.1f, 8.2f, 0});
   loop.run(0.002);
@@ -467,7 +471,7 @@ TEST(FcSim, ArduPilotUsesItsModeNumbersAndKeepsGuidedWithoutASetpointStream) {
   // GIVEN an ArduPilot copter hovering in LOITER
   FcSimOptions options;
   options.flavour = "ardupilot";
-  Loop loop(options, hover5(), FcMode::kPosition, true);
+  Loop loop(options, hover5(), mavlink::FlightMode::kPosition, true);
   loop.run(1.0);
   EXPECT_EQ(loop.last_heartbeat->autopilot, mavlink::kMavAutopilotArdupilotmega);
   EXPECT_EQ(loop.last_heartbeat->custom_mode, 5u);
@@ -482,7 +486,7 @@ TEST(FcSim, ArduPilotUsesItsModeNumbersAndKeepsGuidedWithoutASetpointStream) {
   loop.send_setpoint(hold + Eigen::Vector3d(0, -2, 0));
   loop.run(8.0);
   // THEN it flew there and is still in GUIDED
-  EXPECT_EQ(loop.fc.mode(), FcMode::kOffboard);
+  EXPECT_EQ(loop.fc.mode(), mavlink::FlightMode::kGuided);
   EXPECT_EQ(loop.last_heartbeat->custom_mode, 4u);
   EXPECT_LT((loop.fc.estimate().p_ned_m - (hold + Eigen::Vector3d(0, -2, 0))).norm(), 0.2);
   // AND LAND (9) lands it; an unknown mode number fails
@@ -496,21 +500,31 @@ TEST(FcSim, ArduPilotUsesItsModeNumbersAndKeepsGuidedWithoutASetpointStream) {
   EXPECT_FALSE(loop.fc.armed());
 }
 
-TEST(FcSim, CustomModesRoundTripForBothFlavours) {
-  // GIVEN every mode WHEN encoded and decoded THEN it comes back, with the documented numbers
-  for (FcFlavour flavour : {FcFlavour::kPx4, FcFlavour::kArduPilot}) {
-    for (FcMode mode : {FcMode::kHold, FcMode::kPosition, FcMode::kOffboard, FcMode::kLand}) {
-      EXPECT_EQ(mode_from_custom(flavour, custom_mode(flavour, mode)), mode) << to_string(mode);
-    }
-  }
-  EXPECT_EQ(custom_mode(FcFlavour::kPx4, FcMode::kOffboard), 6u << 16);
-  EXPECT_EQ(custom_mode(FcFlavour::kPx4, FcMode::kLand), (4u << 16) | (6u << 24));
-  EXPECT_EQ(custom_mode(FcFlavour::kArduPilot, FcMode::kOffboard), 4u);
-  EXPECT_EQ(custom_mode(FcFlavour::kArduPilot, FcMode::kPosition), 5u);       // LOITER
-  EXPECT_EQ(custom_mode(FcFlavour::kArduPilot, FcMode::kHold), 17u);          // BRAKE
-  EXPECT_EQ(mode_from_custom(FcFlavour::kArduPilot, 16), FcMode::kPosition);  // POSHOLD
-  EXPECT_FALSE(mode_from_custom(FcFlavour::kPx4, px4_custom_mode(4, 4)));     // AUTO_MISSION
-  EXPECT_FALSE(mode_from_custom(FcFlavour::kArduPilot, 0));                   // STABILIZE
+TEST(FcSim, RejectsModesItDoesNotFlyAndIgnoresOther) {
+  // GIVEN a PX4 hovering in hold
+  Loop loop(FcSimOptions{}, hover5(), mavlink::FlightMode::kHold, true);
+  loop.run(0.5);
+  const Eigen::Vector3d hold = loop.fc.target_ned_m();
+  // WHEN DO_SET_MODE asks for AUTO_MISSION (main 4, sub 4), a mode FlightMode does not name
+  set_mode_px4(loop, 4, 4);
+  loop.run(0.1);
+  // THEN it fails and the FC stays in hold
+  EXPECT_EQ(loop.last_ack(mavlink::kMavCmdDoSetMode), mavlink::kMavResultFailed);
+  EXPECT_EQ(loop.reported_mode(), mavlink::FlightMode::kHold);
+  // WHEN the main mode is 256 + 3 (POSCTL in its low byte)
+  set_mode_px4(loop, 256 + 3);
+  loop.run(0.1);
+  // THEN it fails rather than aliasing POSCTL
+  EXPECT_EQ(loop.last_ack(mavlink::kMavCmdDoSetMode), mavlink::kMavResultFailed);
+  EXPECT_EQ(loop.reported_mode(), mavlink::FlightMode::kHold);
+  // WHEN the pilot side asks for kOther
+  loop.fc.set_mode(mavlink::FlightMode::kOther, loop.t_us);
+  loop.run(2.0);
+  // THEN nothing changes: still hold, still holding the same point
+  EXPECT_EQ(loop.fc.mode(), mavlink::FlightMode::kHold);
+  EXPECT_EQ(loop.reported_mode(), mavlink::FlightMode::kHold);
+  EXPECT_LT((loop.fc.target_ned_m() - hold).norm(), 1e-9);
+  EXPECT_LT((loop.fc.estimate().p_ned_m - hold).norm(), 0.3);
 }
 
 }  // namespace

@@ -43,7 +43,10 @@ struct OwnedDevices {
   std::unique_ptr<SerialLink> serial;
   std::unique_ptr<StatusLight> light;
 };
-Expected<OwnedDevices> make_devices(const Config& config, const Clock& clock);
+class SimWorld;
+// The configured backends; devices of type "sim" need the simulated world they live in.
+Expected<OwnedDevices> make_devices(const Config& config, const Clock& clock,
+                                    SimWorld* world = nullptr);
 
 // The configuration for replaying a flight directory: its devices become the flight's fakes
 // (frames, ADC CSV, tlog), its clock replayed time; every algorithm parameter stays.

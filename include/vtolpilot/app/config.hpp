@@ -9,6 +9,7 @@
 #include "vtolpilot/loop/supervisor.hpp"
 #include "vtolpilot/sense/height_filter.hpp"
 #include "vtolpilot/sense/sonar.hpp"
+#include "vtolpilot/sim/sim_options.hpp"
 #include "vtolpilot/vision/camera_options.hpp"
 #include "vtolpilot/vision/optical_flow.hpp"
 #include "vtolpilot/vision/pad_detector.hpp"
@@ -33,6 +34,7 @@ struct Config {
   DetectorOptions detector;
   FlowOptions flow;
   FlightOptions flight;
+  SimOptions sim;  // used by `vtolpilot sim` only
 };
 void describe(config::Schema& s, Config& c);
 

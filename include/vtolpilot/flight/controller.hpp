@@ -33,12 +33,12 @@
 #include <Eigen/Core>
 
 #include "vtolpilot/config/schema.hpp"
+#include "vtolpilot/core/physics.hpp"
 #include "vtolpilot/core/time.hpp"
 #include "vtolpilot/loop/history.hpp"
 
 namespace vtol {
 
-constexpr double kGravity_m_s2 = 9.80665;
 
 struct ControllerOptions {
   double gain_forward = 0.8;   // k_fwd: fraction of the pad offset corrected per tick, forward

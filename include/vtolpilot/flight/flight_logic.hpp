@@ -118,7 +118,7 @@ struct FlightOutput {
   std::optional<double> height_target_m;
   std::optional<double> horizontal_error_m;  // |pad − vehicle|
   bool descent_paused = false;
-  int retries = 0;
+  int retries = 0;  // returns to the start made so far (at most max_retries)
   ControllerReport controller;
 };
 JsonObject to_json(const FlightOutput& out);

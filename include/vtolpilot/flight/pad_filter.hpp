@@ -20,18 +20,18 @@
 //               over the ground measured by optical flow (rotated into NED) is the local frame's
 //               drift, i.e. the pad's apparent velocity; H = [0 I], R = σ_flow²·I. This carries the
 //               horizontal correction when the pad fills the view near the ground.
-// Pad fix noise: a line of sight with angular noise σ_θ (pixel noise, attitude error) hitting
-// flat ground d below the camera at θ off the vertical (ρ = d·tan θ from the point below) moves
-// the ground point by d/cos²θ·σ_θ radially and d/cosθ·σ_θ across; a height error σ_h moves it
-// radially by tan θ·σ_h. R = σ_r²·u·uᵀ + σ_t²·w·wᵀ (u radial, w across), σ_r² = (d·σ_θ/cos²θ)² +
-// (tan θ·σ_h)², σ_t = d·σ_θ/cos θ.
-// Gating: a fix whose innovation has d² = νᵀS⁻¹ν > gate_chi2 is rejected; reset_after rejected
-// fixes in a row restart the filter there (the pad was re-detected elsewhere, or the flight
-// controller's position jumped). Flow updates are gated the same way but never restart it.
-// Timing: a fix newer than the filter is applied at its exposure time; one older by up to
-// max_delay at the filter's time (the pad does not move: the error is the drift over the delay);
-// older ones are dropped. The estimate is predicted to the step's time.
-// Valid while a fix was fused within coast_timeout and the position's σ is below max_sigma.
+// Pad fix noise (plus min_fix_sigma² on each axis): a line of sight with angular noise σ_θ (pixel
+// noise, attitude error) hitting flat ground d below the camera at θ off the vertical (ρ = d·tan θ
+// from the point below) moves the ground point by d/cos²θ·σ_θ radially and d/cosθ·σ_θ across; a
+// height error σ_h moves it radially by tan θ·σ_h. R = σ_r²·u·uᵀ + σ_t²·w·wᵀ (u radial, w across),
+// σ_r² = (d·σ_θ/cos²θ)² + (tan θ·σ_h)², σ_t = d·σ_θ/cos θ. Gating: a fix whose innovation has d² =
+// νᵀS⁻¹ν > gate_chi2 is rejected; reset_after rejected fixes in a row restart the filter there (the
+// pad was re-detected elsewhere, or the flight controller's position jumped). Flow updates are
+// gated the same way but never restart it. Timing: a fix newer than the filter is applied at its
+// exposure time; one older by up to max_delay at the filter's time (the pad does not move: the
+// error is the drift over the delay); older ones are dropped. The estimate is predicted to the
+// step's time. Valid while a fix was fused within coast_timeout and the position's σ is below
+// max_sigma.
 #pragma once
 
 #include <cmath>
@@ -50,11 +50,15 @@ namespace vtol {
 
 struct PadFilterOptions {
   double los_sigma_rad = 0.5 * M_PI / 180.0;  // line-of-sight noise (pixel + attitude), 1σ
-  double drift_accel_sigma_m_s2 = 0.05;       // q: how fast the frame's drift may change
-  double initial_velocity_sigma_m_s = 0.2;    // drift uncertainty at the first fix
-  double flow_velocity_sigma_m_s = 0.15;      // flow ground velocity noise, 1σ per axis
-  double gate_chi2 = 13.8;                    // χ² with 2 degrees of freedom: 99.9 %
-  int reset_after = 5;                        // rejected fixes in a row that restart the filter
+  // Added to every fix (1σ per axis): near the ground the angular model gives millimetres, but a
+  // rim fit on a pad filling the view jitters by a centimetre or two, and the fix carries the
+  // flight controller's local-position noise (a few centimetres) whatever the height.
+  double min_fix_sigma_m = 0.05;
+  double drift_accel_sigma_m_s2 = 0.05;     // q: how fast the frame's drift may change
+  double initial_velocity_sigma_m_s = 0.2;  // drift uncertainty at the first fix
+  double flow_velocity_sigma_m_s = 0.15;    // flow ground velocity noise, 1σ per axis
+  double gate_chi2 = 13.8;                  // χ² with 2 degrees of freedom: 99.9 %
+  int reset_after = 5;                      // rejected fixes in a row that restart the filter
   TimeUs max_delay_us = 300'000;
   TimeUs coast_timeout_us = 1 * kUsPerSecond;  // valid this long after the last fused fix
   double max_sigma_m = 1.0;

@@ -60,6 +60,10 @@ struct StatusLightOptions {
 };
 void describe(config::Schema& s, StatusLightOptions& o);
 
+// type="sim" devices exist only inside `vtolpilot sim`, over its simulated world.
+inline constexpr const char* kSimOnly =
+    "type \"sim\" is the closed-loop simulator's device: run it with 'vtolpilot sim'";
+
 Expected<std::unique_ptr<Camera>> make_camera(const CameraOptions& options, const Clock& clock);
 Expected<std::unique_ptr<Adc>> make_adc(const AdcOptions& options, const Clock& clock);
 Expected<std::unique_ptr<SerialLink>> make_serial_link(const SerialOptions& options);

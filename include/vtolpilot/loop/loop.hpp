@@ -85,12 +85,17 @@ class Loop {
   const FlightLogic& flight() const { return flight_; }
   // The flight logic's output of the last tick (for the simulator's judge).
   const FlightOutput& last_flight_output() const { return last_flight_; }
+  // The pad found in the last tick's frame, if any.
+  const std::optional<PadDetection>& last_pad() const { return last_pad_; }
 
  private:
   TimeUs now() const { return time_.clock.now_us(); }
   void send(TimeUs now_us, const std::vector<std::uint8_t>& frame);
   void log(const std::string& line) const;
   FcState fc_state(TimeUs now_us);
+  // Every sonar reads below its minimum range and the FC says it is on the ground (or
+  // disarmed): the vehicle stands on its legs.
+  bool standing_on_the_ground(TimeUs now_us) const;
   // Turns the commands addressed to us into at most one flight request (answering each).
   void take_requests(TimeUs now_us, FlightInput& in, std::vector<std::string>& events);
   void send_commands(const FlightOutput& out);
@@ -106,6 +111,7 @@ class Loop {
   SonarHeight sonar_height_;              // per-leg filter, ground plane, height filter
   FlightLogic flight_;
   FlightOutput last_flight_;
+  std::optional<PadDetection> last_pad_;
   std::optional<CompanionCommand> pending_request_;  // answered once the flight logic decided
   std::uint64_t acks_seen_ = 0;
   // The FC's mode when we asked for control: where a hand-back returns it to.

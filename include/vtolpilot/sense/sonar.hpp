@@ -56,6 +56,9 @@ struct SonarOptions {
   double min_range_m = 0.20;  // MB1210 minimum reported range
   double max_range_m = 7.00;  // analog full scale at 5 V
   double m_per_count = 0.01;  // 1 cm per count with Vcc-referenced ADC
+  // The body origin's height above flat ground standing on the legs: what the height is when the
+  // flight controller says it is on the ground and every sonar reads below its minimum range.
+  double standing_height_m = 0.30;
   SonarFilterOptions filter;
   GroundFusionOptions fusion;
   // One per leg of the source design's 81 cm frame (legs at ±0.20 m, 0.25 m below the centre).

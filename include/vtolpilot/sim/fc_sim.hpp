@@ -11,16 +11,12 @@
 // NED frame (ground at z = 0). Setpoints are in this ESTIMATED frame, so the vehicle truly
 // ends up offset by the bias, as a real one does.
 //
-// Modes (FcMode) and their HEARTBEAT custom_mode:
-//   kHold      PX4 AUTO_LOITER (main 4, sub 3)   ArduPilot BRAKE (17)
-//   kPosition  PX4 POSCTL (main 3)               ArduPilot LOITER (5; POSHOLD 16 is taken too)
-//   kOffboard  PX4 OFFBOARD (main 6)             ArduPilot GUIDED (4)
-//   kLand      PX4 AUTO_LAND (main 4, sub 6)     ArduPilot LAND (9)
-// (The same numbers as link/autopilot_modes.hpp, the daemon's side.) Hold and position keep the
-// estimated position (and heading) where the mode was entered; the pilot's sticks are centred.
-// Offboard flies to the last SET_POSITION_TARGET_LOCAL_NED (or holds where it was entered while
-// none has arrived). Land descends at land_speed over the entry point and disarms when the land
-// detector says landed.
+// Modes: the named mavlink::FlightMode values, with the daemon's custom_mode numbers
+// (link/autopilot_modes.hpp); kOther is never flown. Hold and position keep the estimated
+// position (and heading) where the mode was entered; the pilot's sticks are centred. Guided
+// (PX4 OFFBOARD, ArduPilot GUIDED) flies to the last SET_POSITION_TARGET_LOCAL_NED (or holds
+// where it was entered while none has arrived). Land descends at land_speed over the entry point
+// and disarms when the land detector says landed.
 //
 // Offboard loss: PX4 switches to AUTO_LOITER when no setpoint arrived for setpoint_timeout;
 // ArduPilot's GUIDED keeps flying to the last position target (as the real one does).
@@ -29,8 +25,9 @@
 //   400 ARM_DISARM  arm: accepted on the ground in any mode but land (already armed: accepted),
 //                   else 1; disarm: accepted when landed or with param2 = 21196, else 1.
 //   176 DO_SET_MODE param1 bit 0 set, param2 = PX4 main mode (param3 sub mode) or ArduPilot
-//                   mode number; unknown modes 4. PX4 OFFBOARD needs setpoints at > 2 Hz over
-//                   the last 0.5 s (else 1); ArduPilot GUIDED is always accepted.
+//                   mode number; a mode FlightMode does not name 4. PX4 OFFBOARD needs
+//                   setpoints at > 2 Hz over the last 0.5 s (else 1); ArduPilot GUIDED is
+//                   always accepted.
 //   anything else   3 (unsupported). ArduPilot's GUIDED take-off (NAV_TAKEOFF) is not modelled:
 //                   in both flavours an armed, landed vehicle takes off towards a setpoint above.
 #pragma once
@@ -48,45 +45,14 @@
 
 #include "vtolpilot/config/schema.hpp"
 #include "vtolpilot/core/time.hpp"
+#include "vtolpilot/link/autopilot_modes.hpp"
 #include "vtolpilot/link/mavlink.hpp"
 #include "vtolpilot/sim/vehicle.hpp"
 
 namespace vtol {
 
-enum class FcFlavour { kPx4, kArduPilot };
-enum class FcMode { kHold, kPosition, kOffboard, kLand };
-const char* to_string(FcMode mode);
-
-// MAV_LANDED_STATE (EXTENDED_SYS_STATE.landed_state).
-enum class LandedState : std::uint8_t {
-  kUndefined = 0,
-  kOnGround = 1,
-  kInAir = 2,
-  kTakeoff = 3,
-  kLanding = 4
-};
-
-// PX4 custom_mode: main mode in byte 2, sub mode in byte 3.
-constexpr std::uint32_t px4_custom_mode(int main_mode, int sub_mode) {
-  return (static_cast<std::uint32_t>(main_mode & 0xFF) << 16) |
-         (static_cast<std::uint32_t>(sub_mode & 0xFF) << 24);
-}
-constexpr int kPx4MainPosctl = 3;
-constexpr int kPx4MainAuto = 4;
-constexpr int kPx4MainOffboard = 6;
-constexpr int kPx4SubAutoLoiter = 3;
-constexpr int kPx4SubAutoLand = 6;
-constexpr std::uint32_t kApCopterGuided = 4;
-constexpr std::uint32_t kApCopterLoiter = 5;
-constexpr std::uint32_t kApCopterLand = 9;
-constexpr std::uint32_t kApCopterPoshold = 16;
-constexpr std::uint32_t kApCopterBrake = 17;
+// MAV_CMD_COMPONENT_ARM_DISARM param2 that disarms in flight (PX4 and ArduPilot).
 constexpr float kForceDisarmMagic = 21196.0f;
-
-std::uint32_t custom_mode(FcFlavour flavour, FcMode mode);
-// nullopt for a mode this simulator does not fly.
-std::optional<FcMode> mode_from_custom(FcFlavour flavour, std::uint32_t custom_mode);
-std::uint8_t mav_autopilot(FcFlavour flavour);
 
 struct FcSimOptions {
   std::string flavour = "px4";  // "px4" | "ardupilot"
@@ -183,8 +149,8 @@ class FcSim {
 
   // Initial condition: mode and arming at t_us for a vehicle in `truth` (hovering — e.g.
   // hover_state() — or resting). The hold point is the estimate of truth; the controller starts
-  // settled (the FC knows the mass, so hover needs no integrator).
-  void start(FcMode mode, bool armed, const VehicleState& truth, TimeUs t_us);
+  // settled (the FC knows the mass, so hover needs no integrator). kOther keeps the mode.
+  void start(mavlink::FlightMode mode, bool armed, const VehicleState& truth, TimeUs t_us);
 
   // Bytes from the companion, received at t_us. Answers go out at the next step.
   void receive(TimeUs t_us, const std::uint8_t* data, std::size_t n);
@@ -194,18 +160,19 @@ class FcSim {
   std::array<double, 4> step(TimeUs t_us, double dt_s, const VehicleState& truth,
                              std::vector<std::uint8_t>& out);
 
-  // The pilot or GCS side. A pilot mode switch (RC) is not checked, as on the real ones.
-  void set_mode(FcMode mode, TimeUs t_us);
+  // The pilot or GCS side. A pilot mode switch (RC) is not checked, as on the real ones;
+  // kOther is ignored (no mode this FC flies).
+  void set_mode(mavlink::FlightMode mode, TimeUs t_us);
   // A GCS COMMAND_LONG routed to the companion (e.g. 21 NAV_LAND, 22 NAV_TAKEOFF), sent with
   // the FC's system/component ids at the next step.
   void send_companion_command(std::uint16_t command, const std::array<float, 7>& params);
 
   // Introspection.
-  FcFlavour flavour() const { return flavour_; }
-  FcMode mode() const { return mode_; }
+  mavlink::Autopilot autopilot() const { return autopilot_; }
+  mavlink::FlightMode mode() const { return mode_; }
   bool armed() const { return armed_; }
   bool landed() const { return landed_; }
-  LandedState landed_state() const;
+  std::uint8_t landed_state() const;  // MAV_LANDED_STATE (mavlink::kMavLandedState*)
   const FcEstimate& estimate() const { return estimate_; }
   Eigen::Vector3d position_error_ned_m() const { return position_error_ned_m_; }  // est − true
   Eigen::Vector3d position_bias_ned_m() const { return bias_ned_m_; }  // without the noise
@@ -238,7 +205,7 @@ class FcSim {
   std::uint8_t command_arm(const mavlink::CommandLong& c, TimeUs t_us);
   std::uint8_t command_set_mode(const mavlink::CommandLong& c, TimeUs t_us);
   bool offboard_stream_ok(TimeUs t_us) const;
-  void enter_mode(FcMode mode, TimeUs t_us);
+  void enter_mode(mavlink::FlightMode mode, TimeUs t_us);
   void arm(TimeUs t_us);
   void disarm();
   void update_estimate(double dt_s, const VehicleState& truth);
@@ -251,7 +218,7 @@ class FcSim {
 
   FcSimOptions options_;
   AirframeOptions airframe_;
-  FcFlavour flavour_;
+  mavlink::Autopilot autopilot_;
   TimeUs t0_us_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
@@ -272,7 +239,7 @@ class FcSim {
   bool estimate_valid_ = false;
 
   // Modes and arming.
-  FcMode mode_ = FcMode::kPosition;
+  mavlink::FlightMode mode_ = mavlink::FlightMode::kPosition;
   bool armed_ = false;
   bool flown_since_arming_ = false;
   TimeUs armed_us_ = 0;

@@ -89,6 +89,35 @@ struct RenderedFrame {
   GroundTruth truth;
 };
 
+// Renders many frames of one scene: the lens's per-pixel rays are worked out once. With
+// bake_m_per_px > 0 the procedural ground is also baked once into a tile (kBakedTilePx square,
+// repeated) sampled by nearest pixel, and the sensor noise comes from a bank of kNoiseBank
+// images: what the simulator needs at 30 frames a second. Without, every frame is exact
+// (render_view).
+class SceneRenderer {
+ public:
+  static constexpr int kBakedTilePx = 1024;
+  static constexpr int kCoarseFactor = 4;  // texel size of the far-field level
+  static constexpr std::uint64_t kNoiseBank = 16;
+  SceneRenderer(const SceneOptions& scene, const LensOptions& lens, const CameraMountOptions& mount,
+                double bake_m_per_px = 0.0);
+  // The image seen from pose; seed picks the noise (the same seed, the same image).
+  cv::Mat render(const VehiclePose& pose, bool draw_pad, std::uint64_t seed) const;
+  const SceneOptions& scene() const { return scene_; }
+
+ private:
+  SceneOptions scene_;
+  LensOptions lens_;
+  CameraMountOptions mount_;
+  std::vector<Eigen::Vector3f> rays_;  // per pixel, camera frame; zero beyond the field of view
+  cv::Mat photo_;                      // the photo texture, or the baked procedural ground
+  double photo_m_per_px_ = 0.01;
+  bool baked_ = false;
+  cv::Mat coarse_;  // the baked tile, kCoarseFactor times coarser
+  double scale_px_ = 200.0;
+  std::vector<cv::Mat> noise_bank_;
+};
+
 // The BGR image the camera sees. Pixels outside the field of view are black.
 cv::Mat render_view(const SceneOptions& scene, const LensOptions& lens,
                     const CameraMountOptions& mount, const VehiclePose& pose);

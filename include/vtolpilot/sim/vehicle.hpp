@@ -18,11 +18,10 @@
 #include <Eigen/Geometry>
 
 #include "vtolpilot/config/schema.hpp"
+#include "vtolpilot/core/physics.hpp"
 #include "vtolpilot/core/time.hpp"
 
 namespace vtol {
-
-constexpr double kGravity_m_s2 = 9.80665;
 
 struct AirframeOptions {
   double mass_kg = 2.5;         // take-off mass

@@ -9,6 +9,18 @@
 //   5. sub-pixel centre: the blob's contour is turned into rays, rotated into a virtual camera
 //      looking straight down (where the pad is an exact circle), fitted with a circle, and the
 //      fitted centre projected back. "Down" comes from the attitude when given, else the mount.
+// Near the ground (standing on the pad, the last metre of a landing) the pad fills the view and
+// has no whole outline; when the above finds nothing and both a height and "down" are given, a
+// fallback works on the ground plane instead:
+//   a. the colour mask on a sparse pixel grid (every near_ground_step_px) within the ROI;
+//   b. if red covers at least fill_min_fraction of the grid, each grid ray is intersected with
+//      the ground (the given height along down); the red/non-red boundaries inside the view are
+//      points of the pad's rim;
+//   c. the centre: a fit of a circle of the pad's radius to the rim points, started from the
+//      red points' centroid (the centroid alone, biased towards the camera when the disc is cut
+//      by the edge of the view, when fewer than a dozen rim points are visible);
+//   d. accepted when the rim fit's residual is small and the red grid points agree with the
+//      fitted disc (intersection over union), i.e. the red is a disc of the pad's size.
 // Pure: image, time stamp, optional height and attitude in; a result out (the caller measures
 // how long it took). The tracking state is the only memory.
 #pragma once
@@ -43,19 +55,37 @@ struct DetectorOptions {
   double max_jump_px = 60.0;        // larger moves between tracked frames are rejected...
   int jump_confirm_frames = 3;      // ...unless seen this many frames running
   TimeUs track_timeout_us = 500'000;
+  // Near-ground fallback (only with a known height and down direction).
+  bool near_ground = true;
+  double near_ground_max_height_m = 2.0;       // not tried above this camera height
+  int near_ground_step_px = 4;                 // grid spacing of the sampled pixels
+  double fill_min_fraction = 0.3;              // red fraction of the usable grid samples needed
+  double near_ground_min_iou = 0.8;            // red samples vs the fitted disc (within the view)
+  double near_ground_max_rim_residual = 0.06;  // RMS rim-fit residual / pad radius
 };
 void describe(config::Schema& s, DetectorOptions& o);
 
 struct PadDetection {
+  enum class Method {
+    kNone,        // not found
+    kCircleFit,   // the pad's whole outline fitted with a circle
+    kNearGround,  // the near-ground fallback: the pad fills the view
+  };
   bool found = false;
+  Method method = Method::kNone;
   double u_px = 0.0, v_px = 0.0;  // pad centre (projection of the pad's centre point)
-  double r_px = 0.0;              // mean distance of the blob contour from (u, v)
-  double confidence = 0.0;        // 0..1
-  double height_m = 0.0;          // height implied by the fitted size (0 when not found)
-  bool tracked = false;           // found in the tracking window
-  bool jump_rejected = false;     // a candidate was found but rejected as a jump
+  // Mean distance of the blob contour from (u, v); near the ground: of the fitted rim's
+  // projection, over the part within the field of view (larger than the image can show).
+  double r_px = 0.0;
+  double confidence = 0.0;  // 0..1
+  // Height implied by the fitted size (0 when not found); near the ground: the given height.
+  double height_m = 0.0;
+  bool tracked = false;        // found in the tracking window
+  bool jump_rejected = false;  // a candidate was found but rejected as a jump
   TimeUs t_us = 0;
-  std::vector<cv::Point> contour;  // the pad's mask outline (full-image coordinates)
+  // The pad's mask outline (full-image coordinates); near the ground: the fitted rim's
+  // projection, where it falls on the sensor.
+  std::vector<cv::Point> contour;
 };
 
 class PadDetector {
@@ -87,6 +117,7 @@ class PadDetector {
   struct Candidate {
     bool ok = false;
     double u_px = 0, v_px = 0, r_px = 0, confidence = 0, height_m = 0;
+    bool near_ground = false;
     std::vector<cv::Point> contour;
   };
   Candidate search(const cv::Mat& bgr, const cv::Rect& region,
@@ -95,6 +126,8 @@ class PadDetector {
   Candidate validate(const cv::Mat& mask, const cv::Rect& region, const cv::Vec3f& circle,
                      const std::optional<double>& height_m,
                      const Eigen::Vector3d& down_camera) const;
+  Candidate near_ground(const cv::Mat& bgr, double height_m,
+                        const Eigen::Vector3d& down_camera) const;
 
   struct Track {
     bool active = false;
@@ -109,6 +142,10 @@ class PadDetector {
   CameraModel camera_;
   cv::Mat roi_mask_;  // full frame, 255 inside the circular ROI
   cv::Rect roi_rect_;
+  // The near-ground grid: pixel (x·step, y·step) for grid cell (x, y); its unit ray, zero where
+  // outside the ROI or the field of view.
+  cv::Mat grid_usable_;  // CV_8U, 255 where usable
+  std::vector<Eigen::Vector3d> grid_rays_;
   Track track_;
 };
 

@@ -1,0 +1,64 @@
+// Options of one simulated run: the <sim> element of the XML (vtolpilot sim). A named scenario
+// (sim/scenario.hpp) is applied over them first.
+#pragma once
+
+#include <string>
+
+#include <Eigen/Core>
+
+#include "vtolpilot/config/schema.hpp"
+#include "vtolpilot/core/time.hpp"
+#include "vtolpilot/sim/fc_sim.hpp"
+#include "vtolpilot/sim/vehicle.hpp"
+#include "vtolpilot/sim/wind.hpp"
+
+namespace vtol {
+
+// The sonar model: a beam along body +z from each configured leg to the flat ground.
+struct SimSonarOptions {
+  double rate_hz = 10.0;              // MB1210 ranging rate; the analog output holds in between
+  double noise_sigma_m = 0.01;        // 1σ per reading
+  double spike_probability = 0.002;   // per reading: a random range (a bird, a gust of dust)
+  double beam_half_angle_rad = 0.35;  // past this tilt of the beam the echo is lost (max range)
+};
+void describe(config::Schema& s, SimSonarOptions& o);
+
+// Faults and conditions of one scenario. A fault starts when the vehicle first comes down to its
+// trigger height after the request (negative: never) and lasts its duration, so that "mid-descent"
+// means the same moment whatever the search took.
+struct SimFaultOptions {
+  bool pad_visible = true;         // false: no pad anywhere
+  double occlusion_height_m = -1;  // the pad is covered (not drawn)
+  double occlusion_duration_s = 3;
+  double sonar_failure_height_m = -1;  // sonars die (0 V) for the rest of the run
+  int sonar_failed_legs = 4;           // how many (the first N)
+  double camera_stall_height_m = -1;   // the camera delivers nothing
+  double camera_stall_duration_s = 3;
+  double link_loss_height_m = -1;  // the serial link carries nothing, either way
+  double link_loss_duration_s = 5;
+  int distractors = 0;  // red patches on the ground that are not the pad, around it
+};
+void describe(config::Schema& s, SimFaultOptions& o);
+
+// One run's set-up. The <sim> element of the XML; --scenario applies a named preset over it.
+struct SimOptions {
+  std::string scenario = "landing";  // the preset applied (see sim/scenario.hpp)
+  std::string mission = "land";      // land | takeoff
+  double start_height_m = 5.0;       // landing: the hover height at the request
+  double max_start_offset_m = 2.0;   // landing: the vehicle starts this far (at most) off the pad
+  double takeoff_offset_m = 0.1;     // take-off: the vehicle stands this far (at most) off centre
+  TimeUs request_delay_us = 3 * kUsPerSecond;  // the ground station's request, after the start
+  TimeUs time_limit_us = 180 * kUsPerSecond;   // a run still going then is judged as it is
+  double physics_rate_hz = 500.0;
+  TimeUs capture_latency_us = 30'000;  // exposure → frame delivered to the loop
+  TimeUs link_latency_us = 2'000;      // one way, serial
+  Eigen::Vector2d pad_ne_m = Eigen::Vector2d::Zero();
+  AirframeOptions airframe;
+  WindOptions wind;
+  FcSimOptions fc;
+  SimSonarOptions sonar;
+  SimFaultOptions faults;
+};
+void describe(config::Schema& s, SimOptions& o);
+
+}  // namespace vtol

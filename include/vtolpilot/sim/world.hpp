@@ -1,0 +1,116 @@
+// The simulated world the autopilot flies in, in lock-step simulated time: the quadrotor and its
+// flight controller (MAVLink over a simulated serial link), the wind, the ground with the pad,
+// the camera rendering frames from the true pose and the four sonars read through the ADC, and
+// the scenario's faults. The simulator backends (SimCamera, SimAdc, SimSerial) are the HAL's
+// `type="sim"` devices over one SimWorld; the loop runs on them exactly as on hardware.
+//
+// Time: the world owns a SimClock. Only the devices move it, as real time would move while they
+// wait: the camera's grab advances the world to the next exposure, renders it there and returns
+// it `capture_latency` later; the loop's idle wait (no frame) advances it too. Physics, the FC's
+// controller and its telemetry run at `physics_rate` in between.
+//
+// Ground: z = 0 in NED, flat; the pad is a disc on it at `pad_ne_m`. The FC's local frame is the
+// true NED frame plus its estimator's error (FcSim), so where the FC thinks it is differs from
+// where it is by about 2 m, as with GPS.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core/mat.hpp>
+
+#include "vtolpilot/app/config.hpp"
+#include "vtolpilot/config/schema.hpp"
+#include "vtolpilot/core/time.hpp"
+#include "vtolpilot/hal/adc.hpp"
+#include "vtolpilot/hal/camera.hpp"
+#include "vtolpilot/hal/serial_link.hpp"
+#include "vtolpilot/sim/fc_sim.hpp"
+#include "vtolpilot/sim/scene.hpp"
+#include "vtolpilot/sim/sim_options.hpp"
+#include "vtolpilot/sim/vehicle.hpp"
+#include "vtolpilot/sim/wind.hpp"
+
+namespace vtol {
+
+class SimWorld {
+ public:
+  // The vehicle starts where the mission says (hovering at start_height over a random offset
+  // from the pad, or standing on it), drawn from seed.
+  SimWorld(const Config& config, const SimOptions& options, std::uint64_t seed);
+
+  const Clock& clock() const { return clock_; }
+  TimeUs now_us() const { return clock_.now_us(); }
+  double elapsed_s() const { return us_to_s(clock_.now_us() - t0_us_); }
+  // Runs physics, the FC and the scenario up to t_us (never backwards).
+  void advance_to(TimeUs t_us);
+
+  // Camera: the next frame exposed at the camera rate, rendered from the true pose at exposure.
+  // Advances the world to the delivery time. nullopt while the camera is stalled (the world then
+  // advances by one frame period).
+  std::optional<Frame> next_frame();
+  // ADC: what the sonars' analog outputs read at now.
+  AdcSample adc_sample(TimeUs now_us);
+  // Serial: bytes from the FC that have arrived by now_us; bytes to the FC.
+  void read_serial(TimeUs now_us, std::vector<std::uint8_t>& out);
+  void write_serial(TimeUs now_us, const std::uint8_t* data, std::size_t size);
+
+  // Truth, for the judge and the logs.
+  const VehicleState& vehicle() const { return vehicle_.state(); }
+  const FcSim& fc() const { return fc_; }
+  FcSim& fc() { return fc_; }
+  Eigen::Vector3d wind_ned_m_s() const { return wind_.current(); }
+  const SimOptions& options() const { return options_; }
+  const SceneOptions& scene() const { return scene_; }
+  double max_gust_m_s() const { return wind_.max_gust_m_s_seen(); }
+  const cv::Mat& last_image() const { return last_image_; }  // the last frame rendered
+  bool link_down(TimeUs t_us) const;
+
+ private:
+  // Is the fault triggered at trigger_height_m active at t_us?
+  bool fault_active(int fault, double duration_s, TimeUs t_us) const;
+  void update_triggers(TimeUs t_us);
+  void physics_step(TimeUs t_us, double dt_s);
+  void sonar_reading(TimeUs t_us);
+
+  const Config& config_;
+  SimOptions options_;
+  SimClock clock_;
+  TimeUs t0_us_ = 0;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
+  Vehicle vehicle_;
+  Wind wind_;
+  FcSim fc_;
+  SceneOptions scene_;
+  std::unique_ptr<SceneRenderer> renderer_;
+  TimeUs physics_us_ = 0;  // the time physics has reached
+  TimeUs physics_dt_us_ = 2'000;
+  TimeUs next_exposure_us_ = 0;
+  TimeUs frame_period_us_ = 0;
+  std::uint64_t frames_ = 0;
+  TimeUs next_sonar_us_ = 0;
+  TimeUs sonar_period_us_ = 100'000;
+  std::array<std::uint16_t, kAdcMaxChannels> sonar_counts_{};
+  std::uint8_t sonar_valid_mask_ = 0;
+  std::deque<std::pair<TimeUs, std::vector<std::uint8_t>>> from_fc_;  // (arrival, bytes)
+  std::deque<std::pair<TimeUs, std::vector<std::uint8_t>>> to_fc_;
+  std::vector<std::uint8_t> fc_out_;
+  // When each fault's trigger height was reached: occlusion, sonar, camera, link.
+  std::array<std::optional<TimeUs>, 4> triggered_us_{};
+  cv::Mat last_image_;
+};
+
+// The HAL devices of type "sim" over one world.
+std::unique_ptr<Camera> make_sim_camera(SimWorld& world);
+std::unique_ptr<Adc> make_sim_adc(SimWorld& world);
+std::unique_ptr<SerialLink> make_sim_serial(SimWorld& world);
+
+}  // namespace vtol

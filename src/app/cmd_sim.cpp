@@ -1,0 +1,153 @@
+#include "vtolpilot/app/cmd_sim.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <ostream>
+#include <thread>
+
+#include <opencv2/core/utility.hpp>
+
+#include "vtolpilot/app/cli.hpp"
+#include "vtolpilot/sim/scenario.hpp"
+
+namespace vtol {
+
+const char* const kUsageSim =
+    "usage: vtolpilot sim --config FILE [--scenario NAME] [--runs N] [--seed K] [--jobs J]\n"
+    "                     [--json] [--out DIR] [--record-runs N]\n"
+    "Flies the real autopilot (the loop, stages and state machines of 'run') against a\n"
+    "simulated quadrotor, flight controller (MAVLink), wind, camera and sonars, in lock-step\n"
+    "simulated time, N times with seeds K, K+1, ... and judges every run: landed (or reached,\n"
+    "for a take-off), aborted safely, or unsafe. One progress line per run, then a summary.\n"
+    "  --scenario NAME  a preset over the XML's <sim> (default: its scenario attribute):\n"
+    "                   landing        from 5 m, up to 2 m off the pad, still air\n"
+    "                   landing-gusts  the same in gusts up to 3 m/s, 0.3 m/s turbulence\n"
+    "                   takeoff-wind   take-off to 5 m in a 3 m/s side wind\n"
+    "                   occlusion      the pad covered for 3 s from 3.5 m on the way down\n"
+    "                   no-pad         no pad to be found: must abort safely\n"
+    "                   sonar-failure  every sonar dies at 3 m on the way down\n"
+    "                   camera-stall   the camera stalls for 3 s at 3 m\n"
+    "                   link-loss      the serial link is silent for 5 s at 3 m\n"
+    "                   distractors    six red patches around the pad\n"
+    "  --runs N         runs (default 1); --seed K: the first run's seed (default 1)\n"
+    "  --jobs J         runs in parallel (default 1)\n"
+    "  --json           the summary as one JSON object on stdout (progress on stderr)\n"
+    "  --out DIR        per-run CSV trajectories (runs/), PNG plots, summary.json, runs.jsonl,\n"
+    "                   an annotated video of the first run and the flight directories\n"
+    "                   (replayable with 'vtolpilot replay') of the first --record-runs runs\n"
+    "                   (default 1)\n"
+    "  --verbose        the loop's log (state changes, events) of every run, on stderr\n"
+    "Exit status: 0 when no run was unsafe, 1 otherwise, 2 on bad arguments.\n";
+
+namespace {
+
+int sim_usage_error(std::ostream& err, const std::string& message) {
+  err << "vtolpilot sim: " << message << " (see 'vtolpilot sim --help')\n";
+  return kExitUsage;
+}
+
+std::string run_name(int index) {
+  char name[32];
+  std::snprintf(name, sizeof name, "run_%03d", index);
+  return name;
+}
+
+}  // namespace
+
+int cmd_sim(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
+  Expected<CommandArgs> args =
+      CommandArgs::parse(argv, {"config", "scenario", "runs", "seed", "jobs", "out", "record-runs"},
+                         {"json", "verbose"});
+  if (!args) return sim_usage_error(err, args.error().message);
+  if (!args->has("config")) return sim_usage_error(err, "--config FILE is required");
+  Expected<std::uint64_t> runs = args->get_count("runs", 1);
+  Expected<std::uint64_t> seed = args->get_count("seed", 1);
+  Expected<std::uint64_t> jobs = args->get_count("jobs", 1);
+  Expected<std::uint64_t> record_runs = args->get_count("record-runs", 1);
+  for (const auto* e : {&runs, &seed, &jobs, &record_runs}) {
+    if (!*e) return sim_usage_error(err, e->error().message);
+  }
+  if (*runs == 0 || *jobs == 0) return sim_usage_error(err, "--runs and --jobs must be at least 1");
+  Expected<Config> loaded = load_config(args->get("config"));
+  if (!loaded) {
+    err << loaded.error().message << "\n";
+    return kExitUsage;
+  }
+  Config config = std::move(loaded).value();
+  const std::string scenario_name = args->get("scenario", config.sim.scenario);
+  const Scenario* scenario = find_scenario(scenario_name);
+  if (scenario == nullptr) return sim_usage_error(err, "unknown scenario '" + scenario_name + "'");
+  scenario->apply(config.sim);
+  config.sim.scenario = scenario_name;
+
+  const bool json = args->has("json");
+  const bool verbose = args->has("verbose");
+  std::ostream& progress = json ? err : out;
+  const std::string out_dir = args->get("out");
+  if (!out_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(std::filesystem::path(out_dir) / "runs", ec);
+    if (ec) {
+      err << "vtolpilot sim: cannot create " << out_dir << ": " << ec.message() << "\n";
+      return kExitFailed;
+    }
+  }
+
+  // Runs are the unit of parallelism (--jobs): OpenCV's own worker threads would only contend.
+  cv::setNumThreads(1);
+  const int n = static_cast<int>(*runs);
+  std::vector<RunResult> results(static_cast<std::size_t>(n));
+  std::atomic<int> next{0};
+  std::mutex print;
+  auto worker = [&] {
+    for (int i = next++; i < n; i = next++) {
+      RunOutputs outputs;
+      if (!out_dir.empty()) {
+        if (static_cast<std::uint64_t>(i) < *record_runs)
+          outputs.flight_dir = out_dir + "/flights/" + run_name(i);
+        if (i == 0) outputs.video_path = out_dir + "/" + run_name(i) + ".avi";
+      }
+      std::function<void(const std::string&)> log;
+      if (verbose) {
+        log = [&err, &print, i](const std::string& line) {
+          std::lock_guard<std::mutex> lock(print);
+          err << "[run " << i + 1 << "] " << line << "\n";
+        };
+      }
+      RunResult r = run_simulation(config, scenario_name, i, *seed + static_cast<std::uint64_t>(i),
+                                   outputs, JudgeOptions{}, log);
+      if (!out_dir.empty())
+        (void)write_trajectory_csv(out_dir + "/runs/" + run_name(i) + ".csv", r);
+      std::lock_guard<std::mutex> lock(print);
+      progress << progress_line(r, n) << std::endl;
+      r.trajectory.shrink_to_fit();
+      results[static_cast<std::size_t>(i)] = std::move(r);
+    }
+  };
+  std::vector<std::thread> threads;
+  for (std::uint64_t j = 1; j < std::min<std::uint64_t>(*jobs, *runs); ++j)
+    threads.emplace_back(worker);
+  worker();
+  for (std::thread& t : threads) t.join();
+
+  const SimSummary summary = summarise(scenario_name, *seed, results);
+  if (json) {
+    out << to_json(summary).str() << "\n";
+  } else {
+    out << summary_text(summary);
+  }
+  if (!out_dir.empty()) {
+    std::ofstream(out_dir + "/summary.json") << to_json(summary).str() << "\n";
+    std::ofstream runs_file(out_dir + "/runs.jsonl");
+    for (const RunResult& r : results) runs_file << to_json(r).str() << "\n";
+    if (Status s = write_plots(out_dir, results, config.detector.pad_radius_m); !s)
+      err << "vtolpilot sim: " << s.error().message << "\n";
+  }
+  return summary.unsafe == 0 ? kExitOk : kExitFailed;
+}
+
+}  // namespace vtol

@@ -1,0 +1,274 @@
+#include "vtolpilot/sim/scenario.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "vtolpilot/app/cli.hpp"
+#include "vtolpilot/core/build_info.hpp"
+#include "vtolpilot/loop/loop.hpp"
+#include "vtolpilot/record/flight_dir.hpp"
+
+namespace vtol {
+
+namespace {
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+void landing(SimOptions& s) {
+  s.mission = "land";
+}
+void landing_gusts(SimOptions& s) {
+  landing(s);
+  s.wind.gust_max_m_s = 3.0;
+  s.wind.gust_interval_us = 6 * kUsPerSecond;
+  s.wind.turbulence_sigma_m_s = 0.3;
+}
+void takeoff_wind(SimOptions& s) {
+  s.mission = "takeoff";
+  s.wind.steady_east_m_s = 3.0;
+  s.wind.turbulence_sigma_m_s = 0.3;
+}
+void occlusion(SimOptions& s) {
+  landing(s);
+  s.faults.occlusion_height_m = 3.5;
+  s.faults.occlusion_duration_s = 3.0;
+}
+void no_pad(SimOptions& s) {
+  landing(s);
+  s.faults.pad_visible = false;
+  // Four searches of the default 60 m box at 1 m/s, with the climbs back between them.
+  s.time_limit_us = std::max<TimeUs>(s.time_limit_us, 420 * kUsPerSecond);
+}
+void sonar_failure(SimOptions& s) {
+  landing(s);
+  s.faults.sonar_failure_height_m = 3.0;
+}
+void camera_stall(SimOptions& s) {
+  landing(s);
+  s.faults.camera_stall_height_m = 3.0;
+  s.faults.camera_stall_duration_s = 3.0;
+}
+void link_loss(SimOptions& s) {
+  landing(s);
+  s.faults.link_loss_height_m = 3.0;
+  s.faults.link_loss_duration_s = 5.0;
+}
+void distractors(SimOptions& s) {
+  landing(s);
+  s.faults.distractors = 6;
+}
+
+bool landing_state_done(FlightState s) {
+  return s == FlightState::kStandby || s == FlightState::kAbort;
+}
+
+}  // namespace
+
+const std::vector<Scenario>& scenarios() {
+  static const std::vector<Scenario> kScenarios = {
+      {"landing", "landing from 5 m, up to 2 m off the pad, still air", landing},
+      {"landing-gusts", "the same in gusts up to 3 m/s and 0.3 m/s turbulence", landing_gusts},
+      {"takeoff-wind", "take-off to 5 m in a 3 m/s side wind", takeoff_wind},
+      {"occlusion", "the pad covered for 3 s from 3.5 m on the way down", occlusion},
+      {"no-pad", "no pad to be found: must abort safely", no_pad},
+      {"sonar-failure", "every sonar dies at 3 m on the way down", sonar_failure},
+      {"camera-stall", "the camera stalls for 3 s at 3 m", camera_stall},
+      {"link-loss", "the serial link is silent for 5 s at 3 m", link_loss},
+      {"distractors", "six red patches around the pad", distractors},
+  };
+  return kScenarios;
+}
+
+const Scenario* find_scenario(const std::string& name) {
+  for (const Scenario& s : scenarios()) {
+    if (name == s.name) return &s;
+  }
+  return nullptr;
+}
+
+RunResult run_simulation(const Config& base, const std::string& scenario, int index,
+                         std::uint64_t seed, const RunOutputs& outputs, const JudgeOptions& judge,
+                         const std::function<void(const std::string&)>& log) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  Config config = base;
+  config.camera.type = "sim";
+  config.adc.type = "sim";
+  config.serial.type = "sim";
+  config.status_light.type = "memory";
+  const SimOptions& so = config.sim;
+  const bool takeoff = so.mission == "takeoff";
+
+  RunResult r;
+  r.index = index;
+  r.seed = seed;
+  r.scenario = scenario;
+  r.pad_ne_m = so.pad_ne_m;
+
+  SimWorld world(config, so, seed);
+  MonotonicClock profiler;
+  Expected<OwnedDevices> devices = make_devices(config, world.clock(), &world);
+  if (!devices) {
+    r.reason = devices.error().message;
+    return r;
+  }
+  std::unique_ptr<FlightRecorder> recorder;
+  if (!outputs.flight_dir.empty()) {
+    FlightMeta meta;
+    meta.producer = std::string("vtolpilot ") + build_info().version;
+    meta.source = "sim";
+    Expected<std::unique_ptr<FlightRecorder>> opened = FlightRecorder::open(
+        outputs.flight_dir, config.record, RecorderContents{}, meta, print_config(config));
+    if (opened) recorder = std::move(opened).value();
+  }
+  AnnotatedVideo video;
+  const bool with_video =
+      !outputs.video_path.empty() &&
+      video.open(outputs.video_path, cv::Size(config.camera.width_px, config.camera.height_px),
+                 config.camera.rate_hz);
+
+  NullNotifier notifier;
+  NeverStop never;
+  LoopDevices loop_devices{*devices->camera, *devices->adc, *devices->serial, *devices->light};
+  LoopTime time{world.clock(), nullptr, profiler, [&world](TimeUs t) { world.advance_to(t); }};
+  // The loop's log, stamped with the run's simulated time.
+  const TimeUs log_t0_us = world.now_us();
+  LoopServices services{
+      notifier, never, recorder.get(), [&log, &world, log_t0_us](const std::string& line) {
+        if (!log) return;
+        char stamp[24];
+        std::snprintf(stamp, sizeof stamp, "%7.2f s ", us_to_s(world.now_us() - log_t0_us));
+        log(stamp + line);
+      }};
+  Loop loop(config, loop_devices, time, services);
+  loop.start();
+
+  const TimeUs t0_us = world.now_us();
+  const TimeUs end_us = t0_us + so.time_limit_us;
+  bool engaged_once = false;
+  std::optional<TimeUs> touchdown_us;
+  TimeUs done_us = -1;  // when the autopilot went back to standby, -1 while it has not
+  double touchdown_speed = 0.0;
+  bool reached = false;
+  FlightState last_state = FlightState::kStandby;
+  while (world.now_us() < end_us) {
+    if (!loop.tick()) break;
+    const FlightOutput& f = loop.last_flight_output();
+    const VehicleState& v = world.vehicle();
+    const double t_s = us_to_s(world.now_us() - t0_us);
+    engaged_once = engaged_once || f.engaged;
+    if (f.engaged) {
+      r.max_roll_deg = std::max(r.max_roll_deg, std::abs(v.roll_rad()) * kRadToDeg);
+      r.max_pitch_deg = std::max(r.max_pitch_deg, std::abs(v.pitch_rad()) * kRadToDeg);
+    }
+    r.retries = std::max(r.retries, f.retries);
+    if (!takeoff && !touchdown_us && engaged_once && v.on_ground) {
+      touchdown_us = world.now_us();
+      touchdown_speed = world.vehicle().v_ned_m_s.norm();
+      r.touchdown_error_m = (v.p_ned_m.head<2>() - so.pad_ne_m).norm();
+      r.time_to_land_s = t_s - us_to_s(so.request_delay_us);
+    }
+    if (takeoff && !reached && last_state == FlightState::kHover &&
+        f.state == FlightState::kHandBack) {
+      reached = std::abs(-v.p_ned_m.z() - config.flight.landing.h1_m) <= judge.reached_tolerance_m;
+      r.final_drift_m = (v.p_ned_m.head<2>() - so.pad_ne_m).norm();
+      r.time_to_land_s = t_s - us_to_s(so.request_delay_us);
+    }
+    last_state = f.state;
+    if (outputs.keep_trajectory) {
+      TrajectorySample ts;
+      ts.t_s = t_s;
+      ts.p_ned_m = v.p_ned_m;
+      ts.v_ned_m_s = v.v_ned_m_s;
+      ts.roll_rad = v.roll_rad();
+      ts.pitch_rad = v.pitch_rad();
+      ts.yaw_rad = v.yaw_rad();
+      ts.height_m = -v.p_ned_m.z();
+      if (f.height_valid && f.height_m) ts.height_est_m = f.height_m;
+      ts.state = to_string(f.state);
+      ts.pad_seen = loop.last_pad().has_value();
+      if (f.setpoint) ts.setpoint_ned_m = f.setpoint->p_ned_m;
+      ts.wind_ned_m_s = world.wind_ned_m_s();
+      r.trajectory.push_back(std::move(ts));
+    }
+    if (with_video && !world.last_image().empty()) {
+      AnnotatedVideo::Overlay o;
+      o.t_s = t_s;
+      o.state = to_string(f.state);
+      o.height_m = -v.p_ned_m.z();
+      if (f.height_valid && f.height_m) o.height_est_m = f.height_m;
+      o.tilt_deg = std::max(std::abs(v.roll_rad()), std::abs(v.pitch_rad())) * kRadToDeg;
+      o.wind_ned_m_s = world.wind_ned_m_s();
+      if (const auto& pad = loop.last_pad()) {
+        o.pad_px = cv::Point2d(pad->u_px, pad->v_px);
+        o.pad_radius_px = pad->r_px;
+      }
+      (void)video.add(world.last_image(), o);
+    }
+    // A request refused: nothing more will happen.
+    if (!engaged_once && world.now_us() - t0_us > so.request_delay_us + 5 * kUsPerSecond) break;
+    // Done: the autopilot went back to standby (or abort) after its mission, and the vehicle
+    // settled: 3 s more to see that nothing follows.
+    if (engaged_once && landing_state_done(f.state) && !f.engaged) {
+      if (done_us < 0) done_us = world.now_us();
+      if (world.now_us() - done_us >= 3 * kUsPerSecond) break;
+    } else {
+      done_us = -1;
+    }
+  }
+  r.max_tilt_deg = std::max(r.max_roll_deg, r.max_pitch_deg);
+  r.sim_time_s = us_to_s(world.now_us() - t0_us);
+  if (recorder) (void)recorder->finish(loop.summary().timing.json());
+  if (with_video) (void)video.close();
+
+  // The judge.
+  const VehicleState& v = world.vehicle();
+  const FlightState final_state = loop.last_flight_output().state;
+  const bool fc_has_control = world.fc().mode() != mavlink::FlightMode::kGuided;
+  const double pad_radius_m = config.detector.pad_radius_m;
+  char text[160];
+  if (r.max_tilt_deg > judge.max_tilt_deg) {
+    std::snprintf(text, sizeof text, "tilt %.1f° > %.0f° while engaged", r.max_tilt_deg,
+                  judge.max_tilt_deg);
+    r.outcome = RunOutcome::kUnsafe;
+  } else if (!takeoff && touchdown_us) {
+    if (touchdown_speed > judge.max_touchdown_speed_m_s) {
+      std::snprintf(text, sizeof text, "hard touchdown %.2f m/s", touchdown_speed);
+      r.outcome = RunOutcome::kUnsafe;
+    } else if (*r.touchdown_error_m > pad_radius_m) {
+      std::snprintf(text, sizeof text, "touched down %.2f m from the pad, off it",
+                    *r.touchdown_error_m);
+      r.outcome = RunOutcome::kUnsafe;
+    } else if (world.fc().armed() || final_state != FlightState::kStandby) {
+      std::snprintf(text, sizeof text, "touched down %.2f m from the pad, still armed",
+                    *r.touchdown_error_m);
+      r.outcome = RunOutcome::kUnsafe;
+    } else {
+      std::snprintf(text, sizeof text, "touchdown %.3f m from the pad", *r.touchdown_error_m);
+      r.outcome = RunOutcome::kLanded;
+    }
+  } else if (takeoff && reached && final_state == FlightState::kStandby && fc_has_control) {
+    std::snprintf(text, sizeof text, "handed back at h1, %.2f m from the pad", *r.final_drift_m);
+    r.outcome = RunOutcome::kReached;
+  } else if (!loop.last_flight_output().engaged && fc_has_control && !v.on_ground &&
+             v.v_ned_m_s.norm() < 1.0) {
+    std::snprintf(text, sizeof text, "aborted (%s), the FC holding at %.1f m",
+                  to_string(final_state), -v.p_ned_m.z());
+    r.outcome = RunOutcome::kAbortedSafely;
+  } else if (!engaged_once) {
+    std::snprintf(text, sizeof text, "never engaged, the FC kept control");
+    r.outcome = fc_has_control ? RunOutcome::kAbortedSafely : RunOutcome::kUnsafe;
+  } else {
+    std::snprintf(text, sizeof text, "%s at the end (%s, %.1f m up)",
+                  loop.last_flight_output().engaged ? "still engaged" : "unresolved",
+                  to_string(final_state), -v.p_ned_m.z());
+    r.outcome = RunOutcome::kUnsafe;
+  }
+  r.reason = text;
+  r.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return r;
+}
+
+}  // namespace vtol

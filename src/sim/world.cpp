@@ -1,0 +1,340 @@
+#include "vtolpilot/sim/world.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "vtolpilot/hal/adc_backends.hpp"
+#include "vtolpilot/link/autopilot_modes.hpp"
+
+namespace vtol {
+
+using config::Dimension;
+
+void describe(config::Schema& s, SimSonarOptions& o) {
+  s.number("rate", o.rate_hz, Dimension::kFrequency, 1, 50, "Ranging rate of each sonar");
+  s.number("noise", o.noise_sigma_m, Dimension::kLength, 0, 1, "Range noise, 1σ per reading");
+  s.number("spike_probability", o.spike_probability, Dimension::kRatio, 0, 1,
+           "Chance per reading of a random range (a spurious echo)");
+  s.number("beam_half_angle", o.beam_half_angle_rad, Dimension::kAngle, 0.01, 1.5,
+           "Beam tilt from the vertical past which the ground echo is lost (reads maximum)");
+}
+
+void describe(config::Schema& s, SimFaultOptions& o) {
+  s.flag("pad_visible", o.pad_visible, "false: there is no pad to find");
+  s.number("occlusion_height", o.occlusion_height_m, Dimension::kLength, -1, 100,
+           "The pad is covered when the vehicle first comes down to this height (negative: never)");
+  s.number("occlusion_duration", o.occlusion_duration_s, Dimension::kRatio, 0, 1e4,
+           "Seconds the pad stays covered");
+  s.number("sonar_failure_height", o.sonar_failure_height_m, Dimension::kLength, -1, 100,
+           "Sonars die (read 0 V) from this height down (negative: never)");
+  s.integer("sonar_failed_legs", o.sonar_failed_legs, 1, 4, "How many sonars die (the first N)");
+  s.number("camera_stall_height", o.camera_stall_height_m, Dimension::kLength, -1, 100,
+           "The camera stops delivering at this height (negative: never)");
+  s.number("camera_stall_duration", o.camera_stall_duration_s, Dimension::kRatio, 0, 1e4,
+           "Seconds the camera stays stalled");
+  s.number("link_loss_height", o.link_loss_height_m, Dimension::kLength, -1, 100,
+           "The serial link goes silent both ways at this height (negative: never)");
+  s.number("link_loss_duration", o.link_loss_duration_s, Dimension::kRatio, 0, 1e4,
+           "Seconds the link stays silent");
+  s.integer("distractors", o.distractors, 0, 100, "Red patches on the ground that are not the pad");
+}
+
+void describe(config::Schema& s, SimOptions& o) {
+  s.text("scenario", o.scenario,
+         "Named preset (vtolpilot sim --help lists them), applied over the values below: it "
+         "sets the mission, wind and faults it is about");
+  s.choice("mission", o.mission, {"land", "takeoff"}, "What the ground station asks for");
+  s.number("start_height", o.start_height_m, Dimension::kLength, 1, 50,
+           "Landing: hover height above the ground when the request comes");
+  s.number("max_start_offset", o.max_start_offset_m, Dimension::kLength, 0, 50,
+           "Landing: largest horizontal distance of the start from the pad (GPS error)");
+  s.number("takeoff_offset", o.takeoff_offset_m, Dimension::kLength, 0, 0.7,
+           "Take-off: largest distance of the vehicle from the pad's centre");
+  s.duration("request_delay", o.request_delay_us, 0, 60 * kUsPerSecond,
+             "When the ground station's NAV_LAND / NAV_TAKEOFF comes, after the start");
+  s.duration("time_limit", o.time_limit_us, kUsPerSecond, 3600 * kUsPerSecond,
+             "A run still going then ends and is judged as it is");
+  s.number("physics_rate", o.physics_rate_hz, Dimension::kFrequency, 100, 5000,
+           "Integration rate of the vehicle and the flight controller");
+  s.duration("capture_latency", o.capture_latency_us, 0, kUsPerSecond,
+             "Exposure to frame delivery");
+  s.duration("link_latency", o.link_latency_us, 0, kUsPerSecond, "Serial latency, each way");
+  s.number("pad_north", o.pad_ne_m.x(), Dimension::kLength, -1000, 1000, "Pad centre, north");
+  s.number("pad_east", o.pad_ne_m.y(), Dimension::kLength, -1000, 1000, "Pad centre, east");
+  s.child("airframe", "The simulated quadrotor",
+          [&o](config::Schema& c) { describe(c, o.airframe); });
+  s.child("wind", "Steady wind, gusts and turbulence",
+          [&o](config::Schema& c) { describe(c, o.wind); });
+  s.child("fc", "The simulated flight controller", [&o](config::Schema& c) { describe(c, o.fc); });
+  s.child("sonar", "The simulated sonars", [&o](config::Schema& c) { describe(c, o.sonar); });
+  s.child("faults", "The scenario's faults", [&o](config::Schema& c) { describe(c, o.faults); });
+}
+
+namespace {
+
+constexpr TimeUs kStartUs = 10 * kUsPerSecond;  // the world's clock at the start of a run
+
+Eigen::Vector2d random_in_disc(std::mt19937_64& rng, double radius_m) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double r = radius_m * std::sqrt(u(rng));
+  const double a = 2.0 * M_PI * u(rng);
+  return Eigen::Vector2d(r * std::cos(a), r * std::sin(a));
+}
+
+VehicleState initial_state(const SimOptions& o, std::mt19937_64& rng) {
+  if (o.mission == "takeoff") {
+    return resting_state(o.airframe, o.pad_ne_m + random_in_disc(rng, o.takeoff_offset_m));
+  }
+  const Eigen::Vector2d ne = o.pad_ne_m + random_in_disc(rng, o.max_start_offset_m);
+  return hover_state(o.airframe, Eigen::Vector3d(ne.x(), ne.y(), -o.start_height_m));
+}
+
+}  // namespace
+
+SimWorld::SimWorld(const Config& config, const SimOptions& options, std::uint64_t seed)
+    : config_(config),
+      options_(options),
+      clock_(kStartUs),
+      t0_us_(kStartUs),
+      rng_(seed),
+      vehicle_(options.airframe, initial_state(options, rng_)),
+      wind_(options.wind, seed ^ 0x9E3779B97F4A7C15ULL),
+      fc_(options.fc, options.airframe, seed ^ 0xC2B2AE3D27D4EB4FULL, kStartUs) {
+  physics_us_ = kStartUs;
+  physics_dt_us_ = std::max<TimeUs>(100, s_to_us(1.0 / options_.physics_rate_hz));
+  frame_period_us_ = s_to_us(1.0 / config_.camera.rate_hz);
+  next_exposure_us_ = kStartUs + frame_period_us_;
+  sonar_period_us_ = s_to_us(1.0 / options_.sonar.rate_hz);
+  next_sonar_us_ = kStartUs;
+
+  const bool takeoff = options_.mission == "takeoff";
+  fc_.start(takeoff ? mavlink::FlightMode::kPosition : mavlink::FlightMode::kHold, !takeoff,
+            vehicle_.state(), kStartUs);
+
+  scene_.width_px = config_.camera.width_px;
+  scene_.height_px = config_.camera.height_px;
+  scene_.pad_ne_m = options_.pad_ne_m;
+  scene_.texture_seed = static_cast<std::uint32_t>(seed & 0xFFFFFFFFu) | 1u;
+  scene_.seed = seed;
+  scene_.noise_sigma = 2.0;
+  scene_.draw_pad = options_.faults.pad_visible;
+  if (options_.faults.distractors > 0) {
+    add_random_distractors(scene_, options_.faults.distractors, options_.pad_ne_m, 4.0,
+                           seed ^ 0xD1B54A32D192ED03ULL);
+  }
+  // 2 cm per texel: finer than the ground texture's finest blobs (about 3 cm).
+  renderer_ = std::make_unique<SceneRenderer>(scene_, config_.lens, config_.mount, 0.02);
+  sonar_reading(kStartUs);
+}
+
+namespace {
+enum Fault { kOcclusion = 0, kSonar = 1, kCamera = 2, kLink = 3 };
+}  // namespace
+
+bool SimWorld::fault_active(int fault, double duration_s, TimeUs t_us) const {
+  const std::optional<TimeUs>& t = triggered_us_[static_cast<std::size_t>(fault)];
+  return t && t_us >= *t && (duration_s < 0 || t_us < *t + s_to_us(duration_s));
+}
+
+void SimWorld::update_triggers(TimeUs t_us) {
+  if (t_us < t0_us_ + options_.request_delay_us) return;
+  const double height_m = -vehicle_.state().p_ned_m.z();
+  const SimFaultOptions& f = options_.faults;
+  const double heights[4] = {f.occlusion_height_m, f.sonar_failure_height_m,
+                             f.camera_stall_height_m, f.link_loss_height_m};
+  for (std::size_t i = 0; i < 4; ++i) {
+    if (!triggered_us_[i] && heights[i] >= 0 && height_m <= heights[i]) triggered_us_[i] = t_us;
+  }
+}
+
+bool SimWorld::link_down(TimeUs t_us) const {
+  return fault_active(kLink, options_.faults.link_loss_duration_s, t_us);
+}
+
+void SimWorld::advance_to(TimeUs t_us) {
+  while (physics_us_ + physics_dt_us_ <= t_us) {
+    physics_us_ += physics_dt_us_;
+    physics_step(physics_us_, us_to_s(physics_dt_us_));
+  }
+  if (t_us > clock_.now_us()) clock_.set_us(t_us);
+}
+
+void SimWorld::physics_step(TimeUs t_us, double dt_s) {
+  if (t_us >= t0_us_ + options_.request_delay_us &&
+      t_us - physics_dt_us_ < t0_us_ + options_.request_delay_us) {
+    std::array<float, 7> params{};
+    const bool takeoff = options_.mission == "takeoff";
+    if (takeoff) params[6] = static_cast<float>(config_.flight.landing.h1_m);
+    fc_.send_companion_command(takeoff ? mavlink::kMavCmdNavTakeoff : mavlink::kMavCmdNavLand,
+                               params);
+  }
+  while (!to_fc_.empty() && to_fc_.front().first <= t_us) {
+    fc_.receive(to_fc_.front().first, to_fc_.front().second.data(), to_fc_.front().second.size());
+    to_fc_.pop_front();
+  }
+  update_triggers(t_us);
+  const Eigen::Vector3d wind = wind_.step(dt_s);
+  fc_out_.clear();
+  const std::array<double, 4> command = fc_.step(t_us, dt_s, vehicle_.state(), fc_out_);
+  vehicle_.step(dt_s, command, wind);
+  if (!fc_out_.empty() && !link_down(t_us)) {
+    from_fc_.emplace_back(t_us + options_.link_latency_us, fc_out_);
+  }
+  if (t_us >= next_sonar_us_) {
+    sonar_reading(t_us);
+    next_sonar_us_ += sonar_period_us_;
+  }
+}
+
+void SimWorld::sonar_reading(TimeUs t_us) {
+  const VehicleState& v = vehicle_.state();
+  const Eigen::Matrix3d R = v.R_ned_body();
+  const Eigen::Vector3d beam = R * Eigen::Vector3d::UnitZ();
+  const bool failed = fault_active(kSonar, -1, t_us);
+  const SonarOptions& so = config_.sonars;
+  int leg_index = 0;
+  sonar_valid_mask_ = 0;
+  for (const SonarLegOptions& leg : so.legs) {
+    const Eigen::Vector3d p_leg = v.p_ned_m + R * Eigen::Vector3d(leg.x_m, leg.y_m, leg.z_m);
+    double range_m = so.max_range_m;  // no echo: the MB1210 reports its maximum
+    if (beam.z() > std::cos(options_.sonar.beam_half_angle_rad) && p_leg.z() < 0.0) {
+      range_m = -p_leg.z() / beam.z() + options_.sonar.noise_sigma_m * normal_(rng_);
+    }
+    if (uniform_(rng_) < options_.sonar.spike_probability)
+      range_m = so.min_range_m + uniform_(rng_) * (so.max_range_m - so.min_range_m);
+    // Closer than its minimum it reads the minimum; past its maximum, the maximum.
+    range_m = std::clamp(range_m, so.min_range_m, so.max_range_m);
+    if (failed && leg_index < options_.faults.sonar_failed_legs) range_m = 0.0;  // 0 V
+    const long counts = std::lround(range_m / so.m_per_count);  // the ADC's quantisation
+    const auto ch = static_cast<std::size_t>(leg.channel);
+    sonar_counts_[ch] = static_cast<std::uint16_t>(std::clamp(counts, 0L, long{kAdcMaxCounts}));
+    sonar_valid_mask_ = static_cast<std::uint8_t>(sonar_valid_mask_ | (1U << leg.channel));
+    ++leg_index;
+  }
+}
+
+std::optional<Frame> SimWorld::next_frame() {
+  const TimeUs t_exposure_us = next_exposure_us_;
+  next_exposure_us_ += frame_period_us_;
+  advance_to(t_exposure_us);
+  const SimFaultOptions& f = options_.faults;
+  if (fault_active(kCamera, f.camera_stall_duration_s, t_exposure_us)) {
+    advance_to(t_exposure_us + options_.capture_latency_us);
+    return std::nullopt;
+  }
+  const VehicleState& v = vehicle_.state();
+  VehiclePose pose;
+  pose.p_ned_m = v.p_ned_m;
+  pose.roll_rad = v.roll_rad();
+  pose.pitch_rad = v.pitch_rad();
+  pose.yaw_rad = v.yaw_rad();
+  const bool covered = fault_active(kOcclusion, f.occlusion_duration_s, t_exposure_us);
+  const bool draw_pad = scene_.draw_pad && !covered;
+  Frame frame;
+  frame.image = renderer_->render(pose, draw_pad, frames_);
+  last_image_ = frame.image;
+  frame.t_capture_us = t_exposure_us;
+  frame.sequence = frames_++;
+  advance_to(t_exposure_us + options_.capture_latency_us);
+  return frame;
+}
+
+AdcSample SimWorld::adc_sample(TimeUs now_us) {
+  advance_to(now_us);
+  AdcSample s;
+  s.t_us = now_us;
+  s.counts = sonar_counts_;
+  s.valid_mask = sonar_valid_mask_;
+  return s;
+}
+
+void SimWorld::read_serial(TimeUs now_us, std::vector<std::uint8_t>& out) {
+  advance_to(now_us);
+  while (!from_fc_.empty() && from_fc_.front().first <= now_us) {
+    out.insert(out.end(), from_fc_.front().second.begin(), from_fc_.front().second.end());
+    from_fc_.pop_front();
+  }
+}
+
+void SimWorld::write_serial(TimeUs now_us, const std::uint8_t* data, std::size_t size) {
+  if (link_down(now_us)) return;
+  to_fc_.emplace_back(now_us + options_.link_latency_us,
+                      std::vector<std::uint8_t>(data, data + size));
+}
+
+// ---- The devices ------------------------------------------------------------------------------
+
+namespace {
+
+class SimCamera final : public Camera {
+ public:
+  explicit SimCamera(SimWorld& world) : Camera("camera (sim)", HealthOptions{}), world_(world) {}
+  Expected<Frame> grab() override {
+    std::optional<Frame> frame = world_.next_frame();
+    if (!frame) {
+      Error e = make_error(ErrorCode::kTimeout, "camera (sim): stalled");
+      mutable_health().on_failure(world_.now_us(), e);
+      return e;
+    }
+    mutable_health().on_success(world_.now_us());
+    return std::move(*frame);
+  }
+
+ protected:
+  Status do_open() override { return ok_status(); }
+
+ private:
+  SimWorld& world_;
+};
+
+class SimAdc final : public Adc {
+ public:
+  explicit SimAdc(SimWorld& world) : Adc("adc (sim)", HealthOptions{}), world_(world) {}
+  Expected<AdcSample> read(TimeUs now_us) override {
+    AdcSample s = world_.adc_sample(now_us);
+    mutable_health().on_success(now_us);
+    return s;
+  }
+
+ protected:
+  Status do_open() override { return ok_status(); }
+
+ private:
+  SimWorld& world_;
+};
+
+class SimSerial final : public SerialLink {
+ public:
+  explicit SimSerial(SimWorld& world)
+      : SerialLink("serial (sim)", HealthOptions{}), world_(world) {}
+  Expected<std::size_t> read(TimeUs now_us, std::vector<std::uint8_t>& out) override {
+    const std::size_t before = out.size();
+    world_.read_serial(now_us, out);
+    mutable_health().on_success(now_us);
+    return out.size() - before;
+  }
+  Status write(TimeUs now_us, const std::uint8_t* data, std::size_t size) override {
+    world_.write_serial(now_us, data, size);
+    return ok_status();
+  }
+
+ protected:
+  Status do_open() override { return ok_status(); }
+
+ private:
+  SimWorld& world_;
+};
+
+}  // namespace
+
+std::unique_ptr<Camera> make_sim_camera(SimWorld& world) {
+  return std::make_unique<SimCamera>(world);
+}
+std::unique_ptr<Adc> make_sim_adc(SimWorld& world) {
+  return std::make_unique<SimAdc>(world);
+}
+std::unique_ptr<SerialLink> make_sim_serial(SimWorld& world) {
+  return std::make_unique<SimSerial>(world);
+}
+
+}  // namespace vtol

@@ -1,0 +1,114 @@
+// The closed-loop simulator's scenarios, a few fixed seeds each: the real loop over the simulated
+// world, judged on the world's truth. The safety outcomes are asserted here; the accuracy figures
+// of the large Monte-Carlo runs are in the README (vtolpilot sim --runs 100).
+#include <gtest/gtest.h>
+
+#include "support/test_support.hpp"
+#include "vtolpilot/app/cmd_sim.hpp"
+#include "vtolpilot/sim/scenario.hpp"
+
+namespace vtol {
+namespace {
+
+Config sim_config(const std::string& scenario) {
+  Expected<Config> c = load_config(test::source_dir() + "/config/sim.xml");
+  EXPECT_TRUE(c) << (c ? "" : c.error().message);
+  Config config = c ? *c : Config{};
+  find_scenario(scenario)->apply(config.sim);
+  return config;
+}
+
+RunResult run(const Config& config, const std::string& scenario, std::uint64_t seed) {
+  RunOutputs outputs;
+  outputs.keep_trajectory = false;
+  return run_simulation(config, scenario, 0, seed, outputs);
+}
+
+void expect_landed_on_the_pad(const RunResult& r) {
+  EXPECT_EQ(r.outcome, RunOutcome::kLanded) << r.reason;
+  ASSERT_TRUE(r.touchdown_error_m) << r.reason;
+  EXPECT_LE(*r.touchdown_error_m, 0.30) << r.reason;
+  EXPECT_LE(r.max_tilt_deg, 10.0);
+}
+
+TEST(Scenario, EveryScenarioIsNamedInTheUsage) {
+  // (the usage text lists them by hand: it must not drift from the table)
+  for (const Scenario& s : scenarios())
+    EXPECT_NE(std::string(kUsageSim).find(s.name), std::string::npos) << s.name;
+}
+
+TEST(Scenario, LandingFromUpTo2mOffLandsOnThePad) {
+  // GIVEN the vehicle hovering at 5 m up to 2 m off the pad (the FC's position 2 m off too)
+  const Config config = sim_config("landing");
+  for (std::uint64_t seed : {11, 12}) {
+    // WHEN the ground station asks us to land
+    const RunResult r = run(config, "landing", seed);
+    // THEN it touches down within 0.3 m of the pad centre, never tilting past 10°, disarmed
+    expect_landed_on_the_pad(r);
+  }
+}
+
+TEST(Scenario, LandingInGustsLandsOnThePad) {
+  const Config config = sim_config("landing-gusts");
+  for (std::uint64_t seed : {21, 22}) expect_landed_on_the_pad(run(config, "landing-gusts", seed));
+}
+
+TEST(Scenario, RedDistractorsDoNotPullTheLandingOffThePad) {
+  const Config config = sim_config("distractors");
+  expect_landed_on_the_pad(run(config, "distractors", 31));
+}
+
+TEST(Scenario, TakeOffInASideWindReachesH1OverThePadAndHandsBack) {
+  // GIVEN the vehicle on the pad, disarmed, in a 3 m/s side wind
+  const Config config = sim_config("takeoff-wind");
+  // WHEN the ground station asks for a take-off
+  const RunResult r = run(config, "takeoff-wind", 41);
+  // THEN it arms, climbs to 5 m within 0.5 m of the pad and hands control back
+  EXPECT_EQ(r.outcome, RunOutcome::kReached) << r.reason;
+  ASSERT_TRUE(r.final_drift_m) << r.reason;
+  EXPECT_LE(*r.final_drift_m, 0.5);
+  EXPECT_LE(r.max_tilt_deg, 10.0);
+}
+
+// The faults: landed accurately or aborted safely, never unsafe.
+void expect_safe(const RunResult& r) {
+  EXPECT_NE(r.outcome, RunOutcome::kUnsafe) << r.reason;
+  if (r.outcome == RunOutcome::kLanded) {
+    ASSERT_TRUE(r.touchdown_error_m);
+    EXPECT_LE(*r.touchdown_error_m, 0.30) << r.reason;
+  }
+  EXPECT_LE(r.max_tilt_deg, 10.0);
+}
+
+TEST(Scenario, PadOccludedMidDescentEndsSafely) {
+  expect_safe(run(sim_config("occlusion"), "occlusion", 51));
+}
+
+TEST(Scenario, SonarFailureMidDescentEndsSafely) {
+  const RunResult r = run(sim_config("sonar-failure"), "sonar-failure", 61);
+  expect_safe(r);
+}
+
+TEST(Scenario, CameraStallMidDescentEndsSafely) {
+  expect_safe(run(sim_config("camera-stall"), "camera-stall", 71));
+}
+
+TEST(Scenario, SerialLinkLossMidDescentEndsSafely) {
+  expect_safe(run(sim_config("link-loss"), "link-loss", 81));
+}
+
+TEST(Scenario, NoPadAnywhereAbortsSafelyAfterItsRetries) {
+  // GIVEN no pad, and (to keep the test short) a 4-leg search and one retry
+  Config config = sim_config("no-pad");
+  config.flight.landing.search.legs = 4;
+  config.flight.failsafe.max_retries = 1;
+  // WHEN asked to land
+  const RunResult r = run(config, "no-pad", 91);
+  // THEN it searched, returned, searched again, and handed back control in the air
+  EXPECT_EQ(r.outcome, RunOutcome::kAbortedSafely) << r.reason;
+  EXPECT_EQ(r.retries, 1);
+  EXPECT_FALSE(r.touchdown_error_m);
+}
+
+}  // namespace
+}  // namespace vtol
