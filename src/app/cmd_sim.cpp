@@ -97,8 +97,9 @@ int cmd_sim(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
     }
   }
 
-  // Runs are the unit of parallelism (--jobs): OpenCV's own worker threads would only contend.
-  cv::setNumThreads(1);
+  // With --jobs > 1 runs are the unit of parallelism: OpenCV's own worker threads would only
+  // contend. One job keeps them (the renderer and vision use both cores).
+  if (*jobs > 1) cv::setNumThreads(1);
   const int n = static_cast<int>(*runs);
   std::vector<RunResult> results(static_cast<std::size_t>(n));
   std::atomic<int> next{0};

@@ -163,6 +163,14 @@ const std::vector<SonarRange>& SonarFilter::update(const AdcSample& sample) {
   }
   for (std::size_t i = 0; i < n; ++i) {
     SonarRange& r = ranges[i];
+    if (r.status == SonarStatus::kBelowRange) {
+      // The ground is at or below the minimum: what a jump away from it is judged against (a
+      // vehicle standing on its legs does not see the ground at 5 m on one echo).
+      legs_[i].has_accepted = true;
+      legs_[i].accepted_m = options_.min_range_m;
+      legs_[i].accepted_us = sample.t_us;
+      legs_[i].candidates = 0;
+    }
     if (r.status != SonarStatus::kOk) continue;
     r.status =
         stuck(i, sample.t_us) ? SonarStatus::kStuck : spike_check(legs_[i], r.range_m, sample.t_us);

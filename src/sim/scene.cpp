@@ -216,8 +216,15 @@ SceneRenderer::SceneRenderer(const SceneOptions& scene, const LensOptions& lens,
 }
 
 cv::Mat SceneRenderer::render(const VehiclePose& pose, bool draw_pad, std::uint64_t seed) const {
+  cv::Mat image;
+  render_into(pose, draw_pad, seed, image);
+  return image;
+}
+
+void SceneRenderer::render_into(const VehiclePose& pose, bool draw_pad, std::uint64_t seed,
+                                cv::Mat& image) const {
   const SceneOptions& scene = scene_;
-  cv::Mat image(scene.height_px, scene.width_px, CV_8UC3, cv::Scalar(0, 0, 0));
+  image.create(scene.height_px, scene.width_px, CV_8UC3);  // every pixel is written below
   const CameraPose cam = camera_pose(mount_, pose);
   const Eigen::Matrix3f R = cam.R_ned_camera.cast<float>();
   const auto pz = static_cast<float>(-cam.p_ned_m.z());
@@ -234,48 +241,54 @@ cv::Mat SceneRenderer::render(const VehiclePose& pose, bool draw_pad, std::uint6
   constexpr double kTileOffset = double{kBakedTilePx} * 65536.0;
   // The ray length past which one pixel (1/scale_px rad) spans two fine texels.
   const float far_t = static_cast<float>(2.0 * photo_m_per_px_ * scale_px_);
-  for (int v = 0; v < image.rows; ++v) {
-    auto* row = image.ptr<cv::Vec3b>(v);
-    const Eigen::Vector3f* rays = &rays_[static_cast<std::size_t>(v) * scene.width_px];
-    for (int u = 0; u < image.cols; ++u) {
-      const Eigen::Vector3f& c = rays[u];
-      // Float arithmetic: at 640×480 and 30 frames a second the sums here are the cost.
-      const float rz = R(2, 0) * c.x() + R(2, 1) * c.y() + R(2, 2) * c.z();
-      if (rz <= 1e-6f) continue;  // beyond the field of view (zero ray), or sky: black
-      const float t = pz / rz;
-      const double north = px + t * (R(0, 0) * c.x() + R(0, 1) * c.y() + R(0, 2) * c.z());
-      const double east = py + t * (R(1, 0) * c.x() + R(1, 1) * c.y() + R(1, 2) * c.z());
-      const double dn = north - scene.pad_ne_m.x(), de = east - scene.pad_ne_m.y();
-      if (draw_pad && dn * dn + de * de <= r2_pad) {
-        row[u] = pad;
-        continue;
-      }
-      bool covered = false;
-      for (const PreparedDistractor& d : distractors) {
-        if (on_distractor(d, north, east)) {
-          row[u] = to_vec3b(d.d->bgr);
-          covered = true;
-          break;
+  // Rows in parallel (OpenCV's pool: one thread when the caller runs simulations in parallel).
+  cv::parallel_for_(cv::Range(0, image.rows), [&](const cv::Range& rows) {
+    for (int v = rows.start; v < rows.end; ++v) {
+      auto* row = image.ptr<cv::Vec3b>(v);
+      const Eigen::Vector3f* rays = &rays_[static_cast<std::size_t>(v) * scene.width_px];
+      for (int u = 0; u < image.cols; ++u) {
+        const Eigen::Vector3f& c = rays[u];
+        // Float arithmetic: at 640×480 and 30 frames a second the sums here are the cost.
+        const float rz = R(2, 0) * c.x() + R(2, 1) * c.y() + R(2, 2) * c.z();
+        if (rz <= 1e-6f) {  // beyond the field of view (zero ray), or sky: black
+          row[u] = cv::Vec3b(0, 0, 0);
+          continue;
+        }
+        const float t = pz / rz;
+        const double north = px + t * (R(0, 0) * c.x() + R(0, 1) * c.y() + R(0, 2) * c.z());
+        const double east = py + t * (R(1, 0) * c.x() + R(1, 1) * c.y() + R(1, 2) * c.z());
+        const double dn = north - scene.pad_ne_m.x(), de = east - scene.pad_ne_m.y();
+        if (draw_pad && dn * dn + de * de <= r2_pad) {
+          row[u] = pad;
+          continue;
+        }
+        bool covered = false;
+        for (const PreparedDistractor& d : distractors) {
+          if (on_distractor(d, north, east)) {
+            row[u] = to_vec3b(d.d->bgr);
+            covered = true;
+            break;
+          }
+        }
+        if (covered) continue;
+        if (baked_) {
+          // The tile repeats: a mask instead of floor and modulo (the offset keeps it positive).
+          // Far ground, where a pixel covers several texels, reads the coarse level: as a lens
+          // averages it, and the reads stay in the cache.
+          const bool far = t > far_t;
+          const cv::Mat& tile = far ? coarse_ : photo_;
+          const double inv = far ? inv_m_per_px / kCoarseFactor : inv_m_per_px;
+          const int mask = (far ? kBakedTilePx / kCoarseFactor : kBakedTilePx) - 1;
+          const int col = static_cast<int>(east * inv + kTileOffset) & mask;
+          const int r = static_cast<int>(-north * inv + kTileOffset) & mask;
+          row[u] = tile.ptr<cv::Vec3b>(r)[col];
+        } else {
+          row[u] = photo_.empty() ? ground_colour(north, east, scene)
+                                  : photo_colour(north, east, photo_, photo_m_per_px_);
         }
       }
-      if (covered) continue;
-      if (baked_) {
-        // The tile repeats: a mask instead of floor and modulo (the offset keeps it positive).
-        // Far ground, where a pixel covers several texels, reads the coarse level: as a lens
-        // averages it, and the reads stay in the cache.
-        const bool far = t > far_t;
-        const cv::Mat& tile = far ? coarse_ : photo_;
-        const double inv = far ? inv_m_per_px / kCoarseFactor : inv_m_per_px;
-        const int mask = (far ? kBakedTilePx / kCoarseFactor : kBakedTilePx) - 1;
-        const int col = static_cast<int>(east * inv + kTileOffset) & mask;
-        const int r = static_cast<int>(-north * inv + kTileOffset) & mask;
-        row[u] = tile.ptr<cv::Vec3b>(r)[col];
-      } else {
-        row[u] = photo_.empty() ? ground_colour(north, east, scene)
-                                : photo_colour(north, east, photo_, photo_m_per_px_);
-      }
     }
-  }
+  });
   if (noise_bank_.empty()) {
     SceneOptions photometry = scene;
     photometry.seed = seed;
@@ -284,12 +297,9 @@ cv::Mat SceneRenderer::render(const VehiclePose& pose, bool draw_pad, std::uint6
     SceneOptions photometry = scene;
     photometry.noise_sigma = 0.0;  // from the bank below
     apply_photometry(photometry, lens_, image);
-    cv::Mat wide;
-    image.convertTo(wide, CV_16SC3);
-    wide += noise_bank_[seed % noise_bank_.size()];
-    wide.convertTo(image, CV_8UC3);
+    // 8 bits + signed noise, saturated back to 8 bits, in one pass.
+    cv::add(image, noise_bank_[seed % noise_bank_.size()], image, cv::noArray(), CV_8U);
   }
-  return image;
 }
 
 cv::Mat render_view(const SceneOptions& scene, const LensOptions& lens,

@@ -230,8 +230,13 @@ std::optional<Frame> SimWorld::next_frame() {
   pose.yaw_rad = v.yaw_rad();
   const bool covered = fault_active(kOcclusion, f.occlusion_duration_s, t_exposure_us);
   const bool draw_pad = scene_.draw_pad && !covered;
+  // Two buffers in turn: the loop is done with a frame by the next grab, the last image is kept
+  // for the video; a buffer somebody still holds is replaced, not overwritten.
+  cv::Mat& buffer = buffers_[frames_ % buffers_.size()];
+  if (buffer.u != nullptr && buffer.u->refcount > 1) buffer = cv::Mat();
+  renderer_->render_into(pose, draw_pad, frames_, buffer);
   Frame frame;
-  frame.image = renderer_->render(pose, draw_pad, frames_);
+  frame.image = buffer;
   last_image_ = frame.image;
   frame.t_capture_us = t_exposure_us;
   frame.sequence = frames_++;

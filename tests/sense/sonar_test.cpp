@@ -147,6 +147,17 @@ TEST(SonarFilter, AnImpossibleJumpIsASpikeUntilConfirmed) {
   EXPECT_EQ(leg.feed(148), SonarStatus::kOk);
 }
 
+TEST(SonarFilter, AnEchoFarAwayFromAReadingBelowTheMinimumIsASpike) {
+  // GIVEN a leg reading its minimum (standing on the ground: the ground is closer than 20 cm)
+  LegZero leg;
+  for (int i = 0; i < 5; ++i) ASSERT_EQ(leg.feed(20), SonarStatus::kBelowRange);
+  // WHEN one echo reads 5 m THEN it is a spike, not the ground
+  EXPECT_EQ(leg.feed(500), SonarStatus::kSpike);
+  EXPECT_EQ(leg.feed(20), SonarStatus::kBelowRange);
+  // AND a climb that the rate allows is a range at once
+  EXPECT_EQ(leg.feed(40), SonarStatus::kOk);
+}
+
 TEST(SonarFilter, DisagreeingCandidatesDoNotConfirmEachOther) {
   // GIVEN a leg at 2 m
   LegZero leg;

@@ -103,6 +103,10 @@ class SceneRenderer {
                 double bake_m_per_px = 0.0);
   // The image seen from pose; seed picks the noise (the same seed, the same image).
   cv::Mat render(const VehiclePose& pose, bool draw_pad, std::uint64_t seed) const;
+  // The same into `image`, reusing its buffer when it has the size (the caller makes sure that
+  // nobody else still holds it).
+  void render_into(const VehiclePose& pose, bool draw_pad, std::uint64_t seed,
+                   cv::Mat& image) const;
   const SceneOptions& scene() const { return scene_; }
 
  private:

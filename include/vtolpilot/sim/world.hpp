@@ -106,6 +106,7 @@ class SimWorld {
   // When each fault's trigger height was reached: occlusion, sonar, camera, link.
   std::array<std::optional<TimeUs>, 4> triggered_us_{};
   cv::Mat last_image_;
+  std::array<cv::Mat, 2> buffers_;
 };
 
 // The HAL devices of type "sim" over one world.
