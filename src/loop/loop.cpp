@@ -274,7 +274,7 @@ bool Loop::tick() {
   fin.flow = flow_fix;
   fin.last_frame_us = last_frame_us_;
   fin.height = sonar_height_.height_filter().estimate(now_us);
-  take_requests(now_us, fin, events);
+  take_requests(fin, events);
   const FlightOutput flight = flight_.step(fin);
   if (pending_request_ && fin.request != FlightRequest::kNone) {
     const bool taken =
@@ -415,7 +415,7 @@ FcState Loop::fc_state(TimeUs now_us) {
   return fc;
 }
 
-void Loop::take_requests(TimeUs now_us, FlightInput& in, std::vector<std::string>& events) {
+void Loop::take_requests(FlightInput& in, std::vector<std::string>& events) {
   for (const CompanionCommand& c : fc_link_.take_companion_commands()) {
     const std::uint16_t id = c.command.command;
     const bool land = id == mavlink::kMavCmdNavLand;
@@ -446,7 +446,6 @@ void Loop::take_requests(TimeUs now_us, FlightInput& in, std::vector<std::string
   in.start = default_start(config_.flight.landing, Eigen::Vector3d(p.x(), p.y(), ground_z));
   // NAV_TAKEOFF param7 / NAV_LAND param7: the altitude of h1 above the ground when given.
   if (std::isfinite(cmd.param7) && cmd.param7 > in.start.h2_m) in.start.h1_m = cmd.param7;
-  (void)now_us;
 }
 
 void Loop::send_commands(const FlightOutput& out) {

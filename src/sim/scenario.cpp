@@ -176,36 +176,35 @@ RunResult run_simulation(const Config& base, const std::string& scenario, int in
       r.time_to_land_s = t_s - us_to_s(so.request_delay_us);
     }
     last_state = f.state;
-    if (outputs.keep_trajectory) {
-      TrajectorySample ts;
-      ts.t_s = t_s;
-      ts.p_ned_m = v.p_ned_m;
-      ts.v_ned_m_s = v.v_ned_m_s;
-      ts.roll_rad = v.roll_rad();
-      ts.pitch_rad = v.pitch_rad();
-      ts.yaw_rad = v.yaw_rad();
-      ts.height_m = -v.p_ned_m.z();
-      if (f.height_valid && f.height_m) ts.height_est_m = f.height_m;
-      ts.state = to_string(f.state);
-      ts.pad_seen = loop.last_pad().has_value();
-      if (f.setpoint) ts.setpoint_ned_m = f.setpoint->p_ned_m;
-      ts.wind_ned_m_s = world.wind_ned_m_s();
-      r.trajectory.push_back(std::move(ts));
-    }
+    // One sample of the truth per tick: the trajectory's row and the video's overlay.
+    TrajectorySample ts;
+    ts.t_s = t_s;
+    ts.p_ned_m = v.p_ned_m;
+    ts.v_ned_m_s = v.v_ned_m_s;
+    ts.roll_rad = v.roll_rad();
+    ts.pitch_rad = v.pitch_rad();
+    ts.yaw_rad = v.yaw_rad();
+    ts.height_m = -v.p_ned_m.z();
+    if (f.height_valid && f.height_m) ts.height_est_m = f.height_m;
+    ts.state = to_string(f.state);
+    ts.pad_seen = loop.last_pad().has_value();
+    if (f.setpoint) ts.setpoint_ned_m = f.setpoint->p_ned_m;
+    ts.wind_ned_m_s = world.wind_ned_m_s();
     if (with_video && !world.last_image().empty()) {
       AnnotatedVideo::Overlay o;
-      o.t_s = t_s;
-      o.state = to_string(f.state);
-      o.height_m = -v.p_ned_m.z();
-      if (f.height_valid && f.height_m) o.height_est_m = f.height_m;
-      o.tilt_deg = std::max(std::abs(v.roll_rad()), std::abs(v.pitch_rad())) * kRadToDeg;
-      o.wind_ned_m_s = world.wind_ned_m_s();
+      o.t_s = ts.t_s;
+      o.state = ts.state;
+      o.height_m = ts.height_m;
+      o.height_est_m = ts.height_est_m;
+      o.tilt_deg = std::max(std::abs(ts.roll_rad), std::abs(ts.pitch_rad)) * kRadToDeg;
+      o.wind_ned_m_s = ts.wind_ned_m_s;
       if (const auto& pad = loop.last_pad()) {
         o.pad_px = cv::Point2d(pad->u_px, pad->v_px);
         o.pad_radius_px = pad->r_px;
       }
       (void)video.add(world.last_image(), o);
     }
+    if (outputs.keep_trajectory) r.trajectory.push_back(std::move(ts));
     // A request refused: nothing more will happen.
     if (!engaged_once && world.now_us() - t0_us > so.request_delay_us + 5 * kUsPerSecond) break;
     // Done: the autopilot went back to standby (or abort) after its mission, and the vehicle

@@ -114,6 +114,7 @@ SimWorld::SimWorld(const Config& config, const SimOptions& options, std::uint64_
   scene_.width_px = config_.camera.width_px;
   scene_.height_px = config_.camera.height_px;
   scene_.pad_ne_m = options_.pad_ne_m;
+  scene_.pad_radius_m = config_.detector.pad_radius_m;  // the pad the detector looks for
   scene_.texture_seed = static_cast<std::uint32_t>(seed & 0xFFFFFFFFu) | 1u;
   scene_.seed = seed;
   scene_.noise_sigma = 2.0;

@@ -97,7 +97,7 @@ class Loop {
   // disarmed): the vehicle stands on its legs.
   bool standing_on_the_ground(TimeUs now_us) const;
   // Turns the commands addressed to us into at most one flight request (answering each).
-  void take_requests(TimeUs now_us, FlightInput& in, std::vector<std::string>& events);
+  void take_requests(FlightInput& in, std::vector<std::string>& events);
   void send_commands(const FlightOutput& out);
 
   const Config& config_;
