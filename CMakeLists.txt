@@ -42,14 +42,47 @@ if(NOT VTOL_GIT_REVISION)
 endif()
 configure_file(src/core/build_info.cpp.in ${CMAKE_BINARY_DIR}/generated/build_info.cpp @ONLY)
 
-file(GLOB_RECURSE VTOL_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
-list(REMOVE_ITEM VTOL_CORE_SOURCES ${CMAKE_SOURCE_DIR}/src/main.cpp)
-add_library(vtolpilot_core STATIC ${VTOL_CORE_SOURCES} ${CMAKE_BINARY_DIR}/generated/build_info.cpp)
-target_include_directories(vtolpilot_core PUBLIC ${CMAKE_SOURCE_DIR}/include)
-target_link_libraries(vtolpilot_core PUBLIC
-  opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_video opencv_calib3d Eigen3::Eigen
-  PkgConfig::TINYXML2 PkgConfig::LIBSERIAL PkgConfig::SYSTEMD ${I2C_LIBRARY} Threads::Threads)
-target_include_directories(vtolpilot_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+# One static library per module (src/<module>/*.cpp), each linking only the modules
+# cmake/modules.cmake allows it; the include check runs before any of them compiles.
+include(cmake/modules.cmake)
+file(GLOB_RECURSE VTOL_ALL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp
+  ${CMAKE_SOURCE_DIR}/src/*.in ${CMAKE_SOURCE_DIR}/include/vtolpilot/*.hpp)
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/module_check.stamp
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+    -DSTAMP=${CMAKE_BINARY_DIR}/module_check.stamp -P ${CMAKE_SOURCE_DIR}/cmake/check_modules.cmake
+  DEPENDS ${VTOL_ALL_SOURCES} ${CMAKE_SOURCE_DIR}/cmake/modules.cmake
+    ${CMAKE_SOURCE_DIR}/cmake/check_modules.cmake
+  COMMENT "Checking the module graph (cmake/modules.cmake)" VERBATIM)
+add_custom_target(vtol_module_check DEPENDS ${CMAKE_BINARY_DIR}/module_check.stamp)
+
+# What each module links from outside, beyond the modules below it.
+set(VTOL_MODULE_LIBS_core Eigen3::Eigen)
+set(VTOL_MODULE_LIBS_config PkgConfig::TINYXML2)
+set(VTOL_MODULE_LIBS_hal opencv_core opencv_imgcodecs opencv_videoio PkgConfig::LIBSERIAL
+  ${I2C_LIBRARY} Threads::Threads)
+set(VTOL_MODULE_LIBS_vision opencv_core opencv_imgproc opencv_video opencv_calib3d)
+set(VTOL_MODULE_LIBS_record opencv_imgcodecs)
+set(VTOL_MODULE_LIBS_loop opencv_core PkgConfig::SYSTEMD)
+set(VTOL_MODULE_LIBS_sim opencv_core opencv_imgcodecs opencv_imgproc opencv_videoio)
+set(VTOL_MODULE_LIBS_app opencv_core opencv_imgcodecs opencv_imgproc opencv_videoio)
+
+foreach(module ${VTOL_MODULES})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${module}/*.cpp)
+  if(module STREQUAL core)
+    list(APPEND sources ${CMAKE_BINARY_DIR}/generated/build_info.cpp)
+  endif()
+  add_library(vtol_${module} STATIC ${sources})
+  add_dependencies(vtol_${module} vtol_module_check)
+  target_include_directories(vtol_${module} PUBLIC ${CMAKE_SOURCE_DIR}/include)
+  target_include_directories(vtol_${module} SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+  foreach(dep ${VTOL_MODULE_DEPS_${module}})
+    target_link_libraries(vtol_${module} PUBLIC vtol_${dep})
+  endforeach()
+  target_link_libraries(vtol_${module} PUBLIC ${VTOL_MODULE_LIBS_${module}})
+endforeach()
+# Everything, for the binary, the tests and the benchmarks.
+add_library(vtolpilot_core INTERFACE)
+target_link_libraries(vtolpilot_core INTERFACE vtol_app)
 
 add_executable(vtolpilot src/main.cpp)
 target_link_libraries(vtolpilot PRIVATE vtolpilot_core)

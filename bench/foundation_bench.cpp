@@ -5,10 +5,10 @@
 
 #include <random>
 
-#include "vtolpilot/app/config.hpp"
 #include "vtolpilot/config/xml.hpp"
 #include "vtolpilot/link/mavlink.hpp"
 #include "vtolpilot/sim/scene.hpp"
+#include "vtolpilot/sim/sim_config.hpp"
 
 namespace {
 
@@ -71,10 +71,10 @@ void BM_EncodeStatustext(benchmark::State& state) {
 BENCHMARK(BM_EncodeStatustext);
 
 void BM_LoadAndPrintConfig(benchmark::State& state) {
-  vtol::Config defaults;
+  vtol::SimConfig defaults;
   const std::string xml = vtol::print_config(defaults);
   for (auto _ : state) {
-    vtol::Config c;
+    vtol::SimConfig c;
     vtol::Status s =
         vtol::config::load_xml_text(xml, "bench.xml", "/", vtol::kConfigRoot,
                                     [&c](vtol::config::Schema& schema) { describe(schema, c); });

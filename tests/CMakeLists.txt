@@ -32,3 +32,16 @@ foreach(dir ${VTOL_TEST_MODULES})
     endif()
   endif()
 endforeach()
+
+# The module graph (cmake/modules.cmake): it holds on this tree, and the check does fail on an
+# upward include (a fixture tree whose core includes loop).
+add_test(NAME arch.ModuleGraphHoldsOnThisTree
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+    -P ${CMAKE_SOURCE_DIR}/cmake/check_modules.cmake)
+add_test(NAME arch.ModuleGraphRejectsAnUpwardInclude
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/arch/upward_include
+    -P ${CMAKE_SOURCE_DIR}/cmake/check_modules.cmake)
+set_tests_properties(arch.ModuleGraphRejectsAnUpwardInclude PROPERTIES
+  PASS_REGULAR_EXPRESSION "src/core/clock.cpp: module 'core' may not include 'loop'")
+set_tests_properties(arch.ModuleGraphHoldsOnThisTree arch.ModuleGraphRejectsAnUpwardInclude
+  PROPERTIES LABELS arch)

@@ -15,12 +15,12 @@
 #include <string>
 #include <vector>
 
-#include "vtolpilot/app/config.hpp"
 #include "vtolpilot/link/mavlink.hpp"
 #include "vtolpilot/link/tlog.hpp"
 #include "vtolpilot/record/adc_writer.hpp"
 #include "vtolpilot/record/frame_writer.hpp"
 #include "vtolpilot/sim/scene.hpp"
+#include "vtolpilot/sim/sim_config.hpp"
 #include "vtolpilot/vision/camera_model.hpp"
 
 namespace {

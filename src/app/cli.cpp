@@ -14,14 +14,40 @@
 #include "vtolpilot/app/cmd_flow.hpp"
 #include "vtolpilot/app/cmd_mavlink.hpp"
 #include "vtolpilot/app/cmd_padsize.hpp"
+#include "vtolpilot/app/cmd_selftest.hpp"
 #include "vtolpilot/app/cmd_sim.hpp"
 #include "vtolpilot/app/cmd_sonar.hpp"
 #include "vtolpilot/core/build_info.hpp"
 #include "vtolpilot/loop/loop.hpp"
 #include "vtolpilot/record/flight_dir.hpp"
-#include "vtolpilot/sim/world.hpp"
 
 namespace vtol {
+
+int usage_error(std::ostream& err, const std::string& command, const std::string& message) {
+  err << "vtolpilot " << command << ": " << message << " (see 'vtolpilot " << command
+      << " --help')\n";
+  return kExitUsage;
+}
+
+// Loads the configuration or prints every error it has; nothing is touched on failure.
+Expected<SimConfig> load_or_report(const CommandArgs& args, const std::string& command,
+                                   std::ostream& err) {
+  if (!args.has("config")) {
+    usage_error(err, command, "--config FILE is required");
+    return make_error(ErrorCode::kInvalidArgument, "no config");
+  }
+  Expected<SimConfig> config = load_config(args.get("config"));
+  if (!config) err << config.error().message << "\n";
+  return config;
+}
+
+void sleep_until_monotonic(TimeUs t_us) {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(t_us / kUsPerSecond);
+  ts.tv_nsec = static_cast<long>((t_us % kUsPerSecond) * 1000);
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
 
 namespace {
 
@@ -40,37 +66,9 @@ const char* kMainHelp =
     "\n"
     "commands:\n";
 
-// ---- helpers ----------------------------------------------------------------------------------
-
-int usage_error(std::ostream& err, const std::string& command, const std::string& message) {
-  err << "vtolpilot " << command << ": " << message << " (see 'vtolpilot " << command
-      << " --help')\n";
-  return kExitUsage;
-}
-
-// Loads the configuration or prints every error it has; nothing is touched on failure.
-Expected<Config> load_or_report(const CommandArgs& args, const std::string& command,
-                                std::ostream& err) {
-  if (!args.has("config")) {
-    usage_error(err, command, "--config FILE is required");
-    return make_error(ErrorCode::kInvalidArgument, "no config");
-  }
-  Expected<Config> config = load_config(args.get("config"));
-  if (!config) err << config.error().message << "\n";
-  return config;
-}
-
 bool help_requested(const std::vector<std::string>& args) {
   return std::find(args.begin(), args.end(), "--help") != args.end() ||
          std::find(args.begin(), args.end(), "-h") != args.end();
-}
-
-void sleep_until_monotonic(TimeUs t_us) {
-  timespec ts{};
-  ts.tv_sec = static_cast<time_t>(t_us / kUsPerSecond);
-  ts.tv_nsec = static_cast<long>((t_us % kUsPerSecond) * 1000);
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-  }
 }
 
 void print_summary(std::ostream& out, const char* what, const LoopSummary& s) {
@@ -86,7 +84,7 @@ void print_summary(std::ostream& out, const char* what, const LoopSummary& s) {
 }
 
 // Runs the loop over the configuration's devices; `record_dir` empty: no recording.
-int run_loop(const Config& config, const std::string& record_dir, const std::string& source,
+int run_loop(const SimConfig& config, const std::string& record_dir, const std::string& source,
              std::uint64_t max_ticks, const FlightMeta* input_meta, std::ostream& out,
              std::ostream& err) {
   MonotonicClock monotonic;
@@ -94,7 +92,8 @@ int run_loop(const Config& config, const std::string& record_dir, const std::str
   const bool replayed = config.loop.clock == "replay";
   const Clock& clock = replayed ? static_cast<const Clock&>(replay_clock) : monotonic;
 
-  Expected<OwnedDevices> devices = make_devices(config, clock);
+  Expected<OwnedDevices> devices =
+      make_devices({config.camera, config.adc, config.serial, config.status_light}, clock);
   if (!devices) {
     err << "vtolpilot: " << devices.error().message << "\n";
     return kExitUsage;
@@ -149,7 +148,7 @@ int run_loop(const Config& config, const std::string& record_dir, const std::str
 int cmd_run(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
   Expected<CommandArgs> args = CommandArgs::parse(argv, {"config", "record", "max-ticks"}, {});
   if (!args) return usage_error(err, "run", args.error().message);
-  Expected<Config> config = load_or_report(*args, "run", err);
+  Expected<SimConfig> config = load_or_report(*args, "run", err);
   if (!config) return kExitUsage;
   Expected<std::uint64_t> max_ticks = args->get_count("max-ticks", 0);
   if (!max_ticks) return usage_error(err, "run", max_ticks.error().message);
@@ -160,7 +159,7 @@ int cmd_record(const std::vector<std::string>& argv, std::ostream& out, std::ost
   Expected<CommandArgs> args = CommandArgs::parse(argv, {"config", "out", "max-ticks"}, {});
   if (!args) return usage_error(err, "record", args.error().message);
   if (!args->has("out")) return usage_error(err, "record", "--out DIR is required");
-  Expected<Config> config = load_or_report(*args, "record", err);
+  Expected<SimConfig> config = load_or_report(*args, "record", err);
   if (!config) return kExitUsage;
   Expected<std::uint64_t> max_ticks = args->get_count("max-ticks", 0);
   if (!max_ticks) return usage_error(err, "record", max_ticks.error().message);
@@ -172,7 +171,7 @@ int cmd_replay(const std::vector<std::string>& argv, std::ostream& out, std::ost
       CommandArgs::parse(argv, {"config", "flight", "out", "max-ticks"}, {});
   if (!args) return usage_error(err, "replay", args.error().message);
   if (!args->has("flight")) return usage_error(err, "replay", "--flight DIR is required");
-  Expected<Config> config = load_or_report(*args, "replay", err);
+  Expected<SimConfig> config = load_or_report(*args, "replay", err);
   if (!config) return kExitUsage;
   Expected<std::uint64_t> max_ticks = args->get_count("max-ticks", 0);
   if (!max_ticks) return usage_error(err, "replay", max_ticks.error().message);
@@ -181,129 +180,12 @@ int cmd_replay(const std::vector<std::string>& argv, std::ostream& out, std::ost
     err << "vtolpilot replay: " << meta.error().message << "\n";
     return kExitUsage;
   }
-  Expected<Config> replayed = replay_config(*config, args->get("flight"));
+  Expected<SimConfig> replayed = replay_config(*config, args->get("flight"));
   if (!replayed) {
     err << "vtolpilot replay: " << replayed.error().message << "\n";
     return kExitUsage;
   }
   return run_loop(*replayed, args->get("out"), "replay", *max_ticks, &*meta, out, err);
-}
-
-// One line of the self-test table.
-struct Check {
-  std::string device;
-  std::string test;
-  bool passed = false;
-  std::string detail;
-};
-
-int cmd_selftest(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
-  Expected<CommandArgs> args = CommandArgs::parse(argv, {"config", "timeout"}, {});
-  if (!args) return usage_error(err, "selftest", args.error().message);
-  Expected<Config> config = load_or_report(*args, "selftest", err);
-  if (!config) return kExitUsage;
-  Expected<double> timeout_s = args->get_seconds("timeout", 5.0);
-  if (!timeout_s) return usage_error(err, "selftest", timeout_s.error().message);
-
-  MonotonicClock monotonic;
-  SimClock sim;
-  const bool replayed = config->loop.clock == "replay";
-  const Clock& clock = replayed ? static_cast<const Clock&>(sim) : monotonic;
-  // Waiting: replayed time jumps forward; real time sleeps.
-  auto wait = [&](TimeUs dt_us) {
-    if (replayed) {
-      sim.advance_us(dt_us);
-    } else {
-      sleep_until_monotonic(monotonic.now_us() + dt_us);
-    }
-  };
-  Expected<OwnedDevices> devices = make_devices(*config, clock);
-  if (!devices) {
-    err << "vtolpilot selftest: " << devices.error().message << "\n";
-    return kExitUsage;
-  }
-  std::vector<Check> checks;
-  auto opened = [&](Device& d, const std::string& backend) {
-    Status s = d.open(clock.now_us());
-    checks.push_back({d.name(), "open (" + backend + ")", bool(s), s ? "" : s.error().message});
-    return bool(s);
-  };
-
-  if (opened(*devices->camera, config->camera.type)) {
-    Expected<Frame> frame = devices->camera->grab();
-    Check c{devices->camera->name(), "grab a frame", false, ""};
-    if (!frame) {
-      c.detail = frame.error().message;
-    } else {
-      if (replayed) sim.set_us(frame->t_capture_us);
-      c.passed = frame->image.cols == config->camera.width_px &&
-                 frame->image.rows == config->camera.height_px;
-      c.detail = std::to_string(frame->image.cols) + "x" + std::to_string(frame->image.rows) +
-                 ", t=" + std::to_string(frame->t_capture_us) + " us";
-    }
-    checks.push_back(c);
-  }
-  if (opened(*devices->adc, config->adc.type)) {
-    Expected<AdcSample> sample = devices->adc->read(clock.now_us());
-    for (int ch = 0; ch < kAdcMaxChannels; ++ch) {
-      if (((config->adc.channel_mask >> ch) & 1) == 0) continue;
-      Check c{devices->adc->name(), "read channel " + std::to_string(ch), false, ""};
-      if (!sample) {
-        c.detail = sample.error().message;
-      } else if (!sample->valid(ch)) {
-        c.detail = "no valid conversion";
-      } else {
-        c.passed = true;
-        c.detail = std::to_string(sample->counts[static_cast<std::size_t>(ch)]) + " counts";
-      }
-      checks.push_back(c);
-    }
-  }
-  if (opened(*devices->serial, config->serial.type)) {
-    Check c{devices->serial->name(), "flight controller heartbeat", false, ""};
-    FcLink link(config->mavlink);
-    mavlink::Parser parser;
-    std::vector<std::uint8_t> bytes;
-    std::vector<mavlink::Frame> frames;
-    const TimeUs deadline_us = clock.now_us() + s_to_us(*timeout_s);
-    while (clock.now_us() <= deadline_us && !link.fc_heartbeat()) {
-      bytes.clear();
-      frames.clear();
-      if (devices->serial->read(clock.now_us(), bytes))
-        parser.push(bytes.data(), bytes.size(), frames);
-      for (const auto& f : frames) link.on_frame(f, clock.now_us());
-      if (!link.fc_heartbeat()) wait(10'000);
-    }
-    if (const auto& hb = link.fc_heartbeat()) {
-      c.passed = true;
-      c.detail = "system " + std::to_string(config->mavlink.fc_system_id) + ", type " +
-                 std::to_string(hb->type) + ", autopilot " + std::to_string(hb->autopilot);
-    } else {
-      c.detail = "none within " + std::to_string(*timeout_s) + " s (" +
-                 std::to_string(parser.stats().frames_ok) + " frames, " +
-                 std::to_string(parser.stats().crc_errors) + " CRC errors)";
-    }
-    checks.push_back(c);
-  }
-  if (opened(*devices->light, config->status_light.type)) {
-    Status on = devices->light->show(LightPattern::kReady, clock.now_us());
-    Status off = on ? devices->light->show(LightPattern::kOff, clock.now_us()) : on;
-    checks.push_back(
-        {devices->light->name(), "switch on and off", bool(off), off ? "" : off.error().message});
-  }
-
-  bool all = true;
-  char line[256];
-  std::snprintf(line, sizeof line, "%-8s %-30s %-6s %s\n", "device", "test", "result", "detail");
-  out << line;
-  for (const Check& c : checks) {
-    all = all && c.passed;
-    std::snprintf(line, sizeof line, "%-8s %-30s %-6s %s\n", c.device.c_str(), c.test.c_str(),
-                  c.passed ? "PASS" : "FAIL", c.detail.c_str());
-    out << line;
-  }
-  out << (all ? "selftest passed\n" : "selftest FAILED\n");
-  return all ? kExitOk : kExitFailed;
 }
 
 int cmd_config(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
@@ -314,7 +196,7 @@ int cmd_config(const std::vector<std::string>& argv, std::ostream& out, std::ost
     return kExitOk;
   }
   if (!args->has("print")) return usage_error(err, "config", "say --print or --reference");
-  Expected<Config> config = load_or_report(*args, "config", err);
+  Expected<SimConfig> config = load_or_report(*args, "config", err);
   if (!config) return kExitUsage;
   out << print_config(*config);
   return kExitOk;
@@ -381,11 +263,7 @@ const std::vector<Command>& commands() {
        "the recording's time, as fast as the CPU allows. The same inputs give byte-identical\n"
        "decisions.jsonl and flight.tlog in --out (timing.json holds the measured durations).\n",
        cmd_replay},
-      {"selftest", "open and exercise every configured device",
-       "usage: vtolpilot selftest --config FILE [--timeout SECONDS]\n"
-       "Grabs a frame, reads every enabled ADC channel, waits for a flight-controller heartbeat\n"
-       "(default 5 s) and switches the status light. Prints a table; exit 0 only if all pass.\n",
-       cmd_selftest},
+      {"selftest", "open and exercise every configured device", kUsageSelftest, cmd_selftest},
       {"config", "print the effective configuration or the reference",
        "usage: vtolpilot config --config FILE --print\n"
        "       vtolpilot config --reference\n"
@@ -464,40 +342,11 @@ Expected<double> CommandArgs::get_seconds(const std::string& name, double fallba
   return s;
 }
 
-Expected<OwnedDevices> make_devices(const Config& config, const Clock& clock, SimWorld* world) {
-  OwnedDevices d;
-  if (world != nullptr && config.camera.type == "sim") {
-    d.camera = make_sim_camera(*world);
-  } else {
-    auto camera = make_camera(config.camera, clock);
-    if (!camera) return camera.error();
-    d.camera = std::move(camera).value();
-  }
-  if (world != nullptr && config.adc.type == "sim") {
-    d.adc = make_sim_adc(*world);
-  } else {
-    auto adc = make_adc(config.adc, clock);
-    if (!adc) return adc.error();
-    d.adc = std::move(adc).value();
-  }
-  if (world != nullptr && config.serial.type == "sim") {
-    d.serial = make_sim_serial(*world);
-  } else {
-    auto serial = make_serial_link(config.serial);
-    if (!serial) return serial.error();
-    d.serial = std::move(serial).value();
-  }
-  auto light = make_status_light(config.status_light);
-  if (!light) return light.error();
-  d.light = std::move(light).value();
-  return d;
-}
-
-Expected<Config> replay_config(const Config& base, const std::string& flight_dir) {
+Expected<SimConfig> replay_config(const SimConfig& base, const std::string& flight_dir) {
   Expected<FlightMeta> meta = read_flight_meta(flight_dir);
   if (!meta) return meta.error();
   const FlightPaths paths{std::filesystem::absolute(flight_dir).lexically_normal().string()};
-  Config c = base;
+  SimConfig c = base;
   c.camera.type = "images";
   c.camera.path = paths.frames();
   c.camera.timestamps = paths.frames_csv();

@@ -87,7 +87,7 @@ int cmd_calibrate_camera(const std::vector<std::string>& argv, std::ostream& out
   }
   Config config;
   if (args->has("config")) {
-    Expected<Config> loaded = load_config(args->get("config"));
+    Expected<SimConfig> loaded = load_config(args->get("config"));
     if (!loaded) {
       err << loaded.error().message << "\n";
       return kExitUsage;

@@ -62,7 +62,7 @@ int cmd_calibrate_hsv(const std::vector<std::string>& argv, std::ostream& out, s
   if (!max_frames) return hsv_usage_error(err, max_frames.error().message);
   std::optional<Config> config;
   if (args->has("config")) {
-    Expected<Config> loaded = load_config(args->get("config"));
+    Expected<SimConfig> loaded = load_config(args->get("config"));
     if (!loaded) {
       err << loaded.error().message << "\n";
       return kExitUsage;

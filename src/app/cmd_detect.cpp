@@ -14,8 +14,8 @@
 #include "vtolpilot/app/cli.hpp"
 #include "vtolpilot/app/frame_source.hpp"
 #include "vtolpilot/core/json.hpp"
+#include "vtolpilot/loop/decision_log.hpp"
 #include "vtolpilot/vision/pad_detector.hpp"
-#include "vtolpilot/vision/vision_json.hpp"
 
 namespace vtol {
 
@@ -86,7 +86,7 @@ int cmd_detect(const std::vector<std::string>& argv, std::ostream& out, std::ost
     }
     height_m = h;
   }
-  Expected<Config> config = load_config(args->get("config"));
+  Expected<SimConfig> config = load_config(args->get("config"));
   if (!config) {
     err << config.error().message << "\n";
     return kExitUsage;

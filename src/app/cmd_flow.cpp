@@ -11,8 +11,8 @@
 #include "vtolpilot/app/cli.hpp"
 #include "vtolpilot/app/frame_source.hpp"
 #include "vtolpilot/core/json.hpp"
+#include "vtolpilot/loop/decision_log.hpp"
 #include "vtolpilot/vision/optical_flow.hpp"
-#include "vtolpilot/vision/vision_json.hpp"
 
 namespace vtol {
 
@@ -69,7 +69,7 @@ int cmd_flow(const std::vector<std::string>& argv, std::ostream& out, std::ostre
   if (!args) return flow_usage_error(err, args.error().message);
   if (!args->has("config")) return flow_usage_error(err, "--config FILE is required");
   if (!args->has("input")) return flow_usage_error(err, "--input VIDEO|DIR is required");
-  Expected<Config> config = load_config(args->get("config"));
+  Expected<SimConfig> config = load_config(args->get("config"));
   if (!config) {
     err << config.error().message << "\n";
     return kExitUsage;

@@ -79,7 +79,7 @@ int cmd_padsize(const std::vector<std::string>& argv, std::ostream& out, std::os
 
   Config config;
   if (args->has("config")) {
-    Expected<Config> loaded = load_config(args->get("config"));
+    Expected<SimConfig> loaded = load_config(args->get("config"));
     if (!loaded) {
       err << loaded.error().message << "\n";
       return kExitUsage;

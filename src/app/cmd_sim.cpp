@@ -72,12 +72,12 @@ int cmd_sim(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
     if (!*e) return sim_usage_error(err, e->error().message);
   }
   if (*runs == 0 || *jobs == 0) return sim_usage_error(err, "--runs and --jobs must be at least 1");
-  Expected<Config> loaded = load_config(args->get("config"));
+  Expected<SimConfig> loaded = load_config(args->get("config"));
   if (!loaded) {
     err << loaded.error().message << "\n";
     return kExitUsage;
   }
-  Config config = std::move(loaded).value();
+  SimConfig config = std::move(loaded).value();
   const std::string scenario_name = args->get("scenario", config.sim.scenario);
   const Scenario* scenario = find_scenario(scenario_name);
   if (scenario == nullptr) return sim_usage_error(err, "unknown scenario '" + scenario_name + "'");

@@ -11,6 +11,7 @@
 #include "vtolpilot/core/csv.hpp"
 #include "vtolpilot/core/json.hpp"
 #include "vtolpilot/hal/adc_backends.hpp"
+#include "vtolpilot/loop/decision_log.hpp"
 #include "vtolpilot/loop/service.hpp"
 #include "vtolpilot/sense/sonar_height.hpp"
 
@@ -136,7 +137,7 @@ int cmd_sonar(const std::vector<std::string>& argv, std::ostream& out, std::ostr
   if (!args->has("config")) return sonar_usage_error(err, "--config FILE is required");
   Expected<std::uint64_t> max_samples = args->get_count("max-samples", 0);
   if (!max_samples) return sonar_usage_error(err, max_samples.error().message);
-  Expected<Config> config = load_config(args->get("config"));
+  Expected<SimConfig> config = load_config(args->get("config"));
   if (!config) {
     err << config.error().message << "\n";
     return kExitUsage;

@@ -1,8 +1,7 @@
 #include "vtolpilot/loop/perception.hpp"
 
-#include "vtolpilot/app/config.hpp"
+#include "vtolpilot/loop/config.hpp"
 #include "vtolpilot/vision/camera_model.hpp"
-#include "vtolpilot/vision/vision_json.hpp"
 
 namespace vtol {
 
@@ -47,35 +46,6 @@ PerceptionOutput Perception::step(const cv::Mat& bgr, const PerceptionInput& in)
                                  in.attitude->roll_rad, in.attitude->pitch_rad, detector_.camera());
   }
   return out;
-}
-
-JsonObject pad_json(const PadDetection& pad) {
-  JsonObject o;
-  add_pad_fields(o, pad);
-  return o;
-}
-
-JsonObject flow_json(const FlowResult& flow) {
-  JsonObject o;
-  o.field("has_flow", flow.has_flow).field("derotated", flow.derotated);
-  add_flow_fields(o, flow);
-  return o;
-}
-
-JsonObject target_json(const PadTarget& target) {
-  JsonObject o;
-  o.field("p_body_m",
-          std::vector<double>{target.p_body_m.x(), target.p_body_m.y(), target.p_body_m.z()});
-  o.field("distance_m", target.distance_m)
-      .field("angle_x_rad", target.angle_x_rad)
-      .field("angle_y_rad", target.angle_y_rad);
-  if (target.p_ned_m) {
-    o.field("p_ned_m",
-            std::vector<double>{target.p_ned_m->x(), target.p_ned_m->y(), target.p_ned_m->z()});
-  } else {
-    o.null_field("p_ned_m");
-  }
-  return o;
 }
 
 }  // namespace vtol

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 
-#include "vtolpilot/app/cli.hpp"
 #include "vtolpilot/core/build_info.hpp"
 #include "vtolpilot/loop/loop.hpp"
 #include "vtolpilot/record/flight_dir.hpp"
@@ -88,11 +87,11 @@ const Scenario* find_scenario(const std::string& name) {
   return nullptr;
 }
 
-RunResult run_simulation(const Config& base, const std::string& scenario, int index,
+RunResult run_simulation(const SimConfig& base, const std::string& scenario, int index,
                          std::uint64_t seed, const RunOutputs& outputs, const JudgeOptions& judge,
                          const std::function<void(const std::string&)>& log) {
   const auto wall_start = std::chrono::steady_clock::now();
-  Config config = base;
+  SimConfig config = base;
   config.camera.type = "sim";
   config.adc.type = "sim";
   config.serial.type = "sim";
@@ -108,7 +107,9 @@ RunResult run_simulation(const Config& base, const std::string& scenario, int in
 
   SimWorld world(config, so, seed);
   MonotonicClock profiler;
-  Expected<OwnedDevices> devices = make_devices(config, world.clock(), &world);
+  Expected<OwnedDevices> devices =
+      make_devices({config.camera, config.adc, config.serial, config.status_light}, world.clock(),
+                   sim_backends(world));
   if (!devices) {
     r.reason = devices.error().message;
     return r;

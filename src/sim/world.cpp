@@ -343,4 +343,12 @@ std::unique_ptr<SerialLink> make_sim_serial(SimWorld& world) {
   return std::make_unique<SimSerial>(world);
 }
 
+BackendRegistry sim_backends(SimWorld& world) {
+  BackendRegistry r;
+  r.cameras["sim"] = [&world] { return make_sim_camera(world); };
+  r.adcs["sim"] = [&world] { return make_sim_adc(world); };
+  r.serial_links["sim"] = [&world] { return make_sim_serial(world); };
+  return r;
+}
+
 }  // namespace vtol

@@ -15,13 +15,6 @@ constexpr double kEdgeSlackRad = 1e-9;
 
 }  // namespace
 
-Eigen::Matrix3d CameraModel::rotation_ned_body(double roll_rad, double pitch_rad, double yaw_rad) {
-  return (Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()) *
-          Eigen::AngleAxisd(pitch_rad, Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(roll_rad, Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
-}
-
 Eigen::Matrix3d CameraModel::rotation_body_camera(const CameraMountOptions& mount) {
   Eigen::Matrix3d looking_down;
   // Columns: camera x, y, z expressed in the body frame.

@@ -9,7 +9,7 @@
 
 #include "support/test_support.hpp"
 #include "support/vision_test_support.hpp"
-#include "vtolpilot/app/config.hpp"
+#include "vtolpilot/sim/sim_config.hpp"
 #include "vtolpilot/vision/calibration.hpp"
 
 namespace vtol {
@@ -73,7 +73,7 @@ TEST(CmdCalibrateCamera, RecoversTheLensAndWritesALoadableCameraBlock) {
   // AND the block loads as a configuration with the truth within 1 % / 2 px
   test::write_file(dir.file("c.xml"),
                    "<vtolpilot>\n" + test::read_file(dir.file("lens.xml")) + "</vtolpilot>\n");
-  Expected<Config> config = load_config(dir.file("c.xml"));
+  Expected<SimConfig> config = load_config(dir.file("c.xml"));
   ASSERT_TRUE(config) << config.error().message;
   const LensOptions truth = truth_lens();
   EXPECT_EQ(config->lens.model, "kannala-brandt");

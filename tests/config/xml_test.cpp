@@ -5,19 +5,19 @@
 #include <cmath>
 
 #include "support/test_support.hpp"
-#include "vtolpilot/app/config.hpp"
 #include "vtolpilot/config/xml.hpp"
+#include "vtolpilot/sim/sim_config.hpp"
 
 namespace vtol {
 namespace {
 
-Status load_text(const std::string& xml, Config& config) {
+Status load_text(const std::string& xml, SimConfig& config) {
   return config::load_xml_text(xml, "test.xml", "/base", kConfigRoot,
                                [&config](config::Schema& s) { describe(s, config); });
 }
 
 std::string error_of(const std::string& xml) {
-  Config config;
+  SimConfig config;
   Status status = load_text(xml, config);
   return status ? std::string("(no error)") : status.error().message;
 }
@@ -32,7 +32,7 @@ TEST(ConfigXml, LoadsUnitsIntoSi) {
   <sonars min_range="25cm" max_range="6.5m"/>
 </vtolpilot>)";
   // WHEN it is loaded
-  Config c;
+  SimConfig c;
   ASSERT_TRUE(load_text(xml, c));
   // THEN every value is in SI and relative paths resolve against the file's folder
   EXPECT_EQ(c.camera.type, "images");
@@ -51,7 +51,7 @@ TEST(ConfigXml, LoadsUnitsIntoSi) {
 
 TEST(ConfigXml, MissingFileIsNamed) {
   // GIVEN a path with no file WHEN loaded THEN the error names it
-  Expected<Config> c = load_config("/nonexistent/vtolpilot.xml");
+  Expected<SimConfig> c = load_config("/nonexistent/vtolpilot.xml");
   ASSERT_FALSE(c);
   EXPECT_NE(c.error().message.find("/nonexistent/vtolpilot.xml"), std::string::npos);
 }
@@ -150,7 +150,7 @@ TEST(ConfigXml, CrossFieldRules) {
 
 TEST(ConfigXml, ListReplacesDefaults) {
   // GIVEN two sonar legs WHEN loaded THEN exactly those two replace the four defaults
-  Config c;
+  SimConfig c;
   ASSERT_TRUE(
       load_text("<vtolpilot><sonars><sonar name=\"l\" channel=\"0\" x=\"10cm\"/>"
                 "<sonar name=\"r\" channel=\"2\"/></sonars></vtolpilot>",
@@ -163,14 +163,14 @@ TEST(ConfigXml, ListReplacesDefaults) {
 
 TEST(ConfigXml, PrintedConfigLoadsBackIdentically) {
   // GIVEN a configuration with non-default values
-  Config original;
+  SimConfig original;
   ASSERT_TRUE(
       load_text("<vtolpilot><camera rate=\"12.5Hz\"><lens fov=\"160deg\"/></camera>"
                 "<adc address=\"0x21\"/><mavlink link_timeout=\"1500ms\"/></vtolpilot>",
                 original));
   // WHEN printed and loaded again
   const std::string printed = print_config(original);
-  Config reloaded;
+  SimConfig reloaded;
   ASSERT_TRUE(load_text(printed, reloaded)) << printed;
   // THEN the print is a fixed point: printing the reloaded one gives the same bytes
   EXPECT_EQ(print_config(reloaded), printed);
@@ -205,13 +205,13 @@ TEST(ConfigDocs, ReferenceInDocsMatchesTheLoader) {
 TEST(ConfigFiles, ShippedConfigsLoad) {
   // GIVEN every configuration in config/ WHEN loaded THEN none has an error
   for (const char* name : {"pandaboard.xml", "replay.xml", "synth.xml", "sim.xml"}) {
-    Expected<Config> c = load_config(test::source_dir() + "/config/" + name);
+    Expected<SimConfig> c = load_config(test::source_dir() + "/config/" + name);
     EXPECT_TRUE(c) << name << ": " << (c ? "" : c.error().message);
   }
 }
 
 TEST(ConfigFiles, PandaboardDescribesTheSourceCamera) {
-  Expected<Config> c = load_config(test::source_dir() + "/config/pandaboard.xml");
+  Expected<SimConfig> c = load_config(test::source_dir() + "/config/pandaboard.xml");
   ASSERT_TRUE(c);
   EXPECT_EQ(c->camera.type, "v4l2");
   EXPECT_EQ(c->camera.width_px, 640);

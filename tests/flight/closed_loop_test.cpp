@@ -9,7 +9,7 @@
 #include <deque>
 
 #include "flight_world.hpp"
-#include "vtolpilot/loop/pad_target.hpp"
+#include "vtolpilot/vision/pad_geometry.hpp"
 
 namespace vtol {
 namespace {

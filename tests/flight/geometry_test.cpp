@@ -6,8 +6,8 @@
 #include <cmath>
 
 #include "vtolpilot/flight/pad_filter.hpp"
-#include "vtolpilot/loop/pad_target.hpp"
 #include "vtolpilot/vision/camera_model.hpp"
+#include "vtolpilot/vision/pad_geometry.hpp"
 
 namespace vtol {
 namespace {

@@ -2,14 +2,15 @@
 // the attitude to see "down" and the sonar height for the radius bounds, derotates the flow
 // with the body rates, and refuses frames that are not the configured camera's.
 #include "vtolpilot/loop/perception.hpp"
+#include "vtolpilot/loop/decision_log.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
-#include "vtolpilot/app/config.hpp"
 #include "vtolpilot/sim/scene.hpp"
+#include "vtolpilot/sim/sim_config.hpp"
 
 namespace vtol {
 namespace {

@@ -4,12 +4,12 @@
 #include <cmath>
 
 #include "support/test_support.hpp"
-#include "vtolpilot/app/config.hpp"
+#include "vtolpilot/sim/sim_config.hpp"
 
 namespace vtol {
 namespace {
 
-Expected<Config> load_text(const std::string& xml) {
+Expected<SimConfig> load_text(const std::string& xml) {
   test::TempDir tmp;
   test::write_file(tmp.file("c.xml"), xml);
   return load_config(tmp.file("c.xml"));
@@ -17,7 +17,7 @@ Expected<Config> load_text(const std::string& xml) {
 
 TEST(SenseConfig, FilterFusionAndHeightFilterBlocksLoadInSi) {
   // GIVEN every new block with non-default values in mixed units
-  const Expected<Config> c = load_text(
+  const Expected<SimConfig> c = load_text(
       "<vtolpilot>\n"
       "  <sonars>\n"
       "    <filter stuck_time=\"1500ms\" stuck_variation=\"2cm\" stuck_timeout=\"0s\"\n"
@@ -54,14 +54,14 @@ TEST(SenseConfig, FilterFusionAndHeightFilterBlocksLoadInSi) {
   EXPECT_EQ(h.sonar_timeout_us, 1'000'000);
   EXPECT_DOUBLE_EQ(h.max_height_sigma_m, 0.15);
   // ... and the printed configuration loads back to the same
-  const Expected<Config> again = load_text(print_config(*c));
+  const Expected<SimConfig> again = load_text(print_config(*c));
   ASSERT_TRUE(again);
   EXPECT_EQ(print_config(*again), print_config(*c));
 }
 
 TEST(SenseConfig, AStuckTimeoutShorterThanStuckTimeIsAnError) {
   // GIVEN stuck_timeout 500 ms below stuck_time 1 s WHEN loaded THEN the rule names the line
-  const Expected<Config> c =
+  const Expected<SimConfig> c =
       load_text("<vtolpilot>\n<sonars>\n<filter stuck_timeout=\"500ms\"/></sonars></vtolpilot>");
   ASSERT_FALSE(c);
   EXPECT_NE(c.error().message.find(":3: <filter>: stuck_timeout must be 0 or at least stuck_time"),

@@ -10,15 +10,15 @@
 namespace vtol {
 namespace {
 
-Config sim_config(const std::string& scenario) {
-  Expected<Config> c = load_config(test::source_dir() + "/config/sim.xml");
+SimConfig sim_config(const std::string& scenario) {
+  Expected<SimConfig> c = load_config(test::source_dir() + "/config/sim.xml");
   EXPECT_TRUE(c) << (c ? "" : c.error().message);
-  Config config = c ? *c : Config{};
+  SimConfig config = c ? *c : SimConfig{};
   find_scenario(scenario)->apply(config.sim);
   return config;
 }
 
-RunResult run(const Config& config, const std::string& scenario, std::uint64_t seed) {
+RunResult run(const SimConfig& config, const std::string& scenario, std::uint64_t seed) {
   RunOutputs outputs;
   outputs.keep_trajectory = false;
   return run_simulation(config, scenario, 0, seed, outputs);
@@ -39,7 +39,7 @@ TEST(Scenario, EveryScenarioIsNamedInTheUsage) {
 
 TEST(Scenario, LandingFromUpTo2mOffLandsOnThePad) {
   // GIVEN the vehicle hovering at 5 m up to 2 m off the pad (the FC's position 2 m off too)
-  const Config config = sim_config("landing");
+  const SimConfig config = sim_config("landing");
   for (std::uint64_t seed : {11, 12}) {
     // WHEN the ground station asks us to land
     const RunResult r = run(config, "landing", seed);
@@ -49,18 +49,18 @@ TEST(Scenario, LandingFromUpTo2mOffLandsOnThePad) {
 }
 
 TEST(Scenario, LandingInGustsLandsOnThePad) {
-  const Config config = sim_config("landing-gusts");
+  const SimConfig config = sim_config("landing-gusts");
   for (std::uint64_t seed : {21, 22}) expect_landed_on_the_pad(run(config, "landing-gusts", seed));
 }
 
 TEST(Scenario, RedDistractorsDoNotPullTheLandingOffThePad) {
-  const Config config = sim_config("distractors");
+  const SimConfig config = sim_config("distractors");
   expect_landed_on_the_pad(run(config, "distractors", 31));
 }
 
 TEST(Scenario, TakeOffInASideWindReachesH1OverThePadAndHandsBack) {
   // GIVEN the vehicle on the pad, disarmed, in a 3 m/s side wind
-  const Config config = sim_config("takeoff-wind");
+  const SimConfig config = sim_config("takeoff-wind");
   // WHEN the ground station asks for a take-off
   const RunResult r = run(config, "takeoff-wind", 41);
   // THEN it arms, climbs to 5 m within 0.5 m of the pad and hands control back
@@ -99,7 +99,7 @@ TEST(Scenario, SerialLinkLossMidDescentEndsSafely) {
 
 TEST(Scenario, NoPadAnywhereAbortsSafelyAfterItsRetries) {
   // GIVEN no pad, and (to keep the test short) a 4-leg search and one retry
-  Config config = sim_config("no-pad");
+  SimConfig config = sim_config("no-pad");
   config.flight.landing.search.legs = 4;
   config.flight.failsafe.max_retries = 1;
   // WHEN asked to land

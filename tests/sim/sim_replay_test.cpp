@@ -11,7 +11,7 @@ namespace {
 TEST(SimReplay, ARecordedSimulatedLandingReplaysThroughItsStates) {
   // GIVEN a simulated landing recorded to a flight directory
   test::TempDir dir;
-  Expected<Config> config = load_config(test::source_dir() + "/config/sim.xml");
+  Expected<SimConfig> config = load_config(test::source_dir() + "/config/sim.xml");
   ASSERT_TRUE(config);
   find_scenario("landing")->apply(config->sim);
   config->record.frames = "jpg";  // not bit-exact, but the states are what is looked at here

@@ -6,15 +6,16 @@
 
 #include "support/test_support.hpp"
 #include "vtolpilot/link/autopilot_modes.hpp"
+#include "vtolpilot/sim/sim_config.hpp"
 #include "vtolpilot/sim/world.hpp"
 
 namespace vtol {
 namespace {
 
-Config quiet_config() {
-  Expected<Config> c = load_config(test::source_dir() + "/config/sim.xml");
+SimConfig quiet_config() {
+  Expected<SimConfig> c = load_config(test::source_dir() + "/config/sim.xml");
   EXPECT_TRUE(c);
-  Config config = c ? *c : Config{};
+  SimConfig config = c ? *c : SimConfig{};
   config.sim.sonar.noise_sigma_m = 0.0;
   config.sim.sonar.spike_probability = 0.0;
   config.sim.max_start_offset_m = 0.0;
@@ -29,7 +30,7 @@ std::vector<mavlink::Frame> parse(const std::vector<std::uint8_t>& bytes) {
 }
 
 TEST(SimWorld, FramesComeAtTheCameraRateStampedAtExposureAfterTheLatency) {
-  const Config config = quiet_config();
+  const SimConfig config = quiet_config();
   SimWorld world(config, config.sim, 1);
   const TimeUs period_us = s_to_us(1.0 / config.camera.rate_hz);
   std::optional<Frame> a = world.next_frame();
@@ -44,7 +45,7 @@ TEST(SimWorld, FramesComeAtTheCameraRateStampedAtExposureAfterTheLatency) {
 
 TEST(SimWorld, SonarCountsAreTheBeamRangesQuantisedByTheAdc) {
   // GIVEN a level hover at 5 m (legs 0.25 m below the body origin), no noise
-  const Config config = quiet_config();
+  const SimConfig config = quiet_config();
   SimWorld world(config, config.sim, 2);
   const AdcSample s = world.adc_sample(world.now_us() + 200'000);
   const double height_m = -world.vehicle().p_ned_m.z();
@@ -56,7 +57,7 @@ TEST(SimWorld, SonarCountsAreTheBeamRangesQuantisedByTheAdc) {
 }
 
 TEST(SimWorld, TheGroundStationsRequestArrivesOverTheSerialLink) {
-  const Config config = quiet_config();
+  const SimConfig config = quiet_config();
   SimWorld world(config, config.sim, 3);
   std::vector<std::uint8_t> bytes;
   world.read_serial(world.now_us() + config.sim.request_delay_us + 100'000, bytes);
@@ -73,7 +74,7 @@ TEST(SimWorld, TheGroundStationsRequestArrivesOverTheSerialLink) {
 
 TEST(SimWorld, LinkLossSilencesTheSerialLinkForItsDuration) {
   // GIVEN a link loss triggered at 6 m (at once: the hover is at 5 m) for 2 s after the request
-  Config config = quiet_config();
+  SimConfig config = quiet_config();
   config.sim.faults.link_loss_height_m = 6.0;
   config.sim.faults.link_loss_duration_s = 2.0;
   SimWorld world(config, config.sim, 4);
@@ -88,7 +89,7 @@ TEST(SimWorld, LinkLossSilencesTheSerialLinkForItsDuration) {
 }
 
 TEST(SimWorld, CameraStallDeliversNothingForItsDuration) {
-  Config config = quiet_config();
+  SimConfig config = quiet_config();
   config.sim.faults.camera_stall_height_m = 6.0;
   config.sim.faults.camera_stall_duration_s = 1.0;
   config.sim.request_delay_us = 0;
@@ -103,7 +104,7 @@ TEST(SimWorld, CameraStallDeliversNothingForItsDuration) {
 }
 
 TEST(SimWorld, DeadSonarsReadZeroVolts) {
-  Config config = quiet_config();
+  SimConfig config = quiet_config();
   config.sim.faults.sonar_failure_height_m = 6.0;
   config.sim.faults.sonar_failed_legs = 2;
   config.sim.request_delay_us = 0;

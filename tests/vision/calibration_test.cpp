@@ -7,7 +7,7 @@
 
 #include "support/test_support.hpp"
 #include "support/vision_test_support.hpp"
-#include "vtolpilot/app/config.hpp"
+#include "vtolpilot/sim/sim_config.hpp"
 
 namespace vtol {
 namespace {
@@ -177,7 +177,7 @@ TEST(Calibration, LensXmlLoadsBackThroughTheConfigLoader) {
   test::TempDir dir;
   test::write_file(dir.file("c.xml"), "<vtolpilot>\n" + block + "</vtolpilot>\n");
   // WHEN loaded as a configuration
-  Expected<Config> config = load_config(dir.file("c.xml"));
+  Expected<SimConfig> config = load_config(dir.file("c.xml"));
   // THEN every value comes back in the loader's units
   ASSERT_TRUE(config) << config.error().message << "\n" << block;
   EXPECT_EQ(config->lens.model, "kannala-brandt");

@@ -9,8 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "vtolpilot/app/config.hpp"
 #include "vtolpilot/core/expected.hpp"
+#include "vtolpilot/core/time.hpp"
+#include "vtolpilot/hal/devices.hpp"
+#include "vtolpilot/sim/sim_config.hpp"
 
 namespace vtol {
 
@@ -19,6 +21,11 @@ constexpr int kExitFailed = 1;
 constexpr int kExitUsage = 2;
 
 int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+
+// "vtolpilot COMMAND: MESSAGE (see 'vtolpilot COMMAND --help')" on err; returns kExitUsage.
+int usage_error(std::ostream& err, const std::string& command, const std::string& message);
+// Sleeps until the monotonic clock reads t_us.
+void sleep_until_monotonic(TimeUs t_us);
 
 // Parsed "--name value" options and "--flag" switches of one subcommand.
 class CommandArgs {
@@ -36,20 +43,13 @@ class CommandArgs {
   std::map<std::string, std::string> values_;
 };
 
-// Devices built from a configuration, owned together.
-struct OwnedDevices {
-  std::unique_ptr<Camera> camera;
-  std::unique_ptr<Adc> adc;
-  std::unique_ptr<SerialLink> serial;
-  std::unique_ptr<StatusLight> light;
-};
-class SimWorld;
-// The configured backends; devices of type "sim" need the simulated world they live in.
-Expected<OwnedDevices> make_devices(const Config& config, const Clock& clock,
-                                    SimWorld* world = nullptr);
+class CommandArgs;
+// Loads --config or prints every error it has (nothing is touched on failure).
+Expected<SimConfig> load_or_report(const CommandArgs& args, const std::string& command,
+                                   std::ostream& err);
 
 // The configuration for replaying a flight directory: its devices become the flight's fakes
 // (frames, ADC CSV, tlog), its clock replayed time; every algorithm parameter stays.
-Expected<Config> replay_config(const Config& base, const std::string& flight_dir);
+Expected<SimConfig> replay_config(const SimConfig& base, const std::string& flight_dir);
 
 }  // namespace vtol

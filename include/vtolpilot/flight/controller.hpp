@@ -35,10 +35,9 @@
 #include "vtolpilot/config/schema.hpp"
 #include "vtolpilot/core/physics.hpp"
 #include "vtolpilot/core/time.hpp"
-#include "vtolpilot/loop/history.hpp"
+#include "vtolpilot/state/history.hpp"
 
 namespace vtol {
-
 
 struct ControllerOptions {
   double gain_forward = 0.8;   // k_fwd: fraction of the pad offset corrected per tick, forward

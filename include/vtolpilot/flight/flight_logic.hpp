@@ -24,8 +24,9 @@
 #include "vtolpilot/flight/options.hpp"
 #include "vtolpilot/flight/pad_filter.hpp"
 #include "vtolpilot/flight/search.hpp"
-#include "vtolpilot/loop/history.hpp"
 #include "vtolpilot/sense/height_filter.hpp"
+#include "vtolpilot/state/fc_state.hpp"
+#include "vtolpilot/state/history.hpp"
 
 namespace vtol {
 
@@ -51,26 +52,11 @@ enum class FlightRequest { kNone, kLand, kTakeoff, kAbort };
 const char* to_string(FlightRequest request);
 
 // MAV_LANDED_STATE (EXTENDED_SYS_STATE), when the flight controller reports it.
-enum class LandedState { kUnknown = 0, kOnGround = 1, kInAir = 2, kTakingOff = 3, kLanding = 4 };
-
 // Abstract commands; the loop maps them: kArm/kDisarm → COMMAND_LONG 400 (param1 1/0);
 // kRequestControl → 176 to the mode that takes our setpoints (PX4 OFFBOARD, ArduPilot GUIDED);
 // kHandBack → 176 back to the mode the pilot had before.
 enum class FlightCommand { kRequestControl, kArm, kDisarm, kHandBack };
 const char* to_string(FlightCommand command);
-
-struct FcState {
-  bool link_alive = false;
-  bool armed = false;
-  LandedState landed = LandedState::kUnknown;
-  // The flight controller is in the mode that takes our setpoints (OFFBOARD/GUIDED). Once seen,
-  // leaving it means the pilot took over (or, after a hand-back, that it took).
-  bool guided = false;
-  // Any other sign that the pilot took over (an RC override, a mode change the loop saw).
-  bool pilot_override = false;
-  // The flight controller refused our last command (COMMAND_ACK not accepted).
-  bool command_denied = false;
-};
 
 // Where to land (or the pad to take off from) in local NED, and the heights above the ground.
 // p_ned_m.z is the ground's z at the landing coordinates (the height reference while the sonar

@@ -42,8 +42,8 @@
 
 #include "vtolpilot/config/schema.hpp"
 #include "vtolpilot/core/time.hpp"
-#include "vtolpilot/loop/history.hpp"
-#include "vtolpilot/loop/pad_target.hpp"
+#include "vtolpilot/state/history.hpp"
+#include "vtolpilot/state/pad_target.hpp"
 #include "vtolpilot/vision/foe.hpp"
 
 namespace vtol {

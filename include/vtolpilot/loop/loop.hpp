@@ -10,14 +10,13 @@
 #include <string>
 #include <vector>
 
-#include "vtolpilot/app/config.hpp"
 #include "vtolpilot/flight/flight_logic.hpp"
 #include "vtolpilot/hal/adc.hpp"
 #include "vtolpilot/hal/camera.hpp"
 #include "vtolpilot/hal/serial_link.hpp"
 #include "vtolpilot/hal/status_light.hpp"
-#include "vtolpilot/link/mavlink.hpp"
-#include "vtolpilot/loop/fc_link.hpp"
+#include "vtolpilot/link/fc_link.hpp"
+#include "vtolpilot/loop/config.hpp"
 #include "vtolpilot/loop/perception.hpp"
 #include "vtolpilot/loop/service.hpp"
 #include "vtolpilot/loop/supervisor.hpp"
@@ -63,7 +62,7 @@ struct LoopSummary {
   SupervisorState final_state = SupervisorState::kInitialising;
   FlightState final_flight_state = FlightState::kStandby;
   TimingReport timing;
-  mavlink::ParserStats parser;
+  LinkParserStats parser;
   FcLinkCounters link;
 };
 
@@ -89,15 +88,38 @@ class Loop {
   const std::optional<PadDetection>& last_pad() const { return last_pad_; }
 
  private:
+  // What one tick has found and decided so far, handed from step to step.
+  struct Tick {
+    TimeUs now_us = 0;
+    std::optional<Frame> frame;
+    bool adc_new = false;
+    std::optional<PerceptionOutput> seen;
+    std::optional<PadMeasurement> pad_fix;  // the pad seen, with the state it was seen in
+    std::optional<FlowMeasurement> flow_fix;
+    SupervisorInput health;
+    SupervisorOutput decision;
+    FlightOutput flight;
+    bool engaged = false;
+    std::vector<std::string> events;
+  };
+  // The steps of a tick, in order (README "The loop").
+  bool grab(Tick& k);          // 1. false at the end of a recording
+  void advance_time(Tick& k);  //    replayed time, or the idle pace without a camera
+  void read_adc(Tick& k);      // 2.
+  void receive(Tick& k);       // 3. the link, then the sonar chain and the FC's altitude
+  void sense(Tick& k);
+  void perceive(Tick& k);      // 4. the frame at its exposure's state
+  void supervise(Tick& k);     // 5. device health and the supervisor's state
+  void fly(Tick& k);           //    the flight logic on this tick's state, requests answered
+  void transmit(Tick& k);      // 6. what is due to the FC, the light
+  bool record(Tick& k);        // 7. the decision line; false when the recorder failed
+  void finish(const Tick& k);  // 8. the summary, the watchdog
+
   TimeUs now() const { return time_.clock.now_us(); }
   void send(TimeUs now_us, const std::vector<std::uint8_t>& frame);
   void log(const std::string& line) const;
-  FcState fc_state(TimeUs now_us);
-  // Every sonar reads below its minimum range and the FC says it is on the ground (or
-  // disarmed): the vehicle stands on its legs.
-  bool standing_on_the_ground(TimeUs now_us) const;
-  // Turns the commands addressed to us into at most one flight request (answering each).
-  void take_requests(FlightInput& in, std::vector<std::string>& events);
+  // The flight request this tick carries (the pending one), where it lands or takes off from.
+  void request_into(FlightInput& in) const;
   void send_commands(const FlightOutput& out);
 
   const Config& config_;
@@ -112,14 +134,10 @@ class Loop {
   FlightLogic flight_;
   FlightOutput last_flight_;
   std::optional<PadDetection> last_pad_;
-  std::optional<CompanionCommand> pending_request_;  // answered once the flight logic decided
-  std::uint64_t acks_seen_ = 0;
-  // The FC's mode when we asked for control: where a hand-back returns it to.
-  std::optional<std::uint32_t> hand_back_mode_;
+  std::optional<CompanionRequest> pending_request_;  // answered once the flight logic decided
   std::optional<TimeUs> last_frame_us_;
   std::optional<SonarHeightStep> last_sonar_step_;
   std::optional<TimeUs> last_fc_altitude_us_;
-  mavlink::Parser parser_;
   bool opened_ = false;
   bool camera_opened_ = false;  // devices that failed to open are not touched again
   bool adc_opened_ = false;
@@ -130,7 +148,6 @@ class Loop {
   std::optional<TimeUs> next_idle_tick_us_;
   std::optional<AdcSample> last_adc_;
   std::vector<std::uint8_t> rx_buffer_;
-  std::vector<mavlink::Frame> rx_frames_;
   bool link_was_alive_ = false;
   bool frame_size_was_ok_ = true;
   LoopSummary summary_;

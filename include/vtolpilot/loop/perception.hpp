@@ -10,11 +10,10 @@
 #include <opencv2/core/mat.hpp>
 
 #include "vtolpilot/core/expected.hpp"
-#include "vtolpilot/core/json.hpp"
-#include "vtolpilot/loop/history.hpp"
-#include "vtolpilot/loop/pad_target.hpp"
+#include "vtolpilot/state/history.hpp"
 #include "vtolpilot/vision/optical_flow.hpp"
 #include "vtolpilot/vision/pad_detector.hpp"
+#include "vtolpilot/vision/pad_geometry.hpp"
 
 namespace vtol {
 
@@ -52,12 +51,5 @@ class Perception {
   FlowTracker flow_;
   cv::Size frame_size_;  // the configured camera size
 };
-
-// The decision line's "pad" and "flow" objects.
-JsonObject pad_json(const PadDetection& pad);
-JsonObject flow_json(const FlowResult& flow);
-// The decision line's "target": the pad from the body origin (FRD, m), its distance, the
-// line-of-sight angles and, when the local position is known, its local NED position.
-JsonObject target_json(const PadTarget& target);
 
 }  // namespace vtol

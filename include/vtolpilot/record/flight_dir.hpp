@@ -18,7 +18,7 @@
 #include "vtolpilot/hal/adc.hpp"
 #include "vtolpilot/hal/camera.hpp"
 #include "vtolpilot/link/tlog.hpp"
-#include "vtolpilot/loop/options.hpp"
+#include "vtolpilot/record/record_options.hpp"
 
 namespace vtol {
 

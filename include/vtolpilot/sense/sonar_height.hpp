@@ -1,11 +1,10 @@
 // The sonar chain for one ADC sample: the per-sensor filter, the ground fusion at the attitude
-// and the height Kalman filter, with one JSON form of the result for `vtolpilot sonar --json`
-// and the loop's decision lines. Pure: the sample's time drives everything.
+// and the height Kalman filter (its JSON form is in loop/decision_log.hpp). Pure: the sample's
+// time drives everything.
 #pragma once
 
 #include <vector>
 
-#include "vtolpilot/core/json.hpp"
 #include "vtolpilot/sense/ground_fusion.hpp"
 #include "vtolpilot/sense/height_filter.hpp"
 #include "vtolpilot/sense/sonar.hpp"
@@ -40,10 +39,5 @@ class SonarHeight {
   HeightFilter height_;
   double roll_rad_ = 0.0, pitch_rad_ = 0.0;  // of the last sample
 };
-
-// {"legs": {name: {"channel","counts","range_m","status"}}, "ground": {...}, "height": {...}}
-// fields of one step (null where a value is not known); `sample` gives the raw counts.
-void add_sonar_height_fields(JsonObject& o, const SonarOptions& options, const AdcSample& sample,
-                             const SonarHeightStep& step);
 
 }  // namespace vtol

@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "vtolpilot/app/config.hpp"
 #include "vtolpilot/sim/report.hpp"
+#include "vtolpilot/sim/sim_config.hpp"
 #include "vtolpilot/sim/world.hpp"
 
 namespace vtol {
@@ -44,7 +44,7 @@ struct RunOutputs {
 };
 
 // One run of `config` (its <sim>, scenario already applied) with this seed.
-RunResult run_simulation(const Config& config, const std::string& scenario, int index,
+RunResult run_simulation(const SimConfig& config, const std::string& scenario, int index,
                          std::uint64_t seed, const RunOutputs& outputs,
                          const JudgeOptions& judge = {},
                          const std::function<void(const std::string&)>& log = {});

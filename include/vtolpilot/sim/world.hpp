@@ -25,12 +25,13 @@
 #include <Eigen/Core>
 #include <opencv2/core/mat.hpp>
 
-#include "vtolpilot/app/config.hpp"
 #include "vtolpilot/config/schema.hpp"
 #include "vtolpilot/core/time.hpp"
 #include "vtolpilot/hal/adc.hpp"
 #include "vtolpilot/hal/camera.hpp"
+#include "vtolpilot/hal/devices.hpp"
 #include "vtolpilot/hal/serial_link.hpp"
+#include "vtolpilot/loop/config.hpp"
 #include "vtolpilot/sim/fc_sim.hpp"
 #include "vtolpilot/sim/scene.hpp"
 #include "vtolpilot/sim/sim_options.hpp"
@@ -109,9 +110,10 @@ class SimWorld {
   std::array<cv::Mat, 2> buffers_;
 };
 
-// The HAL devices of type "sim" over one world.
+// The HAL devices of type "sim" over one world, registered for make_devices().
 std::unique_ptr<Camera> make_sim_camera(SimWorld& world);
 std::unique_ptr<Adc> make_sim_adc(SimWorld& world);
 std::unique_ptr<SerialLink> make_sim_serial(SimWorld& world);
+BackendRegistry sim_backends(SimWorld& world);
 
 }  // namespace vtol

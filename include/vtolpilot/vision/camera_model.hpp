@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 
+#include "vtolpilot/core/rotation.hpp"
 #include "vtolpilot/vision/camera_options.hpp"
 
 namespace vtol {
@@ -69,8 +70,10 @@ class CameraModel {
   // Pixels per normalised unit (or radian) near the optical axis: the mean focal length.
   double scale_px() const { return 0.5 * (fx_px_ + fy_px_); }
 
-  // Rotation taking body-frame vectors into NED (Z-Y-X: yaw, then pitch, then roll).
-  static Eigen::Matrix3d rotation_ned_body(double roll_rad, double pitch_rad, double yaw_rad);
+  // Rotation taking body-frame vectors into NED (core/rotation.hpp, here for the lens users).
+  static Eigen::Matrix3d rotation_ned_body(double roll_rad, double pitch_rad, double yaw_rad) {
+    return vtol::rotation_ned_body(roll_rad, pitch_rad, yaw_rad);
+  }
   // Rotation taking camera-frame vectors into the body frame: the default downward mount
   // (camera x = body y, camera y = -body x, camera z = body z) followed by the mount's extra
   // roll, pitch and yaw about the body axes.

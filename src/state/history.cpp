@@ -1,19 +1,19 @@
-#include "vtolpilot/loop/history.hpp"
+#include "vtolpilot/state/history.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include <Eigen/Geometry>
 
-#include "vtolpilot/vision/camera_model.hpp"
+#include "vtolpilot/core/rotation.hpp"
 
 namespace vtol {
 
 AttitudeSample interpolate(const AttitudeSample& a, const AttitudeSample& b, double f) {
   // On the rotation itself, not on the Euler angles: yaw wraps at ±π and Euler angles do not
   // interpolate along the shortest rotation.
-  const Eigen::Quaterniond qa(CameraModel::rotation_ned_body(a.roll_rad, a.pitch_rad, a.yaw_rad));
-  const Eigen::Quaterniond qb(CameraModel::rotation_ned_body(b.roll_rad, b.pitch_rad, b.yaw_rad));
+  const Eigen::Quaterniond qa(rotation_ned_body(a.roll_rad, a.pitch_rad, a.yaw_rad));
+  const Eigen::Quaterniond qb(rotation_ned_body(b.roll_rad, b.pitch_rad, b.yaw_rad));
   const Eigen::Matrix3d R = qa.slerp(f, qb).toRotationMatrix();
   AttitudeSample out;
   // Z-Y-X Euler angles of R_ned_body.

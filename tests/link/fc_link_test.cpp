@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "vtolpilot/loop/fc_link.hpp"
+#include "vtolpilot/link/fc_link.hpp"
 
 namespace vtol {
 namespace {

@@ -1,6 +1,6 @@
 // Clock offset to the flight controller from TIMESYNC: exact on a symmetric link, robust to slow
 // round trips, ignores answers to requests that are not ours, restarts when the FC reboots.
-#include "vtolpilot/loop/timesync.hpp"
+#include "vtolpilot/link/timesync.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,15 +1,16 @@
-// The whole configuration: one XML file describes the devices and every algorithm parameter.
+// The daemon's configuration: every device and algorithm parameter the loop runs with, one
+// describe() over the modules' own options. The file that holds it may also carry the
+// simulator's <sim> element (sim/sim_config.hpp reads and writes whole files).
 #pragma once
-
-#include <string>
 
 #include "vtolpilot/flight/options.hpp"
 #include "vtolpilot/hal/backends.hpp"
+#include "vtolpilot/link/link_options.hpp"
 #include "vtolpilot/loop/options.hpp"
 #include "vtolpilot/loop/supervisor.hpp"
+#include "vtolpilot/record/record_options.hpp"
 #include "vtolpilot/sense/height_filter.hpp"
 #include "vtolpilot/sense/sonar.hpp"
-#include "vtolpilot/sim/sim_options.hpp"
 #include "vtolpilot/vision/camera_options.hpp"
 #include "vtolpilot/vision/optical_flow.hpp"
 #include "vtolpilot/vision/pad_detector.hpp"
@@ -34,12 +35,8 @@ struct Config {
   DetectorOptions detector;
   FlowOptions flow;
   FlightOptions flight;
-  SimOptions sim;  // used by `vtolpilot sim` only
 };
+// The elements under the root, in file order, and the rules across them.
 void describe(config::Schema& s, Config& c);
-
-Expected<Config> load_config(const std::string& path);
-std::string print_config(const Config& config);
-std::string config_reference_markdown();
 
 }  // namespace vtol

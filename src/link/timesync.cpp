@@ -1,4 +1,4 @@
-#include "vtolpilot/loop/timesync.hpp"
+#include "vtolpilot/link/timesync.hpp"
 
 #include <algorithm>
 #include <cstdlib>

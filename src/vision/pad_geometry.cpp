@@ -1,4 +1,4 @@
-#include "vtolpilot/loop/pad_target.hpp"
+#include "vtolpilot/vision/pad_geometry.hpp"
 
 #include <cmath>
 

@@ -15,6 +15,7 @@
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,13 +24,16 @@
 
 #include "vtolpilot/core/time.hpp"
 #include "vtolpilot/link/autopilot_modes.hpp"
+#include "vtolpilot/link/link_options.hpp"
 #include "vtolpilot/link/mavlink.hpp"
-#include "vtolpilot/loop/history.hpp"
-#include "vtolpilot/loop/options.hpp"
-#include "vtolpilot/loop/pad_target.hpp"
-#include "vtolpilot/loop/timesync.hpp"
+#include "vtolpilot/link/timesync.hpp"
+#include "vtolpilot/state/fc_state.hpp"
+#include "vtolpilot/state/history.hpp"
+#include "vtolpilot/state/pad_target.hpp"
 
 namespace vtol {
+
+using LinkParserStats = mavlink::ParserStats;
 
 struct FcLinkCounters {
   std::uint64_t frames_from_fc = 0;
@@ -54,6 +58,16 @@ struct CompanionCommand {
   std::uint8_t from_component = 0;
 };
 
+// A landing or take-off asked of us (NAV_LAND 21 / NAV_TAKEOFF 22), with what it carried.
+enum class RequestKind { kLand, kTakeoff };
+struct CompanionRequest {
+  RequestKind kind = RequestKind::kLand;
+  std::optional<Eigen::Vector2d> lat_lon_deg;  // NAV_LAND param5/param6, when given (not 0, 0)
+  std::optional<double> altitude_m;            // param7, when finite
+  CompanionCommand command;                    // who asked, to answer
+};
+enum class RequestAnswer { kAccepted, kDenied, kCancelled };
+
 // The flight controller's altitude, for the height filter (up positive, metres, on our clock).
 struct FcAltitude {
   TimeUs t_us = 0;
@@ -64,8 +78,13 @@ class FcLink {
  public:
   explicit FcLink(const MavlinkOptions& options);
 
+  // Bytes read from the link at now_us: parsed, each whole frame handed to `record` (its raw
+  // bytes, when given) and then taken in by on_frame.
+  void receive(const std::vector<std::uint8_t>& bytes, TimeUs now_us,
+               const std::function<void(const std::vector<std::uint8_t>&)>& record = {});
   // One frame received at now_us. Only the configured flight controller is listened to.
   void on_frame(const mavlink::Frame& frame, TimeUs now_us);
+  const mavlink::ParserStats& parser_stats() const { return parser_.stats(); }
 
   // True while the FC's heartbeat is younger than the link timeout.
   bool alive(TimeUs now_us) const;
@@ -90,6 +109,24 @@ class FcLink {
   // The commands addressed to us since the last call.
   std::vector<CompanionCommand> take_companion_commands();
   void queue_command_ack(const CompanionCommand& to, std::uint8_t result);
+
+  // ---- Typed: what the flight logic reads and asks, with no MAVLink in the caller ----
+  // What the FC says of itself now; command_denied when it refused the arm, disarm or mode
+  // command we sent (its COMMAND_ACK since the last call).
+  FcState fc_state(TimeUs now_us);
+  // Its land detector says on the ground, or it is disarmed.
+  bool on_ground_or_disarmed(TimeUs now_us) const;
+  // The landings and take-offs asked of us since the last call, oldest first. The newest
+  // replaces `pending` (a request not yet answered), which is answered cancelled; any other
+  // command addressed to us is answered unsupported. Answers go out in the commands' order.
+  std::vector<CompanionRequest> take_requests(std::optional<CompanionRequest>& pending);
+  void answer(const CompanionRequest& request, RequestAnswer answer);
+  // Asks for the mode that takes our setpoints (PX4 OFFBOARD, ArduPilot GUIDED), remembering
+  // the pilot's mode; arms or disarms; hands back to the remembered mode, or to the FC's
+  // position hold when there was none.
+  void request_control();
+  void arm(bool on);
+  void hand_back();
   const TimesyncEstimator& timesync() const { return timesync_; }
   const FcLinkCounters& counters() const { return counters_; }
 
@@ -105,7 +142,9 @@ class FcLink {
 
   // Encoded frames due now: our HEARTBEAT (reporting mav_state) at its rate, a TIMESYNC request
   // when due, answers and everything queued.
-  std::vector<std::vector<std::uint8_t>> poll(TimeUs now_us, std::uint8_t mav_state);
+  // While `engaged` the HEARTBEAT says MAV_STATE_ACTIVE whatever mav_state is.
+  std::vector<std::vector<std::uint8_t>> poll(TimeUs now_us, std::uint8_t mav_state,
+                                              bool engaged = false);
 
  private:
   // A flight-controller time_boot_ms on our clock.
@@ -144,6 +183,11 @@ class FcLink {
   std::deque<Outgoing> outbox_;
   std::uint16_t statustext_id_ = 0;  // of the last chunked STATUSTEXT
   FcLinkCounters counters_;
+  mavlink::Parser parser_;
+  std::vector<mavlink::Frame> rx_frames_;
+  std::uint64_t acks_seen_ = 0;
+  // The FC's mode when we asked for control: where a hand-back returns it to.
+  std::optional<std::uint32_t> hand_back_mode_;
 };
 
 }  // namespace vtol

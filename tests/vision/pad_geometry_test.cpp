@@ -1,6 +1,6 @@
 // The pad's position from its pixel: back through the renderer's geometry for a tilted, turned
 // vehicle, and the angle convention ArduPilot rebuilds the line of sight with.
-#include "vtolpilot/loop/pad_target.hpp"
+#include "vtolpilot/vision/pad_geometry.hpp"
 
 #include <gtest/gtest.h>
 

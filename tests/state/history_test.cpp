@@ -1,6 +1,6 @@
 // The flight controller's state at a frame's exposure time: interpolation between samples,
 // holding the newest for a moment, nothing outside, yaw across ±π, out-of-order samples.
-#include "vtolpilot/loop/history.hpp"
+#include "vtolpilot/state/history.hpp"
 
 #include <gtest/gtest.h>
 

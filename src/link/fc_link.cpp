@@ -1,4 +1,4 @@
-#include "vtolpilot/loop/fc_link.hpp"
+#include "vtolpilot/link/fc_link.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -36,6 +36,16 @@ TimeUs FcLink::fc_time_us(TimeUs t_us, TimeUs now_us) const {
 
 std::uint32_t FcLink::fc_time_boot_ms(TimeUs now_us) const {
   return static_cast<std::uint32_t>(std::max<TimeUs>(0, fc_time_us(now_us, now_us)) / 1000);
+}
+
+void FcLink::receive(const std::vector<std::uint8_t>& bytes, TimeUs now_us,
+                     const std::function<void(const std::vector<std::uint8_t>&)>& record) {
+  rx_frames_.clear();
+  if (!bytes.empty()) parser_.push(bytes.data(), bytes.size(), rx_frames_);
+  for (const mavlink::Frame& f : rx_frames_) {
+    if (record) record(f.raw);
+    on_frame(f, now_us);
+  }
 }
 
 void FcLink::on_frame(const mavlink::Frame& frame, TimeUs now_us) {
@@ -146,6 +156,90 @@ void FcLink::queue_command_ack(const CompanionCommand& to, std::uint8_t result) 
   queue(ack);
 }
 
+FcState FcLink::fc_state(TimeUs now_us) {
+  FcState fc;
+  fc.link_alive = alive(now_us);
+  if (fc.link_alive && fc_heartbeat_) {
+    fc.armed = mavlink::armed(*fc_heartbeat_);
+    fc.guided = mavlink::flight_mode_of(autopilot(), fc_heartbeat_->custom_mode) ==
+                mavlink::FlightMode::kGuided;
+  }
+  if (const std::optional<std::uint8_t> landed = landed_state(now_us);
+      landed && *landed <= static_cast<std::uint8_t>(LandedState::kLanding)) {
+    fc.landed = static_cast<LandedState>(*landed);
+  }
+  if (counters_.command_acks != acks_seen_) {
+    acks_seen_ = counters_.command_acks;
+    const bool ours = command_ack_->command == mavlink::kMavCmdDoSetMode ||
+                      command_ack_->command == mavlink::kMavCmdComponentArmDisarm;
+    fc.command_denied = ours && command_ack_->result != mavlink::kMavResultAccepted &&
+                        command_ack_->result != mavlink::kMavResultInProgress;
+  }
+  return fc;
+}
+
+bool FcLink::on_ground_or_disarmed(TimeUs now_us) const {
+  const std::optional<std::uint8_t> landed = landed_state(now_us);
+  return (landed && *landed == mavlink::kMavLandedStateOnGround) ||
+         (fc_heartbeat_ && !mavlink::armed(*fc_heartbeat_));
+}
+
+std::vector<CompanionRequest> FcLink::take_requests(std::optional<CompanionRequest>& pending) {
+  std::vector<CompanionRequest> taken;
+  for (const CompanionCommand& c : take_companion_commands()) {
+    const std::uint16_t id = c.command.command;
+    if (id != mavlink::kMavCmdNavLand && id != mavlink::kMavCmdNavTakeoff) {
+      queue_command_ack(c, mavlink::kMavResultUnsupported);
+      continue;
+    }
+    if (pending) answer(*pending, RequestAnswer::kCancelled);
+    CompanionRequest r;
+    r.kind = id == mavlink::kMavCmdNavLand ? RequestKind::kLand : RequestKind::kTakeoff;
+    r.command = c;
+    const mavlink::CommandLong& cmd = c.command;
+    if (r.kind == RequestKind::kLand && std::isfinite(cmd.param5) && std::isfinite(cmd.param6) &&
+        (cmd.param5 != 0.0f || cmd.param6 != 0.0f))
+      r.lat_lon_deg = Eigen::Vector2d(cmd.param5, cmd.param6);
+    if (std::isfinite(cmd.param7)) r.altitude_m = cmd.param7;
+    pending = r;
+    taken.push_back(r);
+  }
+  return taken;
+}
+
+void FcLink::answer(const CompanionRequest& request, RequestAnswer answer) {
+  switch (answer) {
+    case RequestAnswer::kAccepted:
+      return queue_command_ack(request.command, mavlink::kMavResultAccepted);
+    case RequestAnswer::kDenied:
+      return queue_command_ack(request.command, mavlink::kMavResultDenied);
+    case RequestAnswer::kCancelled:
+      return queue_command_ack(request.command, mavlink::kMavResultCancelled);
+  }
+}
+
+void FcLink::request_control() {
+  const mavlink::Autopilot ap = autopilot();
+  if (fc_heartbeat_ &&
+      mavlink::flight_mode_of(ap, fc_heartbeat_->custom_mode) != mavlink::FlightMode::kGuided)
+    hand_back_mode_ = fc_heartbeat_->custom_mode;
+  queue_command(
+      mavlink::kMavCmdDoSetMode,
+      mavlink::set_mode_params(ap, mavlink::custom_mode_of(ap, mavlink::FlightMode::kGuided)));
+}
+
+void FcLink::arm(bool on) {
+  queue_command(mavlink::kMavCmdComponentArmDisarm, {on ? 1.0f : 0.0f, 0, 0, 0, 0, 0, 0});
+}
+
+void FcLink::hand_back() {
+  const mavlink::Autopilot ap = autopilot();
+  queue_command(mavlink::kMavCmdDoSetMode,
+                mavlink::set_mode_params(
+                    ap, hand_back_mode_ ? *hand_back_mode_
+                                        : mavlink::custom_mode_of(ap, mavlink::FlightMode::kHold)));
+}
+
 bool FcLink::alive(TimeUs now_us) const {
   const auto age = heartbeat_age_us(now_us);
   return age && *age <= options_.link_timeout_us;
@@ -253,13 +347,14 @@ void FcLink::queue_command(std::uint16_t command, const std::array<float, 7>& pa
   queue(m);
 }
 
-std::vector<std::vector<std::uint8_t>> FcLink::poll(TimeUs now_us, std::uint8_t mav_state) {
+std::vector<std::vector<std::uint8_t>> FcLink::poll(TimeUs now_us, std::uint8_t mav_state,
+                                                    bool engaged) {
   std::vector<std::vector<std::uint8_t>> out;
   if (!next_heartbeat_us_ || now_us >= *next_heartbeat_us_) {
     mavlink::Heartbeat hb;
     hb.type = mavlink::kMavTypeOnboardController;
     hb.autopilot = mavlink::kMavAutopilotInvalid;
-    hb.system_status = mav_state;
+    hb.system_status = engaged ? mavlink::kMavStateActive : mav_state;
     out.push_back(encoder_.encode(mavlink::kMsgIdHeartbeat, mavlink::pack(hb)));
     const TimeUs period_us = s_to_us(1.0 / options_.heartbeat_rate_hz);
     // Keep the schedule on a grid; after a long gap restart it from now instead of bursting.

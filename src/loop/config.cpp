@@ -1,6 +1,4 @@
-#include "vtolpilot/app/config.hpp"
-
-#include "vtolpilot/config/xml.hpp"
+#include "vtolpilot/loop/config.hpp"
 
 namespace vtol {
 
@@ -35,33 +33,12 @@ void describe(config::Schema& s, Config& c) {
           [&c](config::Schema& f) { describe(f, c.flow); });
   s.child("flight", "Landing and take-off logic: pad filter, controller, failsafes",
           [&c](config::Schema& f) { describe(f, c.flight); });
-  s.child("sim", "The closed-loop simulator (vtolpilot sim): vehicle, FC, wind, faults",
-          [&c](config::Schema& m) { describe(m, c.sim); });
   // Rules across elements, reported at the root element's line.
   for (const SonarLegOptions& leg : c.sonars.legs) {
     s.require((c.adc.channel_mask >> leg.channel) & 1,
               "sonar '" + leg.name + "' is on ADC channel " + std::to_string(leg.channel) +
                   ", which <adc channel_mask> does not enable");
   }
-}
-
-Expected<Config> load_config(const std::string& path) {
-  Config config;
-  Status status = config::load_xml_file(path, kConfigRoot,
-                                        [&config](config::Schema& s) { describe(s, config); });
-  if (!status) return status.error();
-  return config;
-}
-
-std::string print_config(const Config& config) {
-  Config copy = config;  // the schema visits mutable members; printing must not touch the original
-  return config::print_xml(kConfigRoot, [&copy](config::Schema& s) { describe(s, copy); });
-}
-
-std::string config_reference_markdown() {
-  Config defaults;
-  return config::reference_markdown(kConfigRoot,
-                                    [&defaults](config::Schema& s) { describe(s, defaults); });
 }
 
 }  // namespace vtol

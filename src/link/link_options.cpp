@@ -1,0 +1,34 @@
+#include "vtolpilot/link/link_options.hpp"
+
+namespace vtol {
+
+using config::Dimension;
+
+void describe(config::Schema& s, MavlinkOptions& o) {
+  s.integer("system_id", o.system_id, 1, 255, "Our MAVLink system id (usually the vehicle's)");
+  s.integer("component_id", o.component_id, 1, 255, "Our component id (191 = onboard computer)");
+  s.integer("fc_system_id", o.fc_system_id, 1, 255,
+            "Flight controller system id; others are ignored");
+  s.integer("fc_component_id", o.fc_component_id, 1, 255, "Flight controller component id");
+  s.number("heartbeat_rate", o.heartbeat_rate_hz, Dimension::kFrequency, 0.2, 10,
+           "Our HEARTBEAT rate");
+  s.duration("link_timeout", o.link_timeout_us, 500'000, 60 * kUsPerSecond,
+             "No flight-controller heartbeat for this long means the link is lost");
+  s.duration("history_span", o.history_span_us, 100'000, 60 * kUsPerSecond,
+             "Attitude and local position are kept this long, read at each frame's exposure time");
+  s.duration("history_max_hold", o.history_max_hold_us, 0, kUsPerSecond,
+             "A frame this far past the newest sample still gets it (held, not extrapolated)");
+  s.duration("assumed_latency", o.assumed_latency_us, 0, kUsPerSecond,
+             "Age of a message on arrival while no TIMESYNC offset is known");
+  s.choice("landing_target", o.landing_target, {"none", "px4", "ardupilot"},
+           "LANDING_TARGET form: px4 (MAV_FRAME_LOCAL_NED x, y, z), ardupilot (MAV_FRAME_BODY_FRD "
+           "x, y, z with angle_x/angle_y and distance), or none");
+  s.flag("distance_sensor", o.distance_sensor, "Send DISTANCE_SENSOR with the fused height");
+  s.flag("setpoints", o.setpoints,
+         "Send SET_POSITION_TARGET_LOCAL_NED when the flight logic gives a desired position");
+  s.flag("commands", o.commands, "Send COMMAND_LONG arm/disarm and mode requests");
+  s.child("timesync", "Clock offset to the flight controller (TIMESYNC)",
+          [&o](config::Schema& t) { describe(t, o.timesync); });
+}
+
+}  // namespace vtol

@@ -1,0 +1,2 @@
+// Fixture: a downward include, which the check accepts.
+#include "vtolpilot/core/time.hpp"
