@@ -16,7 +16,9 @@ unset(CMAKE_REQUIRED_LINK_OPTIONS)
 
 if(VTOL_HAVE_LIBFUZZER)
   add_executable(mavlink_parser_fuzz ${CMAKE_SOURCE_DIR}/tests/link/parser_fuzz_main.cpp
-                                     ${CMAKE_SOURCE_DIR}/src/link/mavlink.cpp)
+                                     ${CMAKE_SOURCE_DIR}/src/link/mavlink_frame.cpp
+                                     ${CMAKE_SOURCE_DIR}/src/link/mavlink_parser.cpp
+                                     ${CMAKE_SOURCE_DIR}/src/link/mavlink_messages.cpp)
   target_include_directories(mavlink_parser_fuzz PRIVATE ${CMAKE_SOURCE_DIR}/include
                                                          ${CMAKE_SOURCE_DIR}/tests)
   target_compile_options(mavlink_parser_fuzz PRIVATE
