@@ -12,6 +12,7 @@
 #include <opencv2/core/utility.hpp>
 
 #include "vtolpilot/app/cli.hpp"
+#include "vtolpilot/sim/plots.hpp"
 #include "vtolpilot/sim/scenario.hpp"
 
 namespace vtol {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "vtolpilot/link/mavlink.hpp"
+#include "flight_tick.hpp"
 
 namespace vtol {
 
@@ -78,10 +78,7 @@ FlightStart default_start(const LandingOptions& options, const Eigen::Vector3d& 
   return s;
 }
 
-namespace {
-
-constexpr std::uint8_t kInfo = mavlink::kMavSeverityInfo;
-constexpr std::uint8_t kWarning = mavlink::kMavSeverityWarning;
+namespace flight_text {
 
 std::string metres(double value_m) {
   char buf[32];
@@ -93,20 +90,7 @@ std::string retry_text(int retries, int max_retries) {
   return std::to_string(retries) + "/" + std::to_string(max_retries);
 }
 
-}  // namespace
-
-struct FlightLogic::Tick {
-  Tick(const FlightInput& input, FlightOutput& output) : in(input), out(output) {}
-  const FlightInput& in;
-  FlightOutput& out;
-  double dt_s = 0.0;
-  PadEstimate pad;
-  bool h_valid = false;
-  std::optional<double> h;
-  std::optional<double> error_m;
-
-  Eigen::Vector2d p_xy() const { return in.local->p_ned_m.head<2>(); }
-};
+}  // namespace flight_text
 
 FlightLogic::FlightLogic(const FlightOptions& options)
     : options_(options), pad_filter_(options.pad_filter), controller_(options.controller) {}
@@ -117,7 +101,7 @@ void FlightLogic::command(Tick& k, FlightCommand c) {
 }
 
 void FlightLogic::enter(FlightState next, Tick& k, const std::string& reason,
-                        std::uint8_t severity) {
+                        FlightSeverity severity) {
   state_ = next;
   entered_us_ = k.in.t_us;
   since_us_.reset();
@@ -197,7 +181,7 @@ void FlightLogic::handle_request(Tick& k) {
   const FlightInput& in = k.in;
   if (in.request == FlightRequest::kNone) return;
   if (in.request == FlightRequest::kAbort) {
-    k.out.events.push_back({kInfo, "flight abort: not engaged"});
+    k.out.events.push_back({kFlightInfo, "flight abort: not engaged"});
     return;
   }
   const bool land = in.request == FlightRequest::kLand;
@@ -225,7 +209,7 @@ void FlightLogic::handle_request(Tick& k) {
     why = "need h1 > h2 > landed_height";
   }
   if (!why.empty()) {
-    k.out.events.push_back({kWarning, what + why});
+    k.out.events.push_back({kFlightWarning, what + why});
     return;
   }
   mission_ = land ? Mission::kLanding : Mission::kTakeoff;
@@ -244,261 +228,32 @@ void FlightLogic::handle_request(Tick& k) {
         land ? "landing engaged" : "take-off engaged");
 }
 
-bool FlightLogic::global_failsafes(Tick& k) {
-  const FlightInput& in = k.in;
-  if (!in.fc.link_alive) {
-    enter(FlightState::kStandby, k, "link lost", kWarning);
-    return true;
-  }
-  const bool returning = state_ == FlightState::kHandBack || state_ == FlightState::kAbort;
-  if (in.fc.pilot_override || (guided_seen_ && !in.fc.guided)) {
-    if (returning) {
-      enter(FlightState::kStandby, k, "control handed back");
-    } else {
-      enter(FlightState::kStandby, k, "pilot took over", kWarning);
-    }
-    return true;
-  }
-  if (returning) return false;
-  if (in.request == FlightRequest::kAbort) {
-    enter(FlightState::kAbort, k, "abort requested", kWarning);
-    return true;
-  }
-  if (in.request != FlightRequest::kNone) {
-    k.out.events.push_back(
-        {kInfo, std::string("flight busy: ") + to_string(in.request) + " ignored"});
-  }
-  if (!in.local) {
-    enter(FlightState::kAbort, k, "no local position", kWarning);
-    return true;
-  }
-  if (in.fc.command_denied && state_ != FlightState::kDisarm) {
-    enter(FlightState::kAbort, k, "command refused", kWarning);
-    return true;
-  }
-  if (control_requested_ && !guided_seen_ &&
-      in.t_us - control_request_us_ > options_.failsafe.control_timeout_us) {
-    enter(FlightState::kAbort, k, "no control given", kWarning);
-    return true;
-  }
-  if (camera_stalled(k)) {
-    bool needs_camera = false;
-    switch (state_) {
-      case FlightState::kSearch:
-      case FlightState::kAlign:
-      case FlightState::kDescend:
-      case FlightState::kLost:
-      case FlightState::kReturn:
-      case FlightState::kArm:
-      case FlightState::kHover:
-        needs_camera = true;
-        break;
-      case FlightState::kAscend:
-        needs_camera = k.h && *k.h >= options_.takeoff.track_height_m;
-        break;
-      default:
-        break;
-    }
-    if (needs_camera) {
-      enter(FlightState::kAbort, k, "camera stalled", kWarning);
-      return true;
-    }
-  }
-  return false;
-}
-
 void FlightLogic::transition(Tick& k) {
-  const FlightInput& in = k.in;
-  const LandingOptions& lo = options_.landing;
-  const FailsafeOptions& fo = options_.failsafe;
-  const TimeUs in_state_us = in.t_us - entered_us_;
-  const bool retry_due = !last_command_us_ || in.t_us - *last_command_us_ >= fo.command_retry_us;
+  k.in_state_us = k.in.t_us - entered_us_;
+  k.retry_due =
+      !last_command_us_ || k.in.t_us - *last_command_us_ >= options_.failsafe.command_retry_us;
   switch (state_) {
     case FlightState::kStandby:
       break;
-
-    case FlightState::kSearch: {
-      if (pad_found(k)) {
-        enter(FlightState::kAlign, k, "pad found");
-        break;
-      }
-      const Eigen::Vector2d carrot = search_->point(search_s_m_);
-      // The point waits for the vehicle rather than run away from it.
-      if ((carrot - k.p_xy()).norm() < options_.controller.max_correction_m()) {
-        search_s_m_ += lo.search.speed_m_s * k.dt_s;
-      }
-      if (search_s_m_ >= search_->length_m()) {
-        ++retries_;
-        if (retries_ > fo.max_retries) {
-          enter(FlightState::kAbort, k, "pad not found", kWarning);
-        } else {
-          enter(FlightState::kSearch, k,
-                "pad not found, retry " + retry_text(retries_, fo.max_retries), kWarning);
-        }
-      }
-      break;
-    }
-
+    case FlightState::kSearch:
     case FlightState::kAlign:
-      if (!k.pad.valid) {
-        resume_ = FlightState::kAlign;
-        enter(FlightState::kLost, k, "pad lost", kWarning);
-      } else if (k.error_m && *k.error_m <= lo.align_tolerance_m) {
-        if (!since_us_) since_us_ = in.t_us;
-        if (in.t_us - *since_us_ >= lo.align_dwell_us) enter(FlightState::kDescend, k, "centred");
-      } else {
-        since_us_.reset();
-      }
-      break;
-
-    case FlightState::kDescend: {
-      if (!k.pad.valid) {
-        resume_ = FlightState::kDescend;
-        enter(FlightState::kLost, k, "pad lost", kWarning);
-        break;
-      }
-      if (!paused_ && k.error_m && *k.error_m > lo.pause_error_m) {
-        paused_ = true;
-        k.out.events.push_back({kInfo, "flight descent paused: error " + metres(*k.error_m)});
-      } else if (paused_ && k.error_m && *k.error_m <= lo.align_tolerance_m) {
-        paused_ = false;
-        k.out.events.push_back({kInfo, "flight descent resumed"});
-      }
-      if (!paused_) {
-        height_target_m_ = std::max(start_.h2_m, height_target_m_ - lo.descent_rate_m_s * k.dt_s);
-      }
-      if (k.h_valid && k.h && *k.h <= start_.h2_m + lo.height_tolerance_m) {
-        enter(FlightState::kTouchdown, k, "below h2");
-      } else if (!k.h_valid && height_target_m_ <= start_.h2_m) {
-        if (!since_us_) since_us_ = in.t_us;
-        if (in.t_us - *since_us_ >= fo.height_timeout_us) {
-          enter(FlightState::kAbort, k, "no valid height at h2", kWarning);
-        }
-      } else {
-        since_us_.reset();
-      }
-      break;
-    }
-
-    case FlightState::kTouchdown: {
-      if (!k.h_valid && !blind_touchdown(k)) {
-        enter(FlightState::kDescend, k, "height lost below h2, back to h2", kWarning);
-        break;
-      }
-      if (!paused_ && k.pad.valid && k.error_m && *k.error_m > lo.pause_error_m) {
-        paused_ = true;
-        k.out.events.push_back({kInfo, "flight touchdown paused: error " + metres(*k.error_m)});
-      } else if (paused_ && (!k.pad.valid || (k.error_m && *k.error_m <= lo.align_tolerance_m))) {
-        paused_ = false;
-        k.out.events.push_back({kInfo, "flight touchdown resumed"});
-      }
-      const double floor_m = lo.landed_height_m - lo.touchdown_push_m;
-      if (!paused_) {
-        height_target_m_ = std::max(floor_m, height_target_m_ - lo.touchdown_rate_m_s * k.dt_s);
-      }
-      const double v_down = in.local->v_ned_m_s.z();
-      const bool still = std::abs(v_down) <= lo.landed_speed_m_s;
-      const bool pushed =
-          controller_.hold().p_ned_m.z() - in.local->p_ned_m.z() >= 0.5 * lo.touchdown_push_m;
-      const bool touching =
-          in.fc.landed == LandedState::kOnGround ||
-          (k.h && still && (*k.h <= lo.landed_height_m || (*k.h <= lo.blind_height_m && pushed)));
-      if (!touching) {
-        since_us_.reset();
-      } else {
-        if (!since_us_) since_us_ = in.t_us;
-        if (in.t_us - *since_us_ >= lo.landed_dwell_us) enter(FlightState::kLanded, k, "touchdown");
-      }
-      break;
-    }
-
+    case FlightState::kDescend:
+    case FlightState::kTouchdown:
     case FlightState::kLanded:
-      if (in_state_us >= lo.disarm_delay_us) enter(FlightState::kDisarm, k);
-      break;
-
     case FlightState::kDisarm:
-      if (!in.fc.armed) {
-        command(k, FlightCommand::kHandBack);
-        enter(FlightState::kStandby, k, "landed and disarmed");
-      } else if (in_state_us >= lo.disarm_timeout_us) {
-        command(k, FlightCommand::kHandBack);
-        enter(FlightState::kStandby, k, "disarm not confirmed", kWarning);
-      } else if (retry_due) {
-        command(k, FlightCommand::kDisarm);
-      }
+      landing(k);  // landing.cpp
       break;
-
     case FlightState::kArm:
-      if (in.fc.armed && control_requested_) {
-        enter(FlightState::kAscend, k, "armed");
-      } else if (!in.fc.armed && !k.pad.valid) {
-        enter(FlightState::kAbort, k, "no pad fix, not arming", kWarning);
-      } else if (in_state_us >= options_.takeoff.arm_timeout_us) {
-        enter(FlightState::kAbort, k, "not armed", kWarning);
-      }
-      break;
-
     case FlightState::kAscend:
-      height_target_m_ =
-          std::min(start_.h1_m, height_target_m_ + options_.takeoff.ascent_rate_m_s * k.dt_s);
-      if (k.h && *k.h >= start_.h1_m - lo.height_tolerance_m) {
-        enter(FlightState::kHover, k, "at h1");
-      } else if (!k.pad.valid && k.h && *k.h >= options_.takeoff.track_height_m) {
-        resume_ = FlightState::kAscend;
-        enter(FlightState::kLost, k, "pad lost", kWarning);
-      }
-      break;
-
     case FlightState::kHover:
-      if (in_state_us >= options_.takeoff.hover_dwell_us) {
-        enter(FlightState::kHandBack, k, "take-off complete");
-      }
+      takeoff(k);  // takeoff.cpp
       break;
-
-    case FlightState::kHandBack:
+    case FlightState::kHandBack:  // the take-off's end waits for the FC as an abort does
     case FlightState::kAbort:
-      if (!guided_seen_) {
-        // We never had control: the flight controller is in the pilot's mode already.
-        enter(FlightState::kStandby, k, "control with the flight controller");
-      } else if (in_state_us >= fo.hand_back_timeout_us) {
-        enter(FlightState::kStandby, k, "hand-back not confirmed", kWarning);
-      } else if (retry_due) {
-        command(k, FlightCommand::kHandBack);
-      }
-      break;
-
     case FlightState::kLost:
-      // Back only on min_fixes fixes in a row: after the loss the filter restarts from any fix,
-      // and one false detection must not resume a descent.
-      if (pad_found(k)) {
-        enter(resume_, k, "pad found again");
-      } else if (in_state_us >= fo.lost_timeout_us) {
-        ++retries_;
-        if (retries_ > fo.max_retries) {
-          enter(FlightState::kAbort, k,
-                "pad lost, " + std::to_string(fo.max_retries) + " retries done", kWarning);
-        } else {
-          enter(FlightState::kReturn, k, "retry " + retry_text(retries_, fo.max_retries), kWarning);
-        }
-      }
+    case FlightState::kReturn:
+      failsafe(k);  // failsafes.cpp
       break;
-
-    case FlightState::kReturn: {
-      if (mission_ == Mission::kLanding && pad_found(k)) {
-        enter(FlightState::kAlign, k, "pad found");
-        break;
-      }
-      const bool over = (k.p_xy() - start_xy_).norm() <= fo.return_tolerance_m;
-      const bool at_h1 = k.h && std::abs(*k.h - start_.h1_m) <= fo.return_tolerance_m;
-      if (over && at_h1) {
-        if (mission_ == Mission::kLanding) {
-          enter(FlightState::kSearch, k, "search again");
-        } else {
-          enter(FlightState::kHover, k, "over the start point");
-        }
-      }
-      break;
-    }
   }
 }
 
@@ -632,42 +387,6 @@ FlightOutput FlightLogic::step(const FlightInput& in) {
   out.retries = std::min(retries_, options_.failsafe.max_retries);  // made, not the one refused
   prev_t_us_ = in.t_us;
   return out;
-}
-
-JsonObject to_json(const FlightOutput& out) {
-  JsonObject j;
-  j.field("state", to_string(out.state));
-  j.field("engaged", out.engaged);
-  if (out.setpoint) {
-    const Eigen::Vector3d& p = out.setpoint->p_ned_m;
-    j.field("sp", std::vector<double>{p.x(), p.y(), p.z()});
-    j.field("yaw", out.setpoint->yaw_rad);
-  } else {
-    j.null_field("sp");
-  }
-  std::vector<std::string> commands;
-  for (FlightCommand c : out.commands) commands.emplace_back(to_string(c));
-  j.field("cmd", commands);
-  JsonObject pad;
-  pad.field("valid", out.pad.valid);
-  if (out.pad.initialised) {
-    pad.field("ne", std::vector<double>{out.pad.p_ned_m.x(), out.pad.p_ned_m.y()});
-    pad.field("sigma", out.pad.position_sigma_m());
-  }
-  pad.field("update", to_string(out.pad.last_update));
-  j.field("pad", pad);
-  if (out.height_m) {
-    j.field("h", *out.height_m);
-  } else {
-    j.null_field("h");
-  }
-  j.field("h_valid", out.height_valid);
-  if (out.height_target_m) j.field("h_target", *out.height_target_m);
-  if (out.horizontal_error_m) j.field("err", *out.horizontal_error_m);
-  j.field("paused", out.descent_paused);
-  j.field("retries", out.retries);
-  j.field("hold", out.controller.attitude_hold);
-  return j;
 }
 
 }  // namespace vtol

@@ -6,6 +6,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
+#include "vtolpilot/core/kalman.hpp"
 #include "vtolpilot/vision/camera_model.hpp"
 
 namespace vtol {
@@ -90,14 +91,14 @@ void PadFilter::predict(double dt_s, Vec& x, Mat& P) const {
   Mat F = Mat::Identity();
   F.topRightCorner<2, 2>() = dt_s * Eigen::Matrix2d::Identity();
   const double q2 = options_.drift_accel_sigma_m_s2 * options_.drift_accel_sigma_m_s2;
+  const kalman::WhiteAcceleration q = kalman::white_acceleration(q2, dt_s);
   Mat Q = Mat::Zero();
   const Eigen::Matrix2d I = Eigen::Matrix2d::Identity();
-  Q.topLeftCorner<2, 2>() = q2 * dt_s * dt_s * dt_s / 3.0 * I;
-  Q.topRightCorner<2, 2>() = q2 * dt_s * dt_s / 2.0 * I;
-  Q.bottomLeftCorner<2, 2>() = q2 * dt_s * dt_s / 2.0 * I;
-  Q.bottomRightCorner<2, 2>() = q2 * dt_s * I;
-  x = F * x;
-  P = F * P * F.transpose() + Q;
+  Q.topLeftCorner<2, 2>() = q.pp * I;
+  Q.topRightCorner<2, 2>() = q.pv * I;
+  Q.bottomLeftCorner<2, 2>() = q.pv * I;
+  Q.bottomRightCorner<2, 2>() = q.vv * I;
+  kalman::propagate(F, Q, x, P);
 }
 
 void PadFilter::advance(TimeUs t_us) {
@@ -119,7 +120,7 @@ void PadFilter::start(TimeUs t_us, const Eigen::Vector2d& z, const Eigen::Matrix
   const double v2 = options_.initial_velocity_sigma_m_s * options_.initial_velocity_sigma_m_s;
   P_.bottomRightCorner<2, 2>() = v2 * Eigen::Matrix2d::Identity();
   last_fix_us_ = t_us;
-  gated_run_ = 0;
+  gated_run_.clear();
   fixes_in_row_ = 1;
 }
 
@@ -129,9 +130,7 @@ void PadFilter::update(int first, const Eigen::Vector2d& nu, const Eigen::Matrix
   Eigen::Matrix<double, 2, 4> H = Eigen::Matrix<double, 2, 4>::Zero();
   H.block<2, 2>(0, first).setIdentity();
   const Eigen::Matrix<double, 4, 2> K = P_.middleCols<2>(first) * S_inv;
-  x_ += K * nu;
-  const Mat IKH = Mat::Identity() - K * H;
-  P_ = IKH * P_ * IKH.transpose() + K * R * K.transpose();  // Joseph form: stays symmetric PSD
+  kalman::joseph_update(K, H, nu, R, x_, P_);
 }
 
 PadUpdate PadFilter::apply_fix(const PadMeasurement& fix) {
@@ -151,20 +150,19 @@ PadUpdate PadFilter::apply_fix(const PadMeasurement& fix) {
     start(std::max(t_us_, fix.t_capture_us), z, R);
     return PadUpdate::kInitialised;
   }
-  if (fix.t_capture_us > t_us_) {
-    advance(fix.t_capture_us);
-  } else if (t_us_ - fix.t_capture_us > options_.max_delay_us) {
+  if (!kalman::catch_up(t_us_, fix.t_capture_us, options_.max_delay_us,
+                        [this](double dt_s) { predict(dt_s, x_, P_); })) {
     ++stats_.late;
     return PadUpdate::kLate;
   }
   const Eigen::Vector2d nu = z - x_.head<2>();
   const Eigen::Matrix2d S = P_.topLeftCorner<2, 2>() + R;
   const Eigen::Matrix2d S_inv = S.inverse();
-  last_d2_ = nu.dot(S_inv * nu);
+  last_d2_ = kalman::mahalanobis2(nu, S_inv);
   if (last_d2_ > options_.gate_chi2) {
     ++stats_.gated;
     fixes_in_row_ = 0;
-    if (++gated_run_ >= options_.reset_after) {
+    if (gated_run_.restart_due(options_.reset_after)) {
       ++stats_.restarts;
       start(t_us_, z, R);
       return PadUpdate::kRestarted;
@@ -173,7 +171,7 @@ PadUpdate PadFilter::apply_fix(const PadMeasurement& fix) {
   }
   update(0, nu, S_inv, R);
   ++stats_.fused;
-  gated_run_ = 0;
+  gated_run_.clear();
   ++fixes_in_row_;
   last_fix_us_ = std::max(last_fix_us_.value_or(fix.t_capture_us), fix.t_capture_us);
   return PadUpdate::kFused;
@@ -181,9 +179,8 @@ PadUpdate PadFilter::apply_fix(const PadMeasurement& fix) {
 
 void PadFilter::apply_flow(const FlowMeasurement& flow) {
   if (!initialised_ || !flow.ground.valid) return;
-  if (flow.t_us > t_us_) {
-    advance(flow.t_us);
-  } else if (t_us_ - flow.t_us > options_.max_delay_us) {
+  if (!kalman::catch_up(t_us_, flow.t_us, options_.max_delay_us,
+                        [this](double dt_s) { predict(dt_s, x_, P_); })) {
     return;
   }
   const Eigen::Matrix3d R_ned_body = CameraModel::rotation_ned_body(
@@ -195,7 +192,7 @@ void PadFilter::apply_flow(const FlowMeasurement& flow) {
   const Eigen::Vector2d nu = z - x_.tail<2>();
   const Eigen::Matrix2d S = P_.bottomRightCorner<2, 2>() + R;
   const Eigen::Matrix2d S_inv = S.inverse();
-  if (nu.dot(S_inv * nu) > options_.gate_chi2) {
+  if (kalman::mahalanobis2(nu, S_inv) > options_.gate_chi2) {
     ++stats_.flow_gated;
     return;
   }
@@ -228,7 +225,7 @@ PadEstimate PadFilter::estimate(TimeUs t_us) const {
   e.v_ned_m_s = x.tail<2>();
   e.covariance = P;
   if (last_fix_us_) e.fix_age_us = std::max<TimeUs>(0, t_us - *last_fix_us_);
-  e.valid = e.fix_age_us && *e.fix_age_us <= options_.coast_timeout_us &&
+  e.valid = kalman::fresh(e.fix_age_us, options_.coast_timeout_us) &&
             e.position_sigma_m() <= options_.max_sigma_m;
   return e;
 }

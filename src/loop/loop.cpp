@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "vtolpilot/core/json.hpp"
+#include "vtolpilot/flight/flight_json.hpp"
 #include "vtolpilot/record/flight_dir.hpp"
 
 namespace vtol {
@@ -288,7 +289,9 @@ bool Loop::tick() {
   send_commands(flight);
   if (flight.changed) events.push_back(std::string("flight ") + to_string(flight.state));
   for (const FlightEvent& e : flight.events) {
-    fc_link_.queue_statustext(e.severity, e.text);
+    fc_link_.queue_statustext(
+        e.severity == kFlightWarning ? mavlink::kMavSeverityWarning : mavlink::kMavSeverityInfo,
+        e.text);
     events.push_back(e.text);
   }
   for (const std::string& e : events) log(e);

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "vtolpilot/core/kalman.hpp"
+
 namespace vtol {
 
 using config::Dimension;
@@ -68,24 +70,22 @@ void HeightFilter::predict(double dt_s, Vec& x, Mat& P) const {
   if (dt_s <= 0) return;
   Mat F = Mat::Identity();
   F(0, 1) = dt_s;
-  const double q = options_.rate_walk_m_s * options_.rate_walk_m_s;
+  const double q2 = options_.rate_walk_m_s * options_.rate_walk_m_s;
+  const kalman::WhiteAcceleration q = kalman::white_acceleration(q2, dt_s);
   Mat Q = Mat::Zero();
-  Q(0, 0) = q * dt_s * dt_s * dt_s / 3.0;
-  Q(0, 1) = Q(1, 0) = q * dt_s * dt_s / 2.0;
-  Q(1, 1) = q * dt_s;
+  Q(0, 0) = q.pp;
+  Q(0, 1) = Q(1, 0) = q.pv;
+  Q(1, 1) = q.vv;
   // The bias is unknown (and kept out of every update) until the first FC altitude.
   if (bias_known_) Q(2, 2) = options_.fc_bias_walk_m * options_.fc_bias_walk_m * dt_s;
-  x = F * x;
-  P = F * P * F.transpose() + Q;
+  kalman::propagate(F, Q, x, P);
 }
 
 bool HeightFilter::advance(TimeUs t_us) {
-  if (t_us >= t_us_) {
-    predict(us_to_s(t_us - t_us_), x_, P_);
-    t_us_ = t_us;
+  if (kalman::catch_up(t_us_, t_us, options_.max_delay_us,
+                       [this](double dt_s) { predict(dt_s, x_, P_); })) {
     return true;
   }
-  if (t_us_ - t_us <= options_.max_delay_us) return true;
   ++stats_.late;
   return false;
 }
@@ -93,11 +93,9 @@ bool HeightFilter::advance(TimeUs t_us) {
 bool HeightFilter::update(double z, double hx, const Eigen::RowVector3d& H, double r) {
   const double innovation = z - hx;
   const double s = (H * P_ * H.transpose())(0, 0) + r;
-  if (innovation * innovation > options_.gate_sigma * options_.gate_sigma * s) return false;
+  if (kalman::outside_gate(innovation, s, options_.gate_sigma * options_.gate_sigma)) return false;
   const Vec K = P_ * H.transpose() / s;
-  x_ += K * innovation;
-  const Mat I_KH = Mat::Identity() - K * H;
-  P_ = I_KH * P_ * I_KH.transpose() + K * r * K.transpose();  // Joseph form
+  kalman::joseph_update(K, H, innovation, r, x_, P_);
   return true;
 }
 
@@ -116,18 +114,18 @@ Fused HeightFilter::add_sonar(TimeUs t_us, double height_m, double sigma_m) {
   if (!advance(t_us)) return Fused::kLate;
   if (update(height_m, x_(0), Eigen::RowVector3d(1, 0, 0), r)) {
     ++stats_.sonar_fused;
-    sonar_gated_run_ = 0;
+    sonar_gated_run_.clear();
     last_sonar_us_ = t_us;
     return Fused::kFused;
   }
-  if (++sonar_gated_run_ < options_.reset_after) {
+  if (!sonar_gated_run_.restart_due(options_.reset_after)) {
     ++stats_.sonar_gated;
     return Fused::kGated;
   }
   // The ground moved (a step in the terrain, a box under one side): restart h at the sonar and
   // carry the step into b, so that h + b (the FC altitude) stays what it was.
   ++stats_.sonar_restarts;
-  sonar_gated_run_ = 0;
+  sonar_gated_run_.clear();
   last_sonar_us_ = t_us;
   const double fc_altitude_var = P_(0, 0) + P_(2, 2) + 2 * P_(0, 2);
   const double rate_fc_cov = P_(1, 0) + P_(1, 2);
@@ -154,7 +152,7 @@ Fused HeightFilter::add_fc_altitude(TimeUs t_us, double altitude_m) {
     P_(0, 2) = P_(2, 0) = -P_(0, 0);
     P_(1, 2) = P_(2, 1) = -P_(1, 0);
     bias_known_ = true;
-    fc_gated_run_ = 0;
+    fc_gated_run_.clear();
   };
   if (!bias_known_) {
     set_bias();
@@ -162,10 +160,10 @@ Fused HeightFilter::add_fc_altitude(TimeUs t_us, double altitude_m) {
   }
   if (update(altitude_m, x_(0) + x_(2), Eigen::RowVector3d(1, 0, 1), r)) {
     ++stats_.fc_fused;
-    fc_gated_run_ = 0;
+    fc_gated_run_.clear();
     return Fused::kFused;
   }
-  if (++fc_gated_run_ < options_.reset_after) {
+  if (!fc_gated_run_.restart_due(options_.reset_after)) {
     ++stats_.fc_gated;
     return Fused::kGated;
   }
@@ -212,7 +210,7 @@ HeightEstimate HeightFilter::estimate(TimeUs now_us) const {
   e.fc_bias_known = bias_known_;
   e.covariance = P;
   if (last_sonar_us_) e.sonar_age_us = t_us - *last_sonar_us_;
-  e.valid = e.sonar_age_us && *e.sonar_age_us <= options_.sonar_timeout_us &&
+  e.valid = kalman::fresh(e.sonar_age_us, options_.sonar_timeout_us) &&
             e.height_sigma_m() <= options_.max_height_sigma_m;
   return e;
 }

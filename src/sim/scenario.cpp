@@ -9,6 +9,7 @@
 #include "vtolpilot/core/build_info.hpp"
 #include "vtolpilot/loop/loop.hpp"
 #include "vtolpilot/record/flight_dir.hpp"
+#include "vtolpilot/sim/video.hpp"
 
 namespace vtol {
 

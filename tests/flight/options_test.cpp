@@ -4,6 +4,7 @@
 
 #include "flight_world.hpp"
 #include "vtolpilot/config/xml.hpp"
+#include "vtolpilot/flight/flight_json.hpp"
 
 namespace vtol {
 namespace {

@@ -13,7 +13,9 @@
 
 #include "support/test_support.hpp"
 #include "vtolpilot/core/csv.hpp"
+#include "vtolpilot/sim/plots.hpp"
 #include "vtolpilot/sim/report.hpp"
+#include "vtolpilot/sim/video.hpp"
 
 namespace vtol {
 namespace {

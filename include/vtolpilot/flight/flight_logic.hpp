@@ -9,6 +9,9 @@
 //            after max_retries, or on a stalled camera, a refused command, no local position,
 //            no control or no valid height at h2: abort → standby; pilot mode change or link
 //            lost: standby at once. The table is in the README ("Flight logic").
+// The transitions live by mission: landing.cpp, takeoff.cpp and failsafes.cpp (lost, return,
+// abort and the hand-back wait, and the failsafes every engaged state checks first);
+// flight_logic.cpp has the requests, entering a state, the setpoint demand and step().
 #pragma once
 
 #include <cstdint>
@@ -18,7 +21,6 @@
 
 #include <Eigen/Core>
 
-#include "vtolpilot/core/json.hpp"
 #include "vtolpilot/core/time.hpp"
 #include "vtolpilot/flight/controller.hpp"
 #include "vtolpilot/flight/options.hpp"
@@ -98,8 +100,13 @@ struct FlightInput {
   FlightStart start;  // with kLand / kTakeoff
 };
 
+// How much an event matters; the loop maps it to MAV_SEVERITY for STATUSTEXT. Numbered as RFC 5424
+// (syslog) levels, lower is worse, which MAV_SEVERITY also follows: a logged or tested number
+// means the same on both sides. The flight logic says only these two.
+enum FlightSeverity : std::uint8_t { kFlightWarning = 4, kFlightInfo = 6 };
+
 struct FlightEvent {
-  std::uint8_t severity = 6;  // MAV_SEVERITY
+  FlightSeverity severity = kFlightInfo;
   std::string text;
 };
 
@@ -121,7 +128,6 @@ struct FlightOutput {
   int retries = 0;  // returns to the start made so far (at most max_retries)
   ControllerReport controller;
 };
-JsonObject to_json(const FlightOutput& out);
 
 class FlightLogic {
  public:
@@ -133,12 +139,16 @@ class FlightLogic {
 
  private:
   enum class Mission { kNone, kLanding, kTakeoff };
-  struct Tick;  // the per-step context (flight_logic.cpp)
+  struct Tick;  // the per-step context (src/flight/flight_tick.hpp)
 
-  void enter(FlightState next, Tick& k, const std::string& reason = "", std::uint8_t severity = 6);
+  void enter(FlightState next, Tick& k, const std::string& reason = "",
+             FlightSeverity severity = kFlightInfo);
   void handle_request(Tick& k);
-  bool global_failsafes(Tick& k);
-  void transition(Tick& k);
+  bool global_failsafes(Tick& k);  // failsafes.cpp
+  void transition(Tick& k);        // dispatches to one of:
+  void landing(Tick& k);           // landing.cpp: search … disarm
+  void takeoff(Tick& k);           // takeoff.cpp: arm, ascend, hover
+  void failsafe(Tick& k);          // failsafes.cpp: lost, return, abort, hand-back
   Demand demand(Tick& k);
   void command(Tick& k, FlightCommand c);
   bool pad_found(const Tick& k) const;

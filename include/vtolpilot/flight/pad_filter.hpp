@@ -31,7 +31,7 @@
 // exposure time; one older by up to max_delay at the filter's time (the pad does not move: the
 // error is the drift over the delay); older ones are dropped. The estimate is predicted to the
 // step's time. Valid while a fix was fused within coast_timeout and the position's σ is below
-// max_sigma.
+// max_sigma. The timing, gate, Joseph update and reset steps are core/kalman.hpp's.
 #pragma once
 
 #include <cmath>
@@ -41,6 +41,7 @@
 #include <Eigen/Core>
 
 #include "vtolpilot/config/schema.hpp"
+#include "vtolpilot/core/kalman.hpp"
 #include "vtolpilot/core/time.hpp"
 #include "vtolpilot/loop/history.hpp"
 #include "vtolpilot/loop/pad_target.hpp"
@@ -145,7 +146,7 @@ class PadFilter {
   Vec x_ = Vec::Zero();
   Mat P_ = Mat::Zero();
   std::optional<TimeUs> last_fix_us_;
-  int gated_run_ = 0;
+  kalman::GatedRun gated_run_;
   int fixes_in_row_ = 0;
   PadUpdate last_update_ = PadUpdate::kNone;
   double last_d2_ = 0.0;

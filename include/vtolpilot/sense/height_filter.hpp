@@ -19,7 +19,8 @@
 // A measurement older than the filter's time by up to max_delay is applied at the filter's time
 // (no retrodiction); older ones are dropped. The filter starts at the first sonar height; after
 // reset_after consecutive gated sonar heights it restarts h there (a step in the terrain),
-// moving b so that the FC altitude stays consistent.
+// moving b so that the FC altitude stays consistent. The timing, gate, Joseph update and reset
+// steps are core/kalman.hpp's.
 #pragma once
 
 #include <cstdint>
@@ -28,6 +29,7 @@
 #include <Eigen/Core>
 
 #include "vtolpilot/config/schema.hpp"
+#include "vtolpilot/core/kalman.hpp"
 #include "vtolpilot/core/time.hpp"
 
 namespace vtol {
@@ -106,8 +108,8 @@ class HeightFilter {
   Vec x_ = Vec::Zero();
   Mat P_ = Mat::Zero();
   std::optional<TimeUs> last_sonar_us_;
-  int sonar_gated_run_ = 0;
-  int fc_gated_run_ = 0;
+  kalman::GatedRun sonar_gated_run_;
+  kalman::GatedRun fc_gated_run_;
   HeightFilterStats stats_;
 };
 

@@ -1,9 +1,10 @@
 // Results of `vtolpilot sim`: what one simulated landing or take-off did (RunResult with its true
 // trajectory), the Monte-Carlo summary over all runs, and the files written from them (JSON,
-// human text, per-run trajectory CSV, PNG plots, an annotated video of one run).
+// human text, per-run trajectory CSV); the PNG plots are sim/plots.hpp's, the annotated video of
+// one run sim/video.hpp's.
 //
-// Everything but the writers is pure. The writers use OpenCV only (imgproc drawing, imgcodecs,
-// videoio); angles are radians in the structs and degrees in the outputs, as the names say.
+// Everything but the writers is pure; angles are radians in the structs and degrees in the
+// outputs, as the names say.
 #pragma once
 
 #include <cstddef>
@@ -13,8 +14,6 @@
 #include <vector>
 
 #include <Eigen/Core>
-#include <opencv2/core/mat.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "vtolpilot/core/expected.hpp"
 #include "vtolpilot/core/json.hpp"
@@ -116,58 +115,5 @@ inline constexpr const char* kTrajectoryCsvHeader =
     "t_s,north_m,east_m,down_m,vn_m_s,ve_m_s,vd_m_s,roll_deg,pitch_deg,yaw_deg,height_m,"
     "height_est_m,state,pad_seen,sp_north_m,sp_east_m,sp_down_m,wind_n_m_s,wind_e_m_s,wind_d_m_s";
 Status write_trajectory_csv(const std::string& path, const RunResult& run);
-
-// Image sizes of the plots (width × height, px).
-inline constexpr int kTopViewWidthPx = 1000, kTopViewHeightPx = 800;
-inline constexpr int kHeightPlotWidthPx = 1000, kHeightPlotHeightPx = 500;
-inline constexpr int kHistogramWidthPx = 800, kHistogramHeightPx = 500;
-
-// A plot's data → pixel mapping: x to the right, y up.
-struct PlotAxes {
-  cv::Rect area_px;  // the plot area inside the image
-  double x_min = 0, x_max = 1, y_min = 0, y_max = 1;
-  cv::Point2d to_px(double x, double y) const;
-};
-// The top view's mapping (x = east, y = north, metres; equal scale on both): every trajectory
-// and every pad disc plus a margin, at least 2 m across.
-PlotAxes top_view_axes(const std::vector<RunResult>& runs, double pad_radius_m);
-
-// Writes into dir (created if missing):
-//   top_view.png   north/east of every trajectory (north up, east right), each run's pad disc
-//                  (red, pad_radius_m), run ends marked by outcome, metre grid, legend
-//   height.png     true height over time of every run, state changes marked in state colours
-//   error_hist.png touchdown errors of the landed runs (take-off drift of reached runs when
-//                  none landed) with mean/p95/max lines and the 0.10/0.20/0.30 m targets
-// Lines are coloured by outcome; red is only ever the pad.
-Status write_plots(const std::string& dir, const std::vector<RunResult>& runs,
-                   double pad_radius_m = 0.75);
-
-// The camera view of one run with text overlays, as Motion-JPEG in an AVI (FFmpeg backend,
-// else OpenCV's built-in MJPEG writer). Frames of another size are an error; grey frames are
-// converted.
-class AnnotatedVideo {
- public:
-  struct Overlay {
-    double t_s = 0;
-    std::string state;
-    double height_m = 0;
-    std::optional<double> height_est_m;
-    double tilt_deg = 0;
-    Eigen::Vector3d wind_ned_m_s = Eigen::Vector3d::Zero();
-    std::optional<cv::Point2d> pad_px;  // the detected pad centre; set = "pad seen"
-    std::optional<double> pad_radius_px;
-  };
-
-  Status open(const std::string& path, cv::Size size, double fps);
-  Status add(const cv::Mat& bgr, const Overlay& overlay);
-  Status close();
-  int frames_written() const { return frames_; }
-
- private:
-  cv::VideoWriter writer_;
-  std::string path_;
-  cv::Size size_;
-  int frames_ = 0;
-};
 
 }  // namespace vtol

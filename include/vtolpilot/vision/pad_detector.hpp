@@ -11,7 +11,7 @@
 //      fitted centre projected back. "Down" comes from the attitude when given, else the mount.
 // Near the ground (standing on the pad, the last metre of a landing) the pad fills the view and
 // has no whole outline; when the above finds nothing and both a height and "down" are given, a
-// fallback works on the ground plane instead:
+// fallback works on the ground plane instead (pad_near_ground.cpp):
 //   a. the colour mask on a sparse pixel grid (every near_ground_step_px) within the ROI;
 //   b. if red covers at least fill_min_fraction of the grid, each grid ray is intersected with
 //      the ground (the given height along down); the red/non-red boundaries inside the view are

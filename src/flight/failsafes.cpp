@@ -1,0 +1,136 @@
+// The failsafes. global_failsafes(), before any transition of an engaged state: link lost or the
+// pilot taking over → standby at once; abort requested, no local position, a refused command,
+// no control given within control_timeout, or a stalled camera in a state that needs it → abort.
+// FlightLogic::failsafe(), the failsafe states' transitions: lost holds the position until
+// min_fixes fixes in a row resume the state that lost the pad, or lost_timeout sends it back to
+// the start (return, at most max_retries times, then abort); return climbs to h1 over the start
+// point and searches again (landing) or hovers (take-off); abort and the take-off's hand-back
+// wait for the FC to leave the mode that takes our setpoints, repeating the hand-back.
+#include "vtolpilot/flight/flight_logic.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "flight_tick.hpp"
+
+namespace vtol {
+
+using flight_text::retry_text;
+
+bool FlightLogic::global_failsafes(Tick& k) {
+  const FlightInput& in = k.in;
+  if (!in.fc.link_alive) {
+    enter(FlightState::kStandby, k, "link lost", kFlightWarning);
+    return true;
+  }
+  const bool returning = state_ == FlightState::kHandBack || state_ == FlightState::kAbort;
+  if (in.fc.pilot_override || (guided_seen_ && !in.fc.guided)) {
+    if (returning) {
+      enter(FlightState::kStandby, k, "control handed back");
+    } else {
+      enter(FlightState::kStandby, k, "pilot took over", kFlightWarning);
+    }
+    return true;
+  }
+  if (returning) return false;
+  if (in.request == FlightRequest::kAbort) {
+    enter(FlightState::kAbort, k, "abort requested", kFlightWarning);
+    return true;
+  }
+  if (in.request != FlightRequest::kNone) {
+    k.out.events.push_back(
+        {kFlightInfo, std::string("flight busy: ") + to_string(in.request) + " ignored"});
+  }
+  if (!in.local) {
+    enter(FlightState::kAbort, k, "no local position", kFlightWarning);
+    return true;
+  }
+  if (in.fc.command_denied && state_ != FlightState::kDisarm) {
+    enter(FlightState::kAbort, k, "command refused", kFlightWarning);
+    return true;
+  }
+  if (control_requested_ && !guided_seen_ &&
+      in.t_us - control_request_us_ > options_.failsafe.control_timeout_us) {
+    enter(FlightState::kAbort, k, "no control given", kFlightWarning);
+    return true;
+  }
+  if (camera_stalled(k)) {
+    bool needs_camera = false;
+    switch (state_) {
+      case FlightState::kSearch:
+      case FlightState::kAlign:
+      case FlightState::kDescend:
+      case FlightState::kLost:
+      case FlightState::kReturn:
+      case FlightState::kArm:
+      case FlightState::kHover:
+        needs_camera = true;
+        break;
+      case FlightState::kAscend:
+        needs_camera = k.h && *k.h >= options_.takeoff.track_height_m;
+        break;
+      default:
+        break;
+    }
+    if (needs_camera) {
+      enter(FlightState::kAbort, k, "camera stalled", kFlightWarning);
+      return true;
+    }
+  }
+  return false;
+}
+
+void FlightLogic::failsafe(Tick& k) {
+  const FailsafeOptions& fo = options_.failsafe;
+  switch (state_) {
+    case FlightState::kHandBack:
+    case FlightState::kAbort:
+      if (!guided_seen_) {
+        // We never had control: the flight controller is in the pilot's mode already.
+        enter(FlightState::kStandby, k, "control with the flight controller");
+      } else if (k.in_state_us >= fo.hand_back_timeout_us) {
+        enter(FlightState::kStandby, k, "hand-back not confirmed", kFlightWarning);
+      } else if (k.retry_due) {
+        command(k, FlightCommand::kHandBack);
+      }
+      break;
+
+    case FlightState::kLost:
+      // Back only on min_fixes fixes in a row: after the loss the filter restarts from any fix,
+      // and one false detection must not resume a descent.
+      if (pad_found(k)) {
+        enter(resume_, k, "pad found again");
+      } else if (k.in_state_us >= fo.lost_timeout_us) {
+        ++retries_;
+        if (retries_ > fo.max_retries) {
+          enter(FlightState::kAbort, k,
+                "pad lost, " + std::to_string(fo.max_retries) + " retries done", kFlightWarning);
+        } else {
+          enter(FlightState::kReturn, k, "retry " + retry_text(retries_, fo.max_retries),
+                kFlightWarning);
+        }
+      }
+      break;
+
+    case FlightState::kReturn: {
+      if (mission_ == Mission::kLanding && pad_found(k)) {
+        enter(FlightState::kAlign, k, "pad found");
+        break;
+      }
+      const bool over = (k.p_xy() - start_xy_).norm() <= fo.return_tolerance_m;
+      const bool at_h1 = k.h && std::abs(*k.h - start_.h1_m) <= fo.return_tolerance_m;
+      if (over && at_h1) {
+        if (mission_ == Mission::kLanding) {
+          enter(FlightState::kSearch, k, "search again");
+        } else {
+          enter(FlightState::kHover, k, "over the start point");
+        }
+      }
+      break;
+    }
+    default:
+      break;  // not a failsafe state
+  }
+}
+
+}  // namespace vtol

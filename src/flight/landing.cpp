@@ -1,0 +1,143 @@
+// The landing's transitions (FlightLogic::landing): search → align → descend → touchdown →
+// landed → disarm → standby. Search flies the box path at h1 until min_fixes fixes in a row;
+// align holds over the pad until centred for align_dwell; descend ramps h1 → h2 at descent_rate,
+// pausing while the error exceeds pause_error; touchdown ramps below h2 on the sonar height to
+// touchdown_push under landed_height and needs landed_dwell of stillness (or the FC's on-ground);
+// then disarm_delay before the disarm, repeated until confirmed or disarm_timeout. Pad lost →
+// lost (failsafes.cpp); the path done without a pad → retry or abort.
+#include "vtolpilot/flight/flight_logic.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "flight_tick.hpp"
+
+namespace vtol {
+
+using flight_text::metres;
+using flight_text::retry_text;
+
+void FlightLogic::landing(Tick& k) {
+  const FlightInput& in = k.in;
+  const LandingOptions& lo = options_.landing;
+  const FailsafeOptions& fo = options_.failsafe;
+  switch (state_) {
+    case FlightState::kSearch: {
+      if (pad_found(k)) {
+        enter(FlightState::kAlign, k, "pad found");
+        break;
+      }
+      const Eigen::Vector2d carrot = search_->point(search_s_m_);
+      // The point waits for the vehicle rather than run away from it.
+      if ((carrot - k.p_xy()).norm() < options_.controller.max_correction_m()) {
+        search_s_m_ += lo.search.speed_m_s * k.dt_s;
+      }
+      if (search_s_m_ >= search_->length_m()) {
+        ++retries_;
+        if (retries_ > fo.max_retries) {
+          enter(FlightState::kAbort, k, "pad not found", kFlightWarning);
+        } else {
+          enter(FlightState::kSearch, k,
+                "pad not found, retry " + retry_text(retries_, fo.max_retries), kFlightWarning);
+        }
+      }
+      break;
+    }
+
+    case FlightState::kAlign:
+      if (!k.pad.valid) {
+        resume_ = FlightState::kAlign;
+        enter(FlightState::kLost, k, "pad lost", kFlightWarning);
+      } else if (k.error_m && *k.error_m <= lo.align_tolerance_m) {
+        if (!since_us_) since_us_ = in.t_us;
+        if (in.t_us - *since_us_ >= lo.align_dwell_us) enter(FlightState::kDescend, k, "centred");
+      } else {
+        since_us_.reset();
+      }
+      break;
+
+    case FlightState::kDescend: {
+      if (!k.pad.valid) {
+        resume_ = FlightState::kDescend;
+        enter(FlightState::kLost, k, "pad lost", kFlightWarning);
+        break;
+      }
+      if (!paused_ && k.error_m && *k.error_m > lo.pause_error_m) {
+        paused_ = true;
+        k.out.events.push_back({kFlightInfo, "flight descent paused: error " + metres(*k.error_m)});
+      } else if (paused_ && k.error_m && *k.error_m <= lo.align_tolerance_m) {
+        paused_ = false;
+        k.out.events.push_back({kFlightInfo, "flight descent resumed"});
+      }
+      if (!paused_) {
+        height_target_m_ = std::max(start_.h2_m, height_target_m_ - lo.descent_rate_m_s * k.dt_s);
+      }
+      if (k.h_valid && k.h && *k.h <= start_.h2_m + lo.height_tolerance_m) {
+        enter(FlightState::kTouchdown, k, "below h2");
+      } else if (!k.h_valid && height_target_m_ <= start_.h2_m) {
+        if (!since_us_) since_us_ = in.t_us;
+        if (in.t_us - *since_us_ >= fo.height_timeout_us) {
+          enter(FlightState::kAbort, k, "no valid height at h2", kFlightWarning);
+        }
+      } else {
+        since_us_.reset();
+      }
+      break;
+    }
+
+    case FlightState::kTouchdown: {
+      if (!k.h_valid && !blind_touchdown(k)) {
+        enter(FlightState::kDescend, k, "height lost below h2, back to h2", kFlightWarning);
+        break;
+      }
+      if (!paused_ && k.pad.valid && k.error_m && *k.error_m > lo.pause_error_m) {
+        paused_ = true;
+        k.out.events.push_back(
+            {kFlightInfo, "flight touchdown paused: error " + metres(*k.error_m)});
+      } else if (paused_ && (!k.pad.valid || (k.error_m && *k.error_m <= lo.align_tolerance_m))) {
+        paused_ = false;
+        k.out.events.push_back({kFlightInfo, "flight touchdown resumed"});
+      }
+      const double floor_m = lo.landed_height_m - lo.touchdown_push_m;
+      if (!paused_) {
+        height_target_m_ = std::max(floor_m, height_target_m_ - lo.touchdown_rate_m_s * k.dt_s);
+      }
+      const double v_down = in.local->v_ned_m_s.z();
+      const bool still = std::abs(v_down) <= lo.landed_speed_m_s;
+      const bool pushed =
+          controller_.hold().p_ned_m.z() - in.local->p_ned_m.z() >= 0.5 * lo.touchdown_push_m;
+      const bool touching =
+          in.fc.landed == LandedState::kOnGround ||
+          (k.h && still && (*k.h <= lo.landed_height_m || (*k.h <= lo.blind_height_m && pushed)));
+      if (!touching) {
+        since_us_.reset();
+      } else {
+        if (!since_us_) since_us_ = in.t_us;
+        if (in.t_us - *since_us_ >= lo.landed_dwell_us) enter(FlightState::kLanded, k, "touchdown");
+      }
+      break;
+    }
+
+    case FlightState::kLanded:
+      if (k.in_state_us >= lo.disarm_delay_us) enter(FlightState::kDisarm, k);
+      break;
+
+    case FlightState::kDisarm:
+      if (!in.fc.armed) {
+        command(k, FlightCommand::kHandBack);
+        enter(FlightState::kStandby, k, "landed and disarmed");
+      } else if (k.in_state_us >= lo.disarm_timeout_us) {
+        command(k, FlightCommand::kHandBack);
+        enter(FlightState::kStandby, k, "disarm not confirmed", kFlightWarning);
+      } else if (k.retry_due) {
+        command(k, FlightCommand::kDisarm);
+      }
+      break;
+
+    default:
+      break;  // not a state of this part
+  }
+}
+
+}  // namespace vtol
