@@ -62,8 +62,7 @@ SupervisorOutput Supervisor::step(const SupervisorInput& in) {
         state_ = SupervisorState::kStandby;
       } else if (state_ == SupervisorState::kStandby || now_problems != degraded_reason_) {
         if (state_ == SupervisorState::kDegraded) {
-          out.messages.push_back(
-              {mavlink::kMavSeverityWarning, "vtolpilot degraded: " + now_problems});
+          out.messages.push_back({kSeverityWarning, "vtolpilot degraded: " + now_problems});
         }
         state_ = SupervisorState::kDegraded;
       }
@@ -78,14 +77,13 @@ SupervisorOutput Supervisor::step(const SupervisorInput& in) {
   if (out.changed) {
     switch (state_) {
       case SupervisorState::kStandby:
-        out.messages.push_back({mavlink::kMavSeverityInfo, "vtolpilot ready"});
+        out.messages.push_back({kSeverityInfo, "vtolpilot ready"});
         break;
       case SupervisorState::kDegraded:
-        out.messages.push_back(
-            {mavlink::kMavSeverityWarning, "vtolpilot degraded: " + degraded_reason_});
+        out.messages.push_back({kSeverityWarning, "vtolpilot degraded: " + degraded_reason_});
         break;
       case SupervisorState::kFault:
-        out.messages.push_back({mavlink::kMavSeverityCritical, "vtolpilot " + fault_reason_});
+        out.messages.push_back({kSeverityCritical, "vtolpilot " + fault_reason_});
         last_fault_announce_us_ = in.now_us;
         break;
       case SupervisorState::kInitialising:
@@ -93,7 +91,7 @@ SupervisorOutput Supervisor::step(const SupervisorInput& in) {
     }
   } else if (state_ == SupervisorState::kFault &&
              in.now_us - last_fault_announce_us_ >= options_.fault_repeat_us) {
-    out.messages.push_back({mavlink::kMavSeverityCritical, "vtolpilot " + fault_reason_});
+    out.messages.push_back({kSeverityCritical, "vtolpilot " + fault_reason_});
     last_fault_announce_us_ = in.now_us;
   }
 

@@ -4,6 +4,7 @@
 
 #include "flight_world.hpp"
 #include "vtolpilot/config/xml.hpp"
+#include "vtolpilot/loop/decision_log.hpp"
 
 namespace vtol {
 namespace {

@@ -40,6 +40,12 @@ JsonObject flow_json(const FlowResult& flow);
 // line-of-sight angles and, when the local position is known, its local NED position.
 JsonObject target_json(const PadTarget& target);
 
+// The decision line's "flight", keys in this order: "state", "engaged", "sp" ([n, e, d] or
+// null) and "yaw" (rad, with sp), "cmd" (command names), "pad" {"valid", "ne" and "sigma" once
+// initialised, "update"}, "h" (or null), "h_valid", "h_target" and "err" (when known), "paused",
+// "retries", "hold".
+JsonObject to_json(const FlightOutput& out);
+
 // What one tick decided, as the decision line shows it. Pointers are to this tick's results
 // (null: the part is absent from the line).
 struct DecisionRecord {

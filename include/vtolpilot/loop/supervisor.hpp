@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "vtolpilot/config/schema.hpp"
+#include "vtolpilot/core/severity.hpp"
 #include "vtolpilot/core/time.hpp"
 #include "vtolpilot/hal/device.hpp"
 #include "vtolpilot/hal/status_light.hpp"
@@ -38,7 +39,7 @@ struct SupervisorInput {
 };
 
 struct SupervisorMessage {
-  std::uint8_t severity;  // MAV_SEVERITY
+  Severity severity;
   std::string text;
 };
 
