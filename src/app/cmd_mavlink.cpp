@@ -18,9 +18,10 @@ const char* const kUsageMavlink =
     "MAVProxy): one line per record with its time (microseconds since the Unix epoch, as\n"
     "stamped in the file), sender system/component, sequence number, message name and every\n"
     "field by its common.xml name. Messages outside the codec's table are shown by id, damaged\n"
-    "and signed frames by what is wrong with them. A summary goes to stderr.\n"
+    "frames by what is wrong with them, signed ones marked \"signed\" (the signature is not\n"
+    "checked). A summary goes to stderr.\n"
     "  --json   one JSON object per line: "
-    "{\"t_us\",\"sys\",\"comp\",\"seq\",\"v\",\"id\",\"name\",\n"
+    "{\"t_us\",\"sys\",\"comp\",\"seq\",\"v\",\"signed\",\"id\",\"name\",\n"
     "           \"status\",\"fields\"} (status ok, unknown-id, crc-error, rejected-incompat,\n"
     "           bad-length; fields only when ok; a float that is NaN or infinite is null)\n"
     "Exit status: 0 the whole file was read (a cut-off last record is tolerated), 1 the file\n"
@@ -113,7 +114,8 @@ std::string json_line(const mavlink::TlogEntry& e) {
   std::string line =
       "{\"t_us\":" + std::to_string(e.t_epoch_us) + ",\"sys\":" + std::to_string(f.system_id) +
       ",\"comp\":" + std::to_string(f.component_id) + ",\"seq\":" + std::to_string(f.seq) +
-      ",\"v\":" + (f.v2 ? "2" : "1") + ",\"id\":" + std::to_string(f.message_id) +
+      ",\"v\":" + (f.v2 ? "2" : "1") + ",\"signed\":" + (f.is_signed() ? "true" : "false") +
+      ",\"id\":" + std::to_string(f.message_id) +
       ",\"name\":" + (info != nullptr ? quoted(info->name) : "null") +
       ",\"status\":" + quoted(mavlink::to_string(e.result));
   if (e.result == mavlink::DecodeResult::kOk) {
@@ -137,7 +139,7 @@ std::string text_line(const mavlink::TlogEntry& e) {
   std::snprintf(head, sizeof head, "%lld.%06lld %u/%u seq %u%s ",
                 static_cast<long long>(e.t_epoch_us / 1000000),
                 static_cast<long long>(e.t_epoch_us % 1000000), f.system_id, f.component_id, f.seq,
-                f.v2 ? "" : " v1");
+                f.v2 ? (f.is_signed() ? " signed" : "") : " v1");
   std::string line = head;
   line += info != nullptr ? info->name : "#" + std::to_string(f.message_id);
   if (e.result != mavlink::DecodeResult::kOk) {
@@ -172,18 +174,22 @@ int cmd_mavlink(const std::vector<std::string>& args, std::ostream& out, std::os
 
   std::uint64_t unknown = 0;
   std::uint64_t unusable = 0;
+  std::uint64_t signed_frames = 0;
   while (std::optional<mavlink::TlogEntry> entry = reader->next_entry()) {
     out << (json ? json_line(*entry) : text_line(*entry)) << "\n";
     if (entry->result == mavlink::DecodeResult::kUnknownId) {
       ++unknown;
     } else if (entry->result != mavlink::DecodeResult::kOk) {
       ++unusable;
+    } else if (entry->frame.is_signed()) {
+      ++signed_frames;
     }
   }
   const mavlink::TlogReaderStats& s = reader->stats();
   err << "vtolpilot mavlink dump: " << path << ": " << s.records + s.skipped << " records, "
-      << s.records << " decoded, " << unknown << " unknown id, " << unusable
-      << " damaged or rejected" << (s.truncated ? "; the last record is cut off" : "") << "\n";
+      << s.records << " decoded (" << signed_frames << " signed), " << unknown << " unknown id, "
+      << unusable << " damaged or rejected" << (s.truncated ? "; the last record is cut off" : "")
+      << "\n";
   if (reader->error()) {
     err << "vtolpilot mavlink dump: " << reader->error()->message << "\n";
     return kExitFailed;

@@ -108,9 +108,15 @@ int cmd_selftest(const std::vector<std::string>& argv, std::ostream& out, std::o
       c.detail = "system " + std::to_string(config->mavlink.fc_system_id) + ", type " +
                  std::to_string(hb->type) + ", autopilot " + std::to_string(hb->autopilot);
     } else {
+      // Every way a byte stream can fail to be our FC's heartbeat, so that the cause shows.
+      const mavlink::ParserStats& st = parser.stats();
       c.detail = "none within " + std::to_string(*timeout_s) + " s (" +
-                 std::to_string(parser.stats().frames_ok) + " frames, " +
-                 std::to_string(parser.stats().crc_errors) + " CRC errors)";
+                 std::to_string(st.frames_ok) + " frames (" + std::to_string(st.signed_frames) +
+                 " signed), " + std::to_string(link.counters().frames_ignored) +
+                 " from other ids, " + std::to_string(st.crc_errors) + " CRC errors, " +
+                 std::to_string(st.rejected_incompat) + " with unknown incompat flags, " +
+                 std::to_string(st.unknown_ids) + " unknown ids, " +
+                 std::to_string(st.garbage_bytes) + " garbage bytes)";
     }
     checks.push_back(c);
   }

@@ -121,8 +121,17 @@ DecodeResult decode_frame(const std::uint8_t* data, std::size_t n, Frame& out,
   if (crc != wire_crc) return DecodeResult::kCrcError;
   consumed = total;
   out.raw.assign(data, data + total);
-  // The checksum proves this is a frame; we cannot verify signatures or honour unknown flags.
-  if (h->v2 && h->incompat_flags != 0) return DecodeResult::kRejectedIncompat;
+  // The checksum proves this is a frame. Signed frames are taken (PX4 signs everything it sends,
+  // with an all-zero key by default); a flag we do not know could change the layout: rejected.
+  if (h->v2 && (h->incompat_flags & ~kIncompatFlagSigned) != 0)
+    return DecodeResult::kRejectedIncompat;
+  out.link_id = 0;
+  out.signature_timestamp = 0;
+  if (out.is_signed()) {
+    const std::uint8_t* sig = data + crc_pos + kChecksumLen;
+    out.link_id = sig[0];
+    for (int i = 6; i >= 1; --i) out.signature_timestamp = (out.signature_timestamp << 8) | sig[i];
+  }
 
   out.payload.assign(data + h->header_len, data + crc_pos);
   if (out.payload.size() < info->payload_len) out.payload.resize(info->payload_len, 0);

@@ -90,6 +90,7 @@ void Parser::push(const std::uint8_t* data, std::size_t n, std::vector<Frame>& o
     switch (decode_frame(p, avail, frame, consumed)) {
       case DecodeResult::kOk:
         take_frame(stats_.frames_ok);
+        if (frame.is_signed()) ++stats_.signed_frames;
         out.push_back(std::move(frame));
         break;
       case DecodeResult::kRejectedIncompat:

@@ -241,7 +241,7 @@ TEST(NodeMavlink, FramesItEncodesDecodeHereToTheValuesItWasGiven) {
   }
 }
 
-TEST(NodeMavlink, ItsSignedFramesAreRejectedAndCounted) {
+TEST(NodeMavlink, ItsSignedFramesAreTakenAndMarkedWithoutAKey) {
   const NodeSetup node = find_node_mavlink();
   REQUIRE_NODE_MAVLINK(node);
   // GIVEN node-mavlink frames signed with a key we do not have, among unsigned ones
@@ -263,13 +263,19 @@ TEST(NodeMavlink, ItsSignedFramesAreRejectedAndCounted) {
   Parser parser;
   std::vector<Frame> frames;
   parser.push(stream.data(), stream.size(), frames);
-  // THEN the signed ones are rejected whole and counted, the unsigned ones delivered
-  EXPECT_EQ(parser.stats().rejected_incompat, 2u);
+  // THEN all four are delivered, the first two marked signed (signatures are not checked)
+  EXPECT_EQ(parser.stats().signed_frames, 2u);
+  EXPECT_EQ(parser.stats().rejected_incompat, 0u);
   EXPECT_EQ(parser.stats().garbage_bytes, 0u);
   EXPECT_EQ(parser.stats().crc_errors, 0u);
-  ASSERT_EQ(frames.size(), 2u);
-  EXPECT_EQ(test::fields_of_frame(frames[0]), two[0].fields);
-  EXPECT_EQ(test::fields_of_frame(frames[1]), two[1].fields);
+  ASSERT_EQ(frames.size(), 4u);
+  EXPECT_TRUE(frames[0].is_signed());
+  EXPECT_TRUE(frames[1].is_signed());
+  EXPECT_FALSE(frames[2].is_signed());
+  EXPECT_FALSE(frames[3].is_signed());
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(test::fields_of_frame(frames[i]), two[i % 2].fields) << "frame " << i;
+  }
 }
 
 // `vtolpilot mavlink dump --json` of a tlog against node-mavlink's decoding of it.

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "link/mavlink_test_support.hpp"
 #include "vtolpilot/link/fc_link.hpp"
 
 namespace vtol {
@@ -37,6 +38,26 @@ TEST(FcLink, AliveOnlyWhileHeartbeatsArrive) {
   EXPECT_FALSE(link.alive(4'000'001));
   ASSERT_TRUE(link.fc_heartbeat());
   EXPECT_EQ(link.fc_heartbeat()->autopilot, mavlink::kMavAutopilotPx4);
+}
+
+TEST(FcLink, HearsAFlightControllerThatSignsEveryFrame) {
+  // GIVEN the FC's heartbeat signed the way PX4 sends everything (incompat flag 0x01 and the
+  // 13-byte signature, all-zero key)
+  mavlink::Heartbeat hb;
+  hb.autopilot = mavlink::kMavAutopilotPx4;
+  const std::vector<std::uint8_t> bytes = mavlink::test::hand_v2(
+      0, 1, 1, mavlink::kMsgIdHeartbeat, mavlink::pack(hb), 50, mavlink::kIncompatFlagSigned);
+  FcLink link(MavlinkOptions{});
+  std::vector<std::vector<std::uint8_t>> recorded;
+  // WHEN its bytes are received
+  link.receive(bytes, 1'000'000,
+               [&recorded](const std::vector<std::uint8_t>& raw) { recorded.push_back(raw); });
+  // THEN the link is alive, the frame counted as signed and recorded whole
+  EXPECT_TRUE(link.alive(1'000'000));
+  EXPECT_EQ(link.counters().heartbeats, 1u);
+  EXPECT_EQ(link.parser_stats().signed_frames, 1u);
+  ASSERT_EQ(recorded.size(), 1u);
+  EXPECT_EQ(recorded[0], bytes);
 }
 
 TEST(FcLink, IgnoresOtherSystemsAndComponents) {

@@ -165,7 +165,7 @@ TEST(MavlinkDump, ShowsUnknownDamagedSignedAndV1RecordsAndToleratesACutOffEnd) {
           << info->name << "." << f.name;
     }
   }
-  // the unknown id by its number, the damaged and signed frames by what is wrong
+  // the unknown id by its number, the damaged frame by what is wrong, the signed one marked
   EXPECT_EQ(json_value(jl[samples], "id"), "24");
   EXPECT_EQ(json_value(jl[samples], "name"), "null");
   EXPECT_EQ(json_value(jl[samples], "status"), "\"unknown-id\"");
@@ -174,7 +174,10 @@ TEST(MavlinkDump, ShowsUnknownDamagedSignedAndV1RecordsAndToleratesACutOffEnd) {
       << tl[samples];
   EXPECT_EQ(json_value(jl[samples + 1], "status"), "\"crc-error\"");
   EXPECT_NE(tl[samples + 1].find("HEARTBEAT (crc-error"), std::string::npos) << tl[samples + 1];
-  EXPECT_EQ(json_value(jl[samples + 2], "status"), "\"rejected-incompat\"");
+  EXPECT_EQ(json_value(jl[samples + 2], "status"), "\"ok\"");
+  EXPECT_EQ(json_value(jl[samples + 2], "signed"), "true");
+  EXPECT_EQ(json_value(jl[samples + 1], "signed"), "false");
+  EXPECT_NE(tl[samples + 2].find("seq 0 signed HEARTBEAT"), std::string::npos) << tl[samples + 2];
   // the v1 frame marked, NaN and infinity as null in JSON and spelled out in text
   EXPECT_EQ(json_value(jl[samples + 3], "v"), "1");
   EXPECT_EQ(json_value(jl[samples + 3], "roll"), "null");
@@ -193,8 +196,8 @@ TEST(MavlinkDump, ShowsUnknownDamagedSignedAndV1RecordsAndToleratesACutOffEnd) {
   EXPECT_NE(ds.find("\"quaternion\":[0.70710677,0,-0.70710677,0]"), std::string::npos) << ds;
   // AND the summary counts each kind and notes the cut-off record
   EXPECT_NE(
-      summary.output.find(std::to_string(samples + 4) + " records, " + std::to_string(samples + 1) +
-                          " decoded, 1 unknown id, 2 damaged "
+      summary.output.find(std::to_string(samples + 4) + " records, " + std::to_string(samples + 2) +
+                          " decoded (1 signed), 1 unknown id, 1 damaged "
                           "or rejected; the last record is "
                           "cut off"),
       std::string::npos)

@@ -419,11 +419,15 @@ TEST(MavlinkDecode, UnusableFramesStillReportTheirHeader) {
   EXPECT_TRUE(out.payload.empty());
   const Bytes signed_hb =
       test::hand_v2(0, 9, 8, kMsgIdHeartbeat, pack(Heartbeat{}), 50, kIncompatFlagSigned);
-  ASSERT_EQ(decode_frame(signed_hb.data(), signed_hb.size(), out, consumed),
-            DecodeResult::kRejectedIncompat);
+  ASSERT_EQ(decode_frame(signed_hb.data(), signed_hb.size(), out, consumed), DecodeResult::kOk);
   EXPECT_EQ(consumed, signed_hb.size());
   EXPECT_EQ(out.incompat_flags, kIncompatFlagSigned);
+  EXPECT_TRUE(out.is_signed());
   EXPECT_EQ(out.message_id, kMsgIdHeartbeat);
+  EXPECT_EQ(out.payload, pack(Heartbeat{}));
+  const Bytes odd_flag = test::hand_v2(0, 9, 8, kMsgIdHeartbeat, pack(Heartbeat{}), 50, 0x04);
+  ASSERT_EQ(decode_frame(odd_flag.data(), odd_flag.size(), out, consumed),
+            DecodeResult::kRejectedIncompat);
   EXPECT_TRUE(out.payload.empty());
 }
 

@@ -456,8 +456,9 @@ TEST(MavlinkParser, UnknownIdIsDroppedCountedAndSkippedWhole) {
   EXPECT_EQ(parser.stats().lost_frames, 0u);
 }
 
-TEST(MavlinkParser, SignedFramesAreRejectedWithTheirSignature) {
-  // GIVEN a signed heartbeat (incompat bit 0, 13 signature bytes full of magic bytes)
+TEST(MavlinkParser, SignedFramesAreTakenWithTheirLinkIdAndTimestamp) {
+  // GIVEN a signed heartbeat (incompat bit 0, 13 signature bytes full of magic bytes: link id
+  // 0xFE, timestamp bytes FD FE FD FE FD FE little-endian) and an unsigned one after it
   const Bytes payload = {0x04, 0x03, 0x02, 0x01, 0x02, 0x0C, 0x51, 0x04, 0x03};
   const Bytes signed_frame = hand_v2(0, 1, 1, kMsgIdHeartbeat, payload, 50, kIncompatFlagSigned);
   Encoder encoder(1, 1);
@@ -466,10 +467,20 @@ TEST(MavlinkParser, SignedFramesAreRejectedWithTheirSignature) {
   // WHEN parsed
   Parser parser;
   const auto frames = parse_all(parser, concat({signed_frame, good}));
-  // THEN it is rejected and counted, and the following frame still arrives
-  ASSERT_EQ(frames.size(), 1u);
-  EXPECT_EQ(frames[0].raw, good);
-  EXPECT_EQ(parser.stats().rejected_incompat, 1u);
+  // THEN both arrive, the first marked signed with its link id and timestamp, whole (signature
+  // included) in raw; the magic bytes inside the signature start no false frame
+  ASSERT_EQ(frames.size(), 2u);
+  EXPECT_TRUE(frames[0].is_signed());
+  EXPECT_EQ(frames[0].raw, signed_frame);
+  EXPECT_EQ(frames[0].link_id, 0xFE);
+  EXPECT_EQ(frames[0].signature_timestamp, 0xFEFDFEFDFEFDull);
+  ASSERT_TRUE(unpack_heartbeat(frames[0]).has_value());
+  EXPECT_EQ(unpack_heartbeat(frames[0])->custom_mode, 0x01020304u);
+  EXPECT_FALSE(frames[1].is_signed());
+  EXPECT_EQ(frames[1].raw, good);
+  EXPECT_EQ(parser.stats().frames_ok, 2u);
+  EXPECT_EQ(parser.stats().signed_frames, 1u);
+  EXPECT_EQ(parser.stats().rejected_incompat, 0u);
   EXPECT_EQ(parser.stats().garbage_bytes, 0u);
   EXPECT_EQ(parser.stats().lost_frames, 0u);
 }

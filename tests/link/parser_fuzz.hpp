@@ -45,14 +45,15 @@ inline std::optional<Bytes> repack(const Frame& f) {
 inline bool same_stats(const ParserStats& a, const ParserStats& b) {
   return a.bytes_received == b.bytes_received && a.frames_ok == b.frames_ok &&
          a.crc_errors == b.crc_errors && a.unknown_ids == b.unknown_ids &&
-         a.rejected_incompat == b.rejected_incompat && a.garbage_bytes == b.garbage_bytes &&
-         a.lost_frames == b.lost_frames;
+         a.signed_frames == b.signed_frames && a.rejected_incompat == b.rejected_incompat &&
+         a.garbage_bytes == b.garbage_bytes && a.lost_frames == b.lost_frames;
 }
 
 inline bool same_frame(const Frame& a, const Frame& b) {
   return a.v2 == b.v2 && a.incompat_flags == b.incompat_flags && a.compat_flags == b.compat_flags &&
          a.seq == b.seq && a.system_id == b.system_id && a.component_id == b.component_id &&
-         a.message_id == b.message_id && a.payload == b.payload && a.raw == b.raw;
+         a.message_id == b.message_id && a.payload == b.payload && a.raw == b.raw &&
+         a.link_id == b.link_id && a.signature_timestamp == b.signature_timestamp;
 }
 
 // The payload as pack(unpack()) must give it back: our length, and for STATUSTEXT the text
@@ -114,7 +115,10 @@ inline std::string check_parser(const std::uint8_t* data, std::size_t n) {
   for (const Frame& f : frames) {
     const MessageInfo* info = find_message(f.message_id);
     if (info == nullptr) return "a frame with an unknown id was delivered";
-    if (f.v2 && f.incompat_flags != 0) return "a frame with incompat flags was delivered";
+    if (f.v2 && (f.incompat_flags & ~kIncompatFlagSigned) != 0)
+      return "a frame with an unknown incompat flag was delivered";
+    if (f.is_signed() && f.raw.size() < kSignatureLen + kChecksumLen + kHeaderLenV2)
+      return "a signed frame was delivered without its signature";
     if (f.payload.size() < info->payload_len) return "a payload was not zero-extended";
     if (!f.v2 && f.payload.size() > info->payload_len) return "a v1 payload is too long";
 

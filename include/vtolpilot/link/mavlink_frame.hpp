@@ -48,6 +48,11 @@ struct Frame {
   // Zero-extended to the message's full length when the id is known (v2 senders trim zeros).
   std::vector<std::uint8_t> payload;
   std::vector<std::uint8_t> raw;  // the exact bytes of the frame on the wire
+  // Signed frames (incompat flag 0x01): the signature block after the checksum. The signature
+  // itself is not checked here (no key is configured); the link id and timestamp are kept.
+  bool is_signed() const { return v2 && (incompat_flags & kIncompatFlagSigned) != 0; }
+  std::uint8_t link_id = 0;
+  std::uint64_t signature_timestamp = 0;  // 10 µs units since 2015-01-01 00:00 UTC (48 bits)
 };
 
 inline bool is_magic_byte(std::uint8_t b) {
@@ -71,7 +76,7 @@ enum class DecodeResult {
   kNotMagic,          // data[0] is not 0xFD/0xFE
   kCrcError,          // known id, checksum mismatch (not a frame, or a damaged one)
   kUnknownId,         // id not in the table: framing taken from the header, CRC unchecked
-  kRejectedIncompat,  // valid checksum but incompat flags we do not support (e.g. signed)
+  kRejectedIncompat,  // valid checksum but incompat flags we do not support (not signing)
   kBadLength,         // v1 frame longer than its (known) message: not a frame
 };
 const char* to_string(DecodeResult result);
