@@ -131,6 +131,14 @@ int run_loop(const SimConfig& config, const std::string& record_dir, const std::
                           err << stamp << line << "\n";
                         }};
   Loop loop(config, loop_devices, time, services);
+  if (replayed) {
+    // Recorded inputs that cannot be read are bad input, not a fault to wait out: say where.
+    loop.start();
+    if (!loop.devices_opened()) {
+      err << "vtolpilot " << source << ": " << loop.open_failure() << "\n";
+      return kExitUsage;
+    }
+  }
   const LoopSummary summary = loop.run(max_ticks);
   print_summary(out, source.c_str(), summary);
   if (recorder) {

@@ -78,8 +78,9 @@ int cmd_flow(const std::vector<std::string>& argv, std::ostream& out, std::ostre
   if (!source) {
     const bool missing = source.error().code == ErrorCode::kNotFound;
     if (missing) return flow_usage_error(err, source.error().message);
+    // A frames directory that cannot be read (a malformed frames.csv: FILE:LINE) is bad input.
     err << "vtolpilot flow: " << source.error().message << "\n";
-    return kExitFailed;
+    return kExitUsage;
   }
   const bool json = args->has("json");
   const std::string annotate_dir = args->get("annotate");

@@ -158,8 +158,8 @@ int cmd_sonar(const std::vector<std::string>& argv, std::ostream& out, std::ostr
     if (!text) return sonar_usage_error(err, text.error().message);
     Expected<std::vector<AdcSample>> samples = parse_adc_csv(*text, input);
     if (!samples) {
-      err << "vtolpilot sonar: " << samples.error().message << "\n";
-      return kExitFailed;
+      err << "vtolpilot sonar: " << samples.error().message << "\n";  // FILE:LINE: what
+      return kExitUsage;
     }
     std::uint64_t count = 0;
     for (AdcSample sample : *samples) {

@@ -49,7 +49,7 @@ std::optional<std::string_view> LineReader::next_row() {
 
 Error LineReader::error(const std::string& what) const {
   return make_error(ErrorCode::kInvalidArgument,
-                    source_ + ": line " + std::to_string(line_no_) + ": " + what);
+                    source_ + ":" + std::to_string(line_no_) + ": " + what);
 }
 
 std::string_view LineReader::next_line() {

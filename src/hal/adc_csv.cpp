@@ -59,6 +59,7 @@ class CsvAdc final : public Adc {
   explicit CsvAdc(const AdcOptions& options)
       : Adc("adc", HealthOptions{options.timeout_us, options.max_consecutive_failures}),
         path_(options.path),
+        period_us_(s_to_us(1.0 / options.rate_hz)),
         channel_mask_(static_cast<std::uint8_t>(options.channel_mask & 0xFF)) {}
 
   Expected<AdcSample> read(TimeUs now_us) override {
@@ -93,6 +94,11 @@ class CsvAdc final : public Adc {
     return sample;
   }
 
+  // The last row stands for one ADC period; after that the recording has no more samples.
+  bool recording_ended(TimeUs now_us) const override {
+    return opened_ && !samples_.empty() && now_us > samples_.back().t_us + period_us_;
+  }
+
  protected:
   Status do_open() override {
     if (channel_mask_ == 0) {
@@ -109,6 +115,7 @@ class CsvAdc final : public Adc {
 
  private:
   std::string path_;
+  TimeUs period_us_;
   std::uint8_t channel_mask_;
   std::vector<AdcSample> samples_;
   std::size_t last_index_ = 0;

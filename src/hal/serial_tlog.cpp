@@ -7,6 +7,13 @@ TlogReplayLink::TlogReplayLink(const SerialOptions& options)
     : SerialLink("tlog:" + options.path, serial_health_options(options)), options_(options) {}
 
 Status TlogReplayLink::do_open() {
+  // Read it through once: a file that is not a tlog (the reader stops at data that is no
+  // record, and says at which byte) fails here, not silently in the middle of a replay.
+  Expected<mavlink::TlogReader> check = mavlink::TlogReader::open(options_.path);
+  if (!check) return check.error();
+  while (check->next_entry()) {
+  }
+  if (check->error()) return *check->error();
   Expected<mavlink::TlogReader> reader = mavlink::TlogReader::open(options_.path);
   if (!reader) return reader.error();
   reader_.emplace(std::move(reader).value());

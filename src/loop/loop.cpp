@@ -50,6 +50,8 @@ void Loop::log(const std::string& line) const {
 }
 
 void Loop::start() {
+  if (started_) return;
+  started_ = true;
   const TimeUs now_us = now();
   opened_ = true;
   for (Device* device : std::initializer_list<Device*>{&devices_.camera, &devices_.adc,
@@ -102,6 +104,11 @@ bool Loop::tick() {
   lap(Stage::kGrab);
   const TimeUs t_work = t_mark;  // waiting for the frame is not work
   advance_time(k);
+  if (time_.replay != nullptr &&
+      (devices_.adc.recording_ended(k.now_us) || devices_.serial.recording_ended(k.now_us))) {
+    summary_.reason = StopReason::kEndOfRecording;
+    return false;
+  }
   read_adc(k);
   lap(Stage::kAdc);
   receive(k);

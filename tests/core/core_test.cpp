@@ -22,14 +22,14 @@ TEST(Csv, ReadsHeaderThenRowsSkippingBlankLines) {
   EXPECT_EQ(reader.next_row(), std::optional<std::string_view>("3,4,5"));
   EXPECT_EQ(reader.next_row(), std::nullopt);
   // AND errors name the file and the last line read
-  EXPECT_EQ(reader.error("bad").message, "t.csv: line 4: bad");
+  EXPECT_EQ(reader.error("bad").message, "t.csv:4: bad");
 }
 
 TEST(Csv, WrongHeaderIsAnError) {
   csv::LineReader reader("x,y\n", "t.csv");
   Status s = reader.read_header("a,b");
   ASSERT_FALSE(s);
-  EXPECT_NE(s.error().message.find("t.csv: line 1"), std::string::npos) << s.error().message;
+  EXPECT_NE(s.error().message.find("t.csv:1: "), std::string::npos) << s.error().message;
   csv::LineReader empty("", "e.csv");
   EXPECT_FALSE(empty.read_header("a,b"));
 }

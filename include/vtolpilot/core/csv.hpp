@@ -1,6 +1,6 @@
 // Reading the small CSV files of vtolpilot (frames.csv, the ADC CSV): a whole file, its lines
 // (one exact header, then rows, '\n' or '\r\n' line ends), comma-separated fields and integers.
-// Errors name the file and the line: "<source>: line <n>: <what>".
+// Errors name the file and the line: "<source>:<n>: <what>" (as compilers and the XML loader do).
 #pragma once
 
 #include <charconv>
@@ -46,7 +46,7 @@ class LineReader {
   Status read_header(std::string_view header);
   // The next row that is not blank, without its line end; nullopt at the end of the text.
   std::optional<std::string_view> next_row();
-  // kInvalidArgument "<source>: line <n>: <what>" for the line read last.
+  // kInvalidArgument "<source>:<n>: <what>" (as compilers and the XML loader do) for the line read last.
   Error error(const std::string& what) const;
 
  private:

@@ -70,6 +70,9 @@ class Device {
 
   // Opens the device; on failure the health record says why. Idempotent after success.
   Status open(TimeUs now_us);
+  // A recorded device (file/replay backends) with nothing left to give at now_us: a replay ends
+  // at the end of its shortest stream. Live devices never end.
+  virtual bool recording_ended(TimeUs /*now_us*/) const { return false; }
 
  protected:
   virtual Status do_open() = 0;

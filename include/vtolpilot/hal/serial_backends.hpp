@@ -87,6 +87,7 @@ class TlogReplayLink final : public SerialLink {
   std::uint64_t bytes_discarded() const { return bytes_discarded_; }
   std::uint64_t writes_discarded() const { return writes_discarded_; }
   bool finished() const { return finished_; }  // past the last record
+  bool recording_ended(TimeUs /*now_us*/) const override { return finished_; }
 
  protected:
   Status do_open() override;

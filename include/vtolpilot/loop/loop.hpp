@@ -71,11 +71,15 @@ class Loop {
   Loop(const Config& config, LoopDevices devices, LoopTime time, LoopServices services);
 
   // Opens every device (without throwing on failure: the supervisor then reports the fault
-  // and never engages) and tells the service manager we are up.
+  // and never engages) and tells the service manager we are up. Once only.
   void start();
+  // After start(): every device opened and the vision stage built; else what failed.
+  bool devices_opened() const { return opened_; }
+  const std::string& open_failure() const { return open_failure_; }
   // One tick; false when the loop should end.
   bool tick();
-  // start(), then ticks until stopped or max_ticks (0: no limit).
+  // start() (unless done), then ticks until stopped or max_ticks (0: no limit). A replay also
+  // ends when a recorded device has nothing left (the shortest stream).
   LoopSummary run(std::uint64_t max_ticks = 0);
 
   const LoopSummary& summary() const { return summary_; }
@@ -138,6 +142,7 @@ class Loop {
   std::optional<TimeUs> last_frame_us_;
   std::optional<SonarHeightStep> last_sonar_step_;
   std::optional<TimeUs> last_fc_altitude_us_;
+  bool started_ = false;
   bool opened_ = false;
   bool camera_opened_ = false;  // devices that failed to open are not touched again
   bool adc_opened_ = false;
