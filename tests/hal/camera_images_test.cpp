@@ -219,7 +219,7 @@ TEST_P(ImagesCameraBadCsv, FailsToOpenWithTheLine) {
 
 INSTANTIATE_TEST_SUITE_P(
     Cases, ImagesCameraBadCsv,
-    ::testing::Values(BadCsvCase{"", "empty"}, BadCsvCase{"t_us,file\n0,a.png\n", "line 1"},
+    ::testing::Values(BadCsvCase{"", "empty"}, BadCsvCase{"t_us,file\n0,a.png\n", ":1: "},
                       BadCsvCase{"index,t_us,file\n0,10,a.png\n1,10,b.png\n", ":3: "},
                       BadCsvCase{"index,t_us,file\n1,10,a.png\n0,20,b.png\n", ":3: "},
                       BadCsvCase{"index,t_us,file\n0,ten,a.png\n", ":2: "},

@@ -116,15 +116,16 @@ TEST(CmdSonar, BadArgumentsAndInputs) {
   // GIVEN no config, an unknown option, a missing file, a malformed recording
   test::TempDir tmp;
   test::write_file(tmp.file("bad.csv"), "t_us,ch0\n1,2\n");
-  // THEN usage errors (2) for the arguments and the missing file, failure (1) for the content
+  // THEN usage errors (2) for the arguments, the missing file and the malformed one (bad input,
+  // named with its line)
   EXPECT_EQ(run_sonar({}).code, 2);
   EXPECT_EQ(run_sonar({"--config", config_path(), "--bogus"}).code, 2);
   const SonarRun missing = run_sonar({"--config", config_path(), "--input", tmp.file("no.csv")});
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.err.find("no.csv"), std::string::npos);
   const SonarRun bad = run_sonar({"--config", config_path(), "--input", tmp.file("bad.csv")});
-  EXPECT_EQ(bad.code, 1);
-  EXPECT_NE(bad.err.find("bad.csv"), std::string::npos);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("bad.csv:1: "), std::string::npos) << bad.err;
 }
 
 TEST(CmdSonar, TheBinaryListsItAndItsHelpSaysLevel) {
