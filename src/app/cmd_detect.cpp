@@ -15,6 +15,7 @@
 #include "vtolpilot/app/frame_source.hpp"
 #include "vtolpilot/core/json.hpp"
 #include "vtolpilot/loop/decision_log.hpp"
+#include "vtolpilot/vision/camera_model.hpp"
 #include "vtolpilot/vision/pad_detector.hpp"
 
 namespace vtol {
@@ -26,15 +27,18 @@ const char* const kUsageDetect =
     "Runs the landing-pad detector (<detector> settings, active HSV profile, camera lens of\n"
     "FILE) over a video or the images of a directory in name order, as consecutive frames so\n"
     "tracking works across them. Frame times come from a frames.csv in DIR when there is one,\n"
-    "else from the video's frame rate or the configured camera rate.\n"
+    "else from the video's frame rate or the configured camera rate. frames.csv's optional\n"
+    "columns roll, pitch (rad) and height (m) give each frame's attitude and camera height\n"
+    "(docs/replay-format.md); without them the camera is taken as level within\n"
+    "<detector level_prior_tilt> and the whole plausible height range is searched.\n"
     "\n"
     "  --json          one JSON object per frame: frame, file, found, u, v, r (px), confidence,\n"
     "                  tracked, ms (detector time measured around the call)\n"
     "  --annotate OUT  write each frame to the directory OUT (created) as PNG with the ROI\n"
     "                  (yellow), the colour mask's outline (cyan), the detected circle (green)\n"
     "                  and its centre (red cross)\n"
-    "  --height M      camera height in metres for every frame (narrows the radius search);\n"
-    "                  without it the detector searches the whole plausible range\n";
+    "  --height M      camera height in metres for every frame (narrows the size search),\n"
+    "                  in place of frames.csv's height column\n";
 
 namespace {
 
@@ -127,8 +131,18 @@ int cmd_detect(const std::vector<std::string>& argv, std::ostream& out, std::ost
       }
       detector.emplace(std::move(made).value());
     }
+    // frames.csv's attitude and height, when it has them (--height wins over the column).
+    const FrameAttitude& a = frames->attitude();
+    const std::optional<double> frame_height_m = height_m ? height_m : a.height_m;
+    std::optional<Eigen::Vector3d> down_camera;
+    if (a.has_tilt()) {
+      const Eigen::Matrix3d R_ned_camera =
+          CameraModel::rotation_ned_body(*a.roll_rad, *a.pitch_rad, 0.0) *
+          detector->camera().R_body_camera();
+      down_camera = R_ned_camera.transpose() * Eigen::Vector3d::UnitZ();
+    }
     const TimeUs start_us = clock.now_us();
-    const PadDetection d = detector->detect(bgr, t_us, height_m);
+    const PadDetection d = detector->detect(bgr, t_us, frame_height_m, down_camera);
     const double ms = static_cast<double>(clock.now_us() - start_us) * 1e-3;
     if (json) {
       JsonObject o;

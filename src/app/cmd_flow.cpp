@@ -5,6 +5,7 @@
 #include <optional>
 #include <ostream>
 
+#include <Eigen/Geometry>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -12,6 +13,8 @@
 #include "vtolpilot/app/frame_source.hpp"
 #include "vtolpilot/core/json.hpp"
 #include "vtolpilot/loop/decision_log.hpp"
+#include "vtolpilot/vision/camera_model.hpp"
+#include "vtolpilot/vision/foe.hpp"
 #include "vtolpilot/vision/optical_flow.hpp"
 
 namespace vtol {
@@ -23,17 +26,33 @@ const char* const kUsageFlow =
     "method and by robust least squares, divergence, time-to-contact) over a video or the\n"
     "images of a directory in name order, with the <flow> and camera lens settings of FILE.\n"
     "Frame times come from a frames.csv in DIR when there is one, else from the video's frame\n"
-    "rate or the configured camera rate. No body rates are available here: flow is not\n"
-    "derotated.\n"
+    "rate or the configured camera rate. With frames.csv's optional roll, pitch and yaw\n"
+    "columns (rad, docs/replay-format.md) the flow is derotated with the body rates between\n"
+    "consecutive frames' attitudes, and with its height column (m) too the ground velocity\n"
+    "is estimated; without them flow is not derotated.\n"
     "\n"
     "  --json          one JSON object per frame: frame, file, t_us, tracked, foe_design\n"
     "                  {valid,u,v}, foe_lsq {valid,u,v,inliers}, divergence (1/s), tau_s, ms\n"
-    "                  (null when not measurable)\n"
+    "                  (null when not measurable); with attitude and height columns also\n"
+    "                  derotated and v_body {x,y,z} (m/s, body FRD, or null)\n"
     "  --annotate OUT  write each frame to the directory OUT (created) as PNG with the flow\n"
     "                  vectors (green, drawn 4× long), the design FOE (yellow cross) and the\n"
     "                  least-squares FOE (magenta circle)\n";
 
 namespace {
+
+bool attitude_complete(const FrameAttitude& a) {
+  return a.roll_rad && a.pitch_rad && a.yaw_rad;
+}
+
+// Body rates (FRD) of the rotation from attitude a to attitude b over dt.
+BodyRates body_rates_between(const FrameAttitude& a, const FrameAttitude& b, TimeUs dt_us) {
+  const Eigen::Matrix3d R_a = CameraModel::rotation_ned_body(*a.roll_rad, *a.pitch_rad, *a.yaw_rad);
+  const Eigen::Matrix3d R_b = CameraModel::rotation_ned_body(*b.roll_rad, *b.pitch_rad, *b.yaw_rad);
+  const Eigen::AngleAxisd step(R_a.transpose() * R_b);  // body a → body b, in body a
+  const Eigen::Vector3d w = step.axis() * step.angle() / (static_cast<double>(dt_us) * 1e-6);
+  return BodyRates{w.x(), w.y(), w.z()};
+}
 
 int flow_usage_error(std::ostream& err, const std::string& message) {
   err << "vtolpilot flow: " << message << " (see 'vtolpilot flow --help')\n";
@@ -99,6 +118,9 @@ int cmd_flow(const std::vector<std::string>& argv, std::ostream& out, std::ostre
   TimeUs t_us = 0;
   std::size_t frames = 0;
   double total_ms = 0;
+  std::optional<FrameAttitude> previous;
+  TimeUs previous_t_us = 0;
+  std::optional<CameraModel> camera;
   while (true) {
     Expected<bool> more = source->next(image, file, t_us);
     if (!more) {
@@ -107,15 +129,42 @@ int cmd_flow(const std::vector<std::string>& argv, std::ostream& out, std::ostre
     }
     if (!*more) break;
     const std::size_t frame = source->index() - 1;
+    // Body rates from the attitudes of this frame and the previous one, when frames.csv has
+    // them: the mean rotation rate over the interval the flow spans.
+    const FrameAttitude attitude = source->attitude();
+    std::optional<BodyRates> rates;
+    if (previous && attitude_complete(attitude) && t_us > previous_t_us) {
+      rates = body_rates_between(*previous, attitude, t_us - previous_t_us);
+    }
+    previous = attitude_complete(attitude) ? std::optional<FrameAttitude>(attitude) : std::nullopt;
+    previous_t_us = t_us;
     const TimeUs start_us = clock.now_us();
-    const FlowResult r = tracker.track(image, t_us, std::nullopt);
+    const FlowResult r = tracker.track(image, t_us, rates);
     const double ms = static_cast<double>(clock.now_us() - start_us) * 1e-3;
+    std::optional<GroundVelocity> ground;
+    if (r.has_flow && r.derotated && attitude.height_m && attitude_complete(attitude)) {
+      if (!camera || camera->width_px() != image.cols || camera->height_px() != image.rows) {
+        camera.emplace(config->lens, config->mount, image.cols, image.rows);
+      }
+      ground = estimate_ground_velocity(r.vectors, r.dt_s, *attitude.height_m, *attitude.roll_rad,
+                                        *attitude.pitch_rad, *camera);
+    }
     total_ms += ms;
     ++frames;
     if (json) {
       JsonObject o;
       o.field("frame", static_cast<std::uint64_t>(frame)).field("file", file).field("t_us", t_us);
       add_flow_fields(o, r);
+      if (source->has_attitude_columns()) o.field("derotated", r.derotated);
+      if (ground && ground->valid) {
+        JsonObject v;
+        v.field("x", ground->v_body_m_s.x())
+            .field("y", ground->v_body_m_s.y())
+            .field("z", ground->v_body_m_s.z());
+        o.field("v_body", v);
+      } else if (source->has_height_column() && source->has_attitude_columns()) {
+        o.null_field("v_body");
+      }
       o.field("ms", ms);
       out << o.str() << "\n";
     } else {

@@ -1,6 +1,7 @@
 #include "vtolpilot/vision/pad_detector.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <Eigen/Dense>
@@ -29,9 +30,14 @@ void describe(config::Schema& s, DetectorOptions& o) {
            "Relative disagreement allowed between a known height and the pad's apparent size");
   s.integer("morph_kernel", o.morph_kernel_px, 1, 31, "Morphology kernel size (px, odd)");
   s.number("min_fill", o.min_fill, Dimension::kRatio, 0, 1,
-           "Fraction of the candidate circle the colour mask must cover");
+           "Fraction of the predicted pad outline (the fitted ground circle through the lens) "
+           "the colour mask must cover");
   s.number("max_fit_residual", o.max_fit_residual, Dimension::kRatio, 0.001, 1,
-           "Largest RMS circle-fit residual of the blob outline, relative to its radius");
+           "Largest RMS residual of the circle fitted to the blob outline on the ground, "
+           "relative to its radius");
+  s.number("level_prior_tilt", o.level_prior_tilt_rad, Dimension::kAngle, 0, 0.7,
+           "Without an attitude: largest angle between the camera's down estimated from the pad "
+           "outline and the mount's down (else the mount's down is used)");
   s.number("min_confidence", o.min_confidence, Dimension::kRatio, 0, 1,
            "Detections below this confidence are not reported");
   s.number("track_window", o.track_window_radii, Dimension::kRatio, 1, 20,
@@ -103,7 +109,6 @@ CircleFit fit_circle(const std::vector<Eigen::Vector2d>& pts) {
   return fit;
 }
 
-constexpr double kHoughPerfectness = 0.8;  // HOUGH_GRADIENT_ALT's param2
 // Outline points this close to the ROI's edge lie on it; a blob with more than this fraction
 // of them is cut by the ROI.
 constexpr double kRoiEdgeMarginPx = 2.0;
@@ -155,20 +160,6 @@ PadDetector::PadDetector(const DetectorOptions& options, const HsvProfile& profi
   }
 }
 
-std::pair<double, double> PadDetector::radius_bounds_px(double min_height_m,
-                                                        double max_height_m) const {
-  const double k = camera_.fx_px();
-  const double R = options_.pad_radius_m;
-  // Largest: straight below at the lowest height; smallest: far off-axis at the highest, where
-  // the fisheye shrinks the disc radially by cos²θ and tangentially by θ·cosθ/sinθ.
-  const double r_max = 1.15 * k * std::atan(R / min_height_m);
-  const double theta = std::min(1.3, 0.8 * options_.roi_radius_px / k);
-  const double c = std::cos(theta);
-  const double off_axis = theta > 1e-3 ? 0.5 * (c * c + theta * c / std::sin(theta)) : 1.0;
-  const double r_min = 0.8 * k * std::atan(R / max_height_m) * off_axis;
-  return {std::max(2.0, r_min), std::max(r_min + 1.0, r_max)};
-}
-
 void PadDetector::region_mask(const cv::Mat& bgr, const cv::Rect& region, cv::Mat& mask) const {
   cv::Mat hsv;
   cv::cvtColor(bgr(region), hsv, cv::COLOR_BGR2HSV);  // only the searched part
@@ -191,77 +182,155 @@ cv::Mat PadDetector::mask(const cv::Mat& bgr) const {
   return full;
 }
 
-PadDetector::Candidate PadDetector::validate(const cv::Mat& mask, const cv::Rect& region,
-                                             const cv::Vec3f& circle,
-                                             const std::optional<double>& height_m,
-                                             const Eigen::Vector3d& down_camera) const {
-  Candidate out;
-  const double cx = circle[0], cy = circle[1], r = circle[2];
-  // Colour fill of the inner 80 % of the circle (an off-axis pad is an egg-shaped ellipse).
-  const double r_in = 0.8 * r;
-  const int x0 = std::max(0, static_cast<int>(std::floor(cx - r_in)));
-  const int x1 = std::min(mask.cols - 1, static_cast<int>(std::ceil(cx + r_in)));
-  const int y0 = std::max(0, static_cast<int>(std::floor(cy - r_in)));
-  const int y1 = std::min(mask.rows - 1, static_cast<int>(std::ceil(cy + r_in)));
-  long inside = 0, on = 0;
-  for (int y = y0; y <= y1; ++y) {
-    const uchar* row = mask.ptr<uchar>(y);
-    for (int x = x0; x <= x1; ++x) {
-      const double dx = x - cx, dy = y - cy;
-      if (dx * dx + dy * dy > r_in * r_in) continue;
-      ++inside;
-      on += row[x] != 0;
-    }
-  }
-  if (inside == 0) return out;
-  const double fill = static_cast<double>(on) / static_cast<double>(inside);
-  if (fill < options_.min_fill) return out;
+namespace {
 
-  // The blob under the circle's centre and its outline.
-  std::vector<std::vector<cv::Point>> contours;
-  cv::findContours(mask.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
-  const std::vector<cv::Point>* blob = nullptr;
-  double blob_area = 0;
-  for (const auto& c : contours) {
-    if (cv::pointPolygonTest(c, cv::Point2f(static_cast<float>(cx), static_cast<float>(cy)),
-                             false) < 0)
-      continue;
-    const double a = cv::contourArea(c);
-    if (a > blob_area) {
-      blob_area = a;
-      blob = &c;
-    }
+// The two planes whose sections of the cone of rays through a closed outline are circles:
+// the cone xᵀQx = 0 is fitted to the rays (a conic in the normalised coordinates of a camera
+// looking along their mean, scaled for conditioning), and with Q's eigenvalues ordered
+// λ1 ≥ λ2 > 0 > λ3 (eigenvectors e1, e2, e3), Q − λ2·I factors into two planes
+// √(λ1−λ2)·e1·x = ±√(λ2−λ3)·e3·x; a plane parallel to either cuts the cone in a circle (on it
+// |x|² is linear in x). Their normals, pointed away from the camera, are the candidates for
+// "down" of a disc on the ground; one is the truth, the other its mirror about the line of sight.
+struct ConeNormals {
+  bool ok = false;
+  std::array<Eigen::Vector3d, 2> normal;
+};
+
+ConeNormals circle_plane_normals(const std::vector<Eigen::Vector3d>& rays) {
+  ConeNormals out;
+  if (rays.size() < 8) return out;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& r : rays) mean += r;
+  if (mean.norm() < 1e-9) return out;
+  const Eigen::Matrix3d R_cam_mean = virtual_level_camera(mean);
+  std::vector<Eigen::Vector2d> xy;
+  xy.reserve(rays.size());
+  double ss = 0;
+  for (const Eigen::Vector3d& r : rays) {
+    const Eigen::Vector3d v = R_cam_mean.transpose() * r;
+    if (v.z() < 0.05) return out;
+    xy.emplace_back(v.x() / v.z(), v.y() / v.z());
+    ss += xy.back().squaredNorm();
   }
-  if (blob == nullptr) return out;
-  // A red area much larger than the circle (a roof, a tarpaulin) is not the pad.
-  if (blob_area > 1.6 * CV_PI * r * r) return out;
+  const double s = std::sqrt(ss / static_cast<double>(xy.size()));
+  if (!(s > 1e-9)) return out;
+  Eigen::Matrix<double, 6, 6> M = Eigen::Matrix<double, 6, 6>::Zero();
+  for (const Eigen::Vector2d& p0 : xy) {
+    const Eigen::Vector2d p = p0 / s;
+    Eigen::Matrix<double, 6, 1> row;
+    row << p.x() * p.x(), p.x() * p.y(), p.y() * p.y(), p.x(), p.y(), 1.0;
+    M += row * row.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> conic(M);
+  const Eigen::Matrix<double, 6, 1> q = conic.eigenvectors().col(0);
+  Eigen::Matrix3d Q;
+  Q << q(0), 0.5 * q(1), 0.5 * q(3), 0.5 * q(1), q(2), 0.5 * q(4), 0.5 * q(3), 0.5 * q(4), q(5);
+  const Eigen::DiagonalMatrix<double, 3> unscale(1.0 / s, 1.0 / s, 1.0);
+  const Eigen::Matrix3d Q_cam = R_cam_mean * (unscale * Q * unscale) * R_cam_mean.transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(Q_cam);  // ascending
+  Eigen::Vector3d l = eig.eigenvalues();
+  Eigen::Matrix3d V = eig.eigenvectors();
+  // Two eigenvalues of one sign, one of the other; make the pair positive.
+  int e1 = 2, e3 = 0;
+  if (l(1) < 0) {
+    l = -l;
+    e1 = 0;
+    e3 = 2;
+  }
+  const double l1 = l(e1), l2 = l(1), l3 = l(e3);
+  if (!(l2 > 0 && l3 < 0 && l1 >= l2)) return out;
+  const double a = std::sqrt(l1 - l2), b = std::sqrt(l2 - l3);
+  for (int i = 0; i < 2; ++i) {
+    Eigen::Vector3d n = a * V.col(e1) + (i == 0 ? b : -b) * V.col(e3);
+    n.normalize();
+    if (n.dot(mean) < 0) n = -n;
+    out.normal[static_cast<std::size_t>(i)] = n;
+  }
+  out.ok = true;
+  return out;
+}
+
+// Points sampled on the predicted outline (the fitted ground circle seen through the lens).
+constexpr int kOutlineSamples = 64;
+// Largest allowed outline residual in pixels whatever the relative limit: the mask's outline
+// is quantised to whole pixels, which a small or squeezed disc feels.
+constexpr double kMinResidualPx = 0.45;
+// Candidate blobs validated per search, largest first.
+constexpr std::size_t kMaxCandidates = 10;
+
+}  // namespace
+
+PadDetector::Candidate PadDetector::validate(const cv::Mat& mask, const cv::Rect& region,
+                                             const std::vector<cv::Point>& blob,
+                                             const std::optional<double>& height_m,
+                                             const Eigen::Vector3d& prior_down,
+                                             bool attitude_known) const {
+  Candidate out;
   // A blob cut by the ROI's edge has that edge for part of its outline, not the pad's rim: a
   // circle fitted to it is off (a pad filling the view would fit the ROI itself). The
   // near-ground fallback takes such views.
   const double roi_cx = std::round(camera_.lens().cx_px), roi_cy = std::round(camera_.lens().cy_px);
   const double edge_r = options_.roi_radius_px - kRoiEdgeMarginPx;
   std::size_t on_edge = 0;
-  for (const cv::Point& p : *blob) {
+  for (const cv::Point& p : blob) {
     on_edge += std::hypot(p.x + region.x - roi_cx, p.y + region.y - roi_cy) >= edge_r;
   }
-  if (on_edge > kMaxRoiEdgeFraction * static_cast<double>(blob->size())) return out;
+  if (on_edge > kMaxRoiEdgeFraction * static_cast<double>(blob.size())) return out;
 
-  // The outline seen by a virtual camera looking straight down: the pad is a circle there.
-  const Eigen::Matrix3d R_cam_virtual = virtual_level_camera(down_camera);
-  std::vector<Eigen::Vector2d> pts;
-  pts.reserve(blob->size());
-  for (const cv::Point& p : *blob) {
+  std::vector<Eigen::Vector3d> rays;
+  rays.reserve(blob.size());
+  for (const cv::Point& p : blob) {
     const std::optional<Eigen::Vector3d> ray = camera_.pixel_to_ray(p.x + region.x, p.y + region.y);
-    if (!ray) continue;
-    const Eigen::Vector3d rv = R_cam_virtual.transpose() * *ray;
+    if (ray) rays.push_back(*ray);
+  }
+  if (rays.size() < 0.9 * static_cast<double>(blob.size())) return out;
+
+  // "Down": the attitude's when given; else the circle-section normal of the outline's cone
+  // nearest the mount's down, if within the level prior (the outline itself says how the
+  // ground is tilted: what keeps a big, near pad's centre unbiased without an attitude).
+  Eigen::Vector3d down = prior_down.normalized();
+  if (!attitude_known) {
+    const ConeNormals cone = circle_plane_normals(rays);
+    if (cone.ok) {
+      const Eigen::Vector3d& n =
+          cone.normal[0].dot(down) >= cone.normal[1].dot(down) ? cone.normal[0] : cone.normal[1];
+      if (n.dot(down) >= std::cos(options_.level_prior_tilt_rad)) down = n;
+    }
+  }
+
+  // The outline seen by a virtual camera looking straight down: the pad is a circle there, of
+  // radius R / h in its normalised coordinates (the ground plane scaled by the height).
+  const Eigen::Matrix3d R_cam_virtual = virtual_level_camera(down);
+  std::vector<Eigen::Vector2d> pts;
+  pts.reserve(rays.size());
+  for (const Eigen::Vector3d& ray : rays) {
+    const Eigen::Vector3d rv = R_cam_virtual.transpose() * ray;
     if (rv.z() < 0.05) continue;
     pts.emplace_back(rv.x() / rv.z(), rv.y() / rv.z());
   }
-  if (pts.size() < 0.9 * static_cast<double>(blob->size())) return out;
+  if (pts.size() < 0.9 * static_cast<double>(blob.size())) return out;
   const CircleFit fit = fit_circle(pts);
   if (!fit.ok) return out;
+
+  // The predicted outline: the fitted ground circle through the lens.
+  std::vector<cv::Point> outline;
+  outline.reserve(kOutlineSamples);
+  for (int i = 0; i < kOutlineSamples; ++i) {
+    const double a = 2.0 * M_PI * i / kOutlineSamples;
+    const Eigen::Vector2d g = fit.centre + fit.radius * Eigen::Vector2d(std::cos(a), std::sin(a));
+    const std::optional<Eigen::Vector2d> px =
+        camera_.ray_to_pixel(R_cam_virtual * Eigen::Vector3d(g.x(), g.y(), 1.0));
+    if (!px) return out;
+    outline.emplace_back(static_cast<int>(std::lround(px->x() - region.x)),
+                         static_cast<int>(std::lround(px->y() - region.y)));
+  }
+  const double outline_area = std::abs(cv::contourArea(outline));
+  // Circularity on the ground, with a floor for pixel quantisation of small or squeezed discs.
+  const double r_equiv_px = std::sqrt(outline_area / M_PI);
   const double residual = fit.rms_residual / fit.radius;
-  if (residual > options_.max_fit_residual) return out;
+  const double max_residual =
+      std::max(options_.max_fit_residual, kMinResidualPx / std::max(1.0, r_equiv_px));
+  if (residual > max_residual) return out;
 
   // Size: in the virtual image the pad's radius is R / h.
   const double implied_h = options_.pad_radius_m / fit.radius;
@@ -274,79 +343,90 @@ PadDetector::Candidate PadDetector::validate(const cv::Mat& mask, const cv::Rect
     return out;
   }
 
+  // Colour fill of the predicted outline (a ring, a hollow or a broken blob is not the pad).
+  const cv::Rect box = cv::boundingRect(outline) & cv::Rect(0, 0, mask.cols, mask.rows);
+  if (box.area() == 0) return out;
+  cv::Mat inside = cv::Mat::zeros(box.size(), CV_8U);
+  cv::fillPoly(inside, std::vector<std::vector<cv::Point>>{outline}, cv::Scalar(255), cv::LINE_8, 0,
+               -box.tl());
+  const int inside_n = cv::countNonZero(inside);
+  if (inside_n == 0) return out;
+  cv::bitwise_and(inside, mask(box), inside);
+  const double fill = static_cast<double>(cv::countNonZero(inside)) / inside_n;
+  if (fill < options_.min_fill) return out;
+
   const std::optional<Eigen::Vector2d> centre =
       camera_.ray_to_pixel(R_cam_virtual * Eigen::Vector3d(fit.centre.x(), fit.centre.y(), 1.0));
   if (!centre) return out;
   out.u_px = centre->x();
   out.v_px = centre->y();
   double sum_r = 0;
-  out.contour.reserve(blob->size());
-  for (const cv::Point& p : *blob) {
+  out.contour.reserve(blob.size());
+  for (const cv::Point& p : blob) {
     const cv::Point q(p.x + region.x, p.y + region.y);
     out.contour.push_back(q);
     sum_r += std::hypot(q.x - out.u_px, q.y - out.v_px);
   }
-  out.r_px = sum_r / static_cast<double>(blob->size());
+  out.r_px = sum_r / static_cast<double>(blob.size());
   out.height_m = implied_h;
   const double fill_score = clamp01((fill - options_.min_fill) / (1.0 - options_.min_fill + 1e-9));
-  out.confidence = clamp01((0.5 + 0.5 * fill_score) *
-                           (1.0 - 0.5 * residual / options_.max_fit_residual) * size_score);
+  out.confidence =
+      clamp01((0.5 + 0.5 * fill_score) * (1.0 - 0.5 * residual / max_residual) * size_score);
   out.ok = out.confidence >= options_.min_confidence;
   return out;
 }
 
+std::pair<double, double> PadDetector::blob_area_bounds_px(double min_height_m,
+                                                           double max_height_m) const {
+  const double k = camera_.scale_px();
+  const double R = options_.pad_radius_m;
+  // Largest: straight below at the lowest height; smallest: at the ROI's edge at the highest,
+  // where the fisheye shrinks the disc radially by cos²θ and tangentially by θ·cosθ/sinθ.
+  const double r_near = k * std::atan(R / min_height_m);
+  const double theta = std::min(1.45, options_.roi_radius_px / k);
+  const double c = std::cos(theta);
+  const double squeeze = c * c * theta * c / std::sin(theta);
+  const double r_far = k * std::atan(R / max_height_m);
+  return {std::max(12.0, 0.5 * M_PI * r_far * r_far * squeeze), 1.5 * M_PI * r_near * r_near};
+}
+
 PadDetector::Candidate PadDetector::search(const cv::Mat& bgr, const cv::Rect& region,
                                            const std::optional<double>& height_m,
-                                           const Eigen::Vector3d& down_camera) const {
+                                           const Eigen::Vector3d& down_camera,
+                                           bool attitude_known) const {
   Candidate best;
   if (region.width < 8 || region.height < 8) return best;
   cv::Mat mask;
   region_mask(bgr, region, mask);
-  if (cv::countNonZero(mask) < 12) return best;  // nothing red: skip the Hough transform
+  if (cv::countNonZero(mask) < 12) return best;  // nothing red
 
   const bool known = height_m && *height_m > 0;
   const double tol = options_.height_tolerance;
-  const auto [r_min, r_max] =
-      known ? radius_bounds_px(*height_m * (1.0 - tol), *height_m * (1.0 + tol))
-            : radius_bounds_px(options_.min_height_m, options_.max_height_m);
+  const auto [a_min, a_max] =
+      known ? blob_area_bounds_px(*height_m * (1.0 - tol), *height_m * (1.0 + tol))
+            : blob_area_bounds_px(options_.min_height_m, options_.max_height_m);
 
-  // The Hough transform only proposes candidates (the centre comes from the outline fit), so
-  // it runs at half resolution for radii ≥ 8 px; only small radii are searched at full
-  // resolution, over a narrow band (the transform's cost grows with the radius range).
-  std::vector<cv::Vec3f> circles;
-  auto hough = [&](double lo, double hi, double scale) {
-    cv::Mat smooth;
-    if (scale < 1.0) {
-      cv::resize(mask, smooth, cv::Size(), scale, scale, cv::INTER_AREA);
-      cv::GaussianBlur(smooth, smooth, cv::Size(3, 3), 0.8);
-    } else {
-      cv::GaussianBlur(mask, smooth, cv::Size(5, 5), 1.2);
-    }
-    std::vector<cv::Vec3f> found;
-    // HOUGH_GRADIENT_ALT: it finds the large near-elliptical discs of low heights where the
-    // plain gradient accumulator spreads out, and gives few, strong candidates.
-    cv::HoughCircles(smooth, found, cv::HOUGH_GRADIENT_ALT, 1.0, std::max(4.0, scale * lo), 300.0,
-                     kHoughPerfectness, static_cast<int>(std::floor(scale * lo)),
-                     static_cast<int>(std::ceil(scale * hi)));
-    for (cv::Vec3f& c : found) {
-      // Pixel centres at integer coordinates: x_full = (x_scaled + 0.5) / scale − 0.5.
-      c[0] = static_cast<float>((c[0] + 0.5) / scale - 0.5);
-      c[1] = static_cast<float>((c[1] + 0.5) / scale - 0.5);
-      c[2] = static_cast<float>(c[2] / scale);
-      circles.push_back(c);
-    }
-  };
-  constexpr double kHalfResMinRadiusPx = 8.0;
-  if (r_min >= kHalfResMinRadiusPx) {
-    hough(r_min, r_max, 0.5);
-  } else {
-    hough(r_min, std::min(r_max, kHalfResMinRadiusPx + 2.0), 1.0);
-    if (r_max > kHalfResMinRadiusPx) hough(kHalfResMinRadiusPx, r_max, 0.5);
+  // Candidates: the mask's blobs of a plausible area, whatever their shape in the image (off
+  // axis the disc is an egg-shaped ellipse); the shape is judged on the ground.
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  std::vector<std::pair<double, std::size_t>> blobs;
+  for (std::size_t i = 0; i < contours.size(); ++i) {
+    if (contours[i].size() < 8) continue;
+    const double a = cv::contourArea(contours[i]);
+    if (a >= a_min && a <= a_max) blobs.emplace_back(a, i);
   }
-  constexpr std::size_t kMaxCandidates = 6;  // strongest first
-  for (std::size_t i = 0; i < circles.size() && i < kMaxCandidates; ++i) {
-    Candidate c = validate(mask, region, circles[i], height_m, down_camera);
-    if (c.ok && c.confidence > best.confidence) best = std::move(c);
+  std::sort(blobs.begin(), blobs.end(),
+            [](const auto& x, const auto& y) { return x.first > y.first; });
+  for (std::size_t i = 0; i < blobs.size() && i < kMaxCandidates; ++i) {
+    Candidate c =
+        validate(mask, region, contours[blobs[i].second], height_m, down_camera, attitude_known);
+    if (!c.ok) continue;
+    // With a height, the candidate that agrees best; without, the nearest-looking one: every
+    // candidate lies on the same ground, and there the pad is the largest red disc.
+    const bool better =
+        !best.ok || (known ? c.confidence > best.confidence : c.height_m < best.height_m);
+    if (better) best = std::move(c);
   }
   return best;
 }
@@ -372,13 +452,15 @@ PadDetection PadDetector::detect(const cv::Mat& bgr, TimeUs t_us,
                           static_cast<int>(std::ceil(2 * half)) + 1,
                           static_cast<int>(std::ceil(2 * half)) + 1);
     const cv::Rect region = window & roi_rect_;
-    c = search(bgr, region, height_m, down);
+    c = search(bgr, region, height_m, down, down_camera.has_value());
     searched_roi = region == roi_rect_;
     tracked =
         c.ok && std::hypot(c.u_px - track_.u_px, c.v_px - track_.v_px) <= options_.max_jump_px;
     if (!tracked && !searched_roi) c = Candidate{};
   }
-  if (!tracked && !searched_roi) c = search(bgr, roi_rect_, height_m, down);
+  if (!tracked && !searched_roi) {
+    c = search(bgr, roi_rect_, height_m, down, down_camera.has_value());
+  }
   if (!c.ok && options_.near_ground && height_m && down_camera && *height_m > 0 &&
       *height_m <= options_.near_ground_max_height_m) {
     c = near_ground(bgr, *height_m, *down_camera);

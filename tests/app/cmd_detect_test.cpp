@@ -65,6 +65,41 @@ TEST(CmdDetect, OneJsonLinePerFrameInNameOrder) {
   EXPECT_GT(cv::norm(a, frames[0].bgr, cv::NORM_L1), 0.0);
 }
 
+TEST(CmdDetect, UsesTheAttitudeAndHeightColumnsOfFramesCsv) {
+  // GIVEN a big, near pad (1 m) seen from a vehicle rolled 8° and pitched -6°, with a
+  // frames.csv giving that attitude and the height, and the same frame with a height of 3 m
+  test::TempDir dir, wrong;
+  SceneOptions scene;
+  scene.pad_ne_m = Eigen::Vector2d(0.3, -0.2);
+  VehiclePose pose;
+  pose.p_ned_m = Eigen::Vector3d(0, 0, -1.0);
+  pose.roll_rad = 8.0 * M_PI / 180.0;
+  pose.pitch_rad = -6.0 * M_PI / 180.0;
+  const RenderedFrame f = render_with_truth(scene, LensOptions{}, CameraMountOptions{}, pose);
+  for (const std::string& d : {dir.path(), wrong.path()}) {
+    ASSERT_TRUE(cv::imwrite(d + "/0.png", f.bgr));
+  }
+  const std::string row = "0,1000,0.png," + std::to_string(pose.roll_rad) + "," +
+                          std::to_string(pose.pitch_rad) + ",0,";
+  test::write_file(dir.file("frames.csv"), "index,t_us,file,roll,pitch,yaw,height\n" + row +
+                                               std::to_string(f.truth.height_m) + "\n");
+  test::write_file(wrong.file("frames.csv"),
+                   "index,t_us,file,roll,pitch,yaw,height\n" + row + "3\n");
+  // WHEN detect runs over both
+  std::ostringstream out, err, out_wrong;
+  ASSERT_EQ(cmd_detect({"--config", sim_config(), "--input", dir.path(), "--json"}, out, err), 0)
+      << err.str();
+  ASSERT_EQ(
+      cmd_detect({"--config", sim_config(), "--input", wrong.path(), "--json"}, out_wrong, err), 0);
+  // THEN the pad is found at the truth with the columns, and a height that disagrees with its
+  // size rejects it (the column is used)
+  ASSERT_NE(out.str().find("\"found\":true"), std::string::npos) << out.str();
+  const auto u_pos = out.str().find("\"u\":") + 4, v_pos = out.str().find("\"v\":") + 4;
+  EXPECT_NEAR(std::stod(out.str().substr(u_pos)), f.truth.u_px, 0.5);
+  EXPECT_NEAR(std::stod(out.str().substr(v_pos)), f.truth.v_px, 0.5);
+  EXPECT_NE(out_wrong.str().find("\"found\":false"), std::string::npos) << out_wrong.str();
+}
+
 TEST(CmdDetect, TextOutputAndErrors) {
   test::TempDir dir;
   write_frames(dir.path());

@@ -122,6 +122,56 @@ TEST(FrameSource, AMalformedFramesCsvIsAnError) {
   EXPECT_NE(source.error().message.find("frames.csv"), std::string::npos) << source.error().message;
 }
 
+TEST(FrameSource, ReadsTheOptionalAttitudeAndHeightColumns) {
+  // GIVEN frames.csv with roll, pitch, yaw and height columns, one row leaving them empty
+  TempDir dir;
+  write_image(dir.file("0.png"), 10);
+  write_image(dir.file("1.png"), 20);
+  write_file(dir.file("frames.csv"),
+             "index,t_us,file,roll,pitch,yaw,height\n0,1000,0.png,0.1,-0.05,1.5,3.25\n"
+             "1,2000,1.png,,,,\n");
+  // WHEN the directory is read
+  Expected<FrameSource> source = FrameSource::open(dir.path(), 10.0);
+  ASSERT_TRUE(source) << source.error().message;
+  EXPECT_TRUE(source->has_attitude_columns());
+  EXPECT_TRUE(source->has_height_column());
+  cv::Mat bgr;
+  std::string file;
+  TimeUs t_us = 0;
+  ASSERT_TRUE(source->next(bgr, file, t_us).value());
+  // THEN each frame carries its row's values, and the empty fields are unknown
+  EXPECT_EQ(t_us, 1000);
+  ASSERT_TRUE(source->attitude().has_tilt());
+  EXPECT_DOUBLE_EQ(*source->attitude().roll_rad, 0.1);
+  EXPECT_DOUBLE_EQ(*source->attitude().pitch_rad, -0.05);
+  EXPECT_DOUBLE_EQ(*source->attitude().yaw_rad, 1.5);
+  EXPECT_DOUBLE_EQ(*source->attitude().height_m, 3.25);
+  ASSERT_TRUE(source->next(bgr, file, t_us).value());
+  EXPECT_FALSE(source->attitude().has_tilt());
+  EXPECT_FALSE(source->attitude().height_m.has_value());
+}
+
+TEST(FrameSource, BadOptionalColumnsAreErrorsNamingTheLine) {
+  // GIVEN frames.csv files with an unknown column, a repeated one, a non-number and degrees
+  const char* const kBad[][2] = {
+      {"index,t_us,file,altitude\n0,1,0.png,3\n", "unknown column 'altitude'"},
+      {"index,t_us,file,roll,roll\n0,1,0.png,0,0\n", "given twice"},
+      {"index,t_us,file,height\n0,1,0.png,high\n", "line 2: height is not a number"},
+      {"index,t_us,file,roll\n0,1,0.png,30\n", "radians"},
+      {"index,t_us,file,height\n0,1,0.png\n", "line 2: expected 4 fields"},
+  };
+  for (const auto& bad : kBad) {
+    TempDir dir;
+    write_image(dir.file("0.png"), 10);
+    write_file(dir.file("frames.csv"), bad[0]);
+    // WHEN the directory is opened
+    Expected<FrameSource> source = FrameSource::open(dir.path(), 10.0);
+    // THEN it fails with the reason
+    ASSERT_FALSE(source) << bad[0];
+    EXPECT_NE(source.error().message.find(bad[1]), std::string::npos) << source.error().message;
+  }
+}
+
 TEST(FrameSource, AMissingInputIsNotFound) {
   // GIVEN a path that does not exist
   TempDir dir;

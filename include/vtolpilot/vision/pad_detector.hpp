@@ -2,13 +2,22 @@
 //   1. search region: a window around the last detection (tracking) or the circular ROI;
 //   2. HSV threshold (hue wrap-around for red) ∧ circular ROI around the principal point (the
 //      rim of the fisheye is rejected), morphological open + close;
-//   3. Hough circles (HOUGH_GRADIENT on the smoothed mask) with radius bounds from the lens, the
-//      pad radius and the height when known (else the whole 0.5–10 m range);
-//   4. each candidate validated: colour fill inside the circle, circularity of its mask blob,
-//      consistency of its size with the predicted one;
-//   5. sub-pixel centre: the blob's contour is turned into rays, rotated into a virtual camera
-//      looking straight down (where the pad is an exact circle), fitted with a circle, and the
-//      fitted centre projected back. "Down" comes from the attitude when given, else the mount.
+//   3. candidates: the mask's connected blobs (outer contours) whose area is plausible for the
+//      pad anywhere in the ROI at the known height (else the whole min–max height range),
+//      largest first. No shape is assumed in the image: off axis the fisheye squeezes the disc
+//      into an egg-shaped ellipse (radial/tangential ≈ cos θ · θ / sin θ, 0.6 at 60°);
+//   4. "down" for each blob: the attitude's when given; else the outline's own ground tilt —
+//      the normal of the circular sections of the cone of its rays (a conic fit, two mirror
+//      solutions), the one nearest the mount's down, used if within level_prior_tilt of it;
+//   5. the outline on the ground: the blob's contour turned into rays and seen by a virtual
+//      camera looking along down (the ground plane scaled by 1/h, where the pad is an exact
+//      circle), fitted with a circle; validated against the predicted outline, that circle
+//      projected back through the lens: the fit's residual (circularity on the ground), the
+//      implied height R/ρ against the given one (or the plausible range) and the colour fill of
+//      the predicted outline; the centre is the fitted ground centre projected back;
+//   6. the best candidate: with a height the most confident, without one the one implying the
+//      lowest height (all candidates lie on one ground, and there the pad is the largest red
+//      disc); tracking window with jump rejection as before.
 // Near the ground (standing on the pad, the last metre of a landing) the pad fills the view and
 // has no whole outline; when the above finds nothing and both a height and "down" are given, a
 // fallback works on the ground plane instead (pad_near_ground.cpp):
@@ -48,8 +57,9 @@ struct DetectorOptions {
   double max_height_m = 10.0;
   double height_tolerance = 0.3;  // fraction: given height → radius bounds and consistency
   int morph_kernel_px = 5;
-  double min_fill = 0.8;           // fraction of the circle covered by the mask
-  double max_fit_residual = 0.06;  // RMS circle-fit residual / radius (circularity)
+  double min_fill = 0.8;                 // fraction of the predicted outline covered by the mask
+  double max_fit_residual = 0.06;        // RMS ground-circle fit residual / radius (circularity)
+  double level_prior_tilt_rad = 0.2618;  // no attitude: how far down may be from the mount's
   double min_confidence = 0.5;
   double track_window_radii = 2.5;  // tracking window half-size, in pad radii (+ 20 px)
   double max_jump_px = 60.0;        // larger moves between tracked frames are rejected...
@@ -68,7 +78,7 @@ void describe(config::Schema& s, DetectorOptions& o);
 struct PadDetection {
   enum class Method {
     kNone,        // not found
-    kCircleFit,   // the pad's whole outline fitted with a circle
+    kCircleFit,   // the pad's whole outline fitted with a circle on the ground
     kNearGround,  // the near-ground fallback: the pad fills the view
   };
   bool found = false;
@@ -104,8 +114,8 @@ class PadDetector {
   cv::Mat mask(const cv::Mat& bgr) const;
   void reset_tracking() { track_ = Track{}; }
 
-  // Radius bounds in px for a height range, anywhere within the ROI.
-  std::pair<double, double> radius_bounds_px(double min_height_m, double max_height_m) const;
+  // Area bounds in px² of the pad's blob for a height range, anywhere within the ROI.
+  std::pair<double, double> blob_area_bounds_px(double min_height_m, double max_height_m) const;
 
   const DetectorOptions& options() const { return options_; }
   const HsvProfile& profile() const { return profile_; }
@@ -121,11 +131,12 @@ class PadDetector {
     std::vector<cv::Point> contour;
   };
   Candidate search(const cv::Mat& bgr, const cv::Rect& region,
-                   const std::optional<double>& height_m, const Eigen::Vector3d& down_camera) const;
+                   const std::optional<double>& height_m, const Eigen::Vector3d& down_camera,
+                   bool attitude_known) const;
   void region_mask(const cv::Mat& bgr, const cv::Rect& region, cv::Mat& mask) const;
-  Candidate validate(const cv::Mat& mask, const cv::Rect& region, const cv::Vec3f& circle,
-                     const std::optional<double>& height_m,
-                     const Eigen::Vector3d& down_camera) const;
+  Candidate validate(const cv::Mat& mask, const cv::Rect& region,
+                     const std::vector<cv::Point>& blob, const std::optional<double>& height_m,
+                     const Eigen::Vector3d& prior_down, bool attitude_known) const;
   Candidate near_ground(const cv::Mat& bgr, double height_m,
                         const Eigen::Vector3d& down_camera) const;
 
