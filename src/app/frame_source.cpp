@@ -62,13 +62,11 @@ Expected<CommandFramesCsv> parse_command_frames_csv(const std::string& text,
   for (std::size_t i = 3; i < names.size(); ++i) {
     const std::string_view n = names[i];
     if (n != "roll" && n != "pitch" && n != "yaw" && n != "height") {
-      return make_error(ErrorCode::kInvalidArgument,
-                        source + ": line 1: unknown column '" + std::string(n) +
-                            "' (optional columns: roll, pitch, yaw, height)");
+      return reader.error("unknown column '" + std::string(n) +
+                          "' (optional columns: roll, pitch, yaw, height)");
     }
     if (!seen.insert(n).second) {
-      return make_error(ErrorCode::kInvalidArgument,
-                        source + ": line 1: column '" + std::string(n) + "' given twice");
+      return reader.error("column '" + std::string(n) + "' given twice");
     }
   }
   csv_out.has_tilt = seen.count("roll") > 0 && seen.count("pitch") > 0;

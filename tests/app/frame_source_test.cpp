@@ -154,11 +154,11 @@ TEST(FrameSource, ReadsTheOptionalAttitudeAndHeightColumns) {
 TEST(FrameSource, BadOptionalColumnsAreErrorsNamingTheLine) {
   // GIVEN frames.csv files with an unknown column, a repeated one, a non-number and degrees
   const char* const kBad[][2] = {
-      {"index,t_us,file,altitude\n0,1,0.png,3\n", "unknown column 'altitude'"},
+      {"index,t_us,file,altitude\n0,1,0.png,3\n", ":1: unknown column 'altitude'"},
       {"index,t_us,file,roll,roll\n0,1,0.png,0,0\n", "given twice"},
-      {"index,t_us,file,height\n0,1,0.png,high\n", "line 2: height is not a number"},
+      {"index,t_us,file,height\n0,1,0.png,high\n", ":2: height is not a number"},
       {"index,t_us,file,roll\n0,1,0.png,30\n", "radians"},
-      {"index,t_us,file,height\n0,1,0.png\n", "line 2: expected 4 fields"},
+      {"index,t_us,file,height\n0,1,0.png\n", ":2: expected 4 fields"},
   };
   for (const auto& bad : kBad) {
     TempDir dir;
