@@ -34,6 +34,8 @@ const char* const kUsageSim =
     "                   camera-stall   the camera stalls for 3 s at 3 m\n"
     "                   link-loss      the serial link is silent for 5 s at 3 m\n"
     "                   distractors    six red patches around the pad\n"
+    "                   search-fast    the pad up to 12 m off, searched for at 3 m/s, PX4 SITL's\n"
+    "                                  link timing\n"
     "  --runs N         runs (default 1); --seed K: the first run's seed (default 1)\n"
     "  --jobs J         runs in parallel (default 1)\n"
     "  --json           the summary as one JSON object on stdout (progress on stderr)\n"
@@ -82,7 +84,7 @@ int cmd_sim(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
   const std::string scenario_name = args->get("scenario", config.sim.scenario);
   const Scenario* scenario = find_scenario(scenario_name);
   if (scenario == nullptr) return sim_usage_error(err, "unknown scenario '" + scenario_name + "'");
-  scenario->apply(config.sim);
+  scenario->apply(config);
   config.sim.scenario = scenario_name;
 
   const bool json = args->has("json");

@@ -43,6 +43,7 @@ LibSerialLink::LibSerialLink(const SerialOptions& options)
     : SerialLink("serial:" + options.device, serial_health_options(options)), options_(options) {}
 
 LibSerialLink::~LibSerialLink() {
+  reader_.reset();  // before the fd it reads is closed
   if (port_) {
     try {
       if (port_->IsOpen()) port_->Close();
@@ -126,14 +127,33 @@ Status LibSerialLink::do_open() {
                       "serial " + device + ": fcntl: " + serial_io::errno_text(errno));
   }
   port_ = std::move(port);
+  reader_ = std::make_unique<serial_io::StampedReader>(fd, name());
+  // Without the thread the link still works, stamped at each read.
+  if (!reader_->start()) reader_.reset();
   return ok_status();
 }
 
 Expected<std::size_t> LibSerialLink::read(TimeUs now_us, std::vector<std::uint8_t>& out) {
+  std::vector<TimedBytes> chunks;
+  Expected<std::size_t> n = read_timed(now_us, chunks);
+  for (const TimedBytes& c : chunks) out.insert(out.end(), c.bytes.begin(), c.bytes.end());
+  return n;
+}
+
+Expected<std::size_t> LibSerialLink::read_timed(TimeUs now_us, std::vector<TimedBytes>& out) {
   if (!port_) {
     Error error = make_error(ErrorCode::kIo, name() + ": not open");
     mutable_health().on_failure(now_us, error);
     return error;
+  }
+  if (reader_) {
+    Expected<std::size_t> n = reader_->take(now_us, out);
+    if (!n) {
+      mutable_health().on_failure(now_us, n.error());
+    } else if (*n > 0) {
+      mutable_health().on_success(now_us);
+    }
+    return n;
   }
   try {
     const int available = port_->GetNumberOfBytesAvailable();
@@ -141,8 +161,9 @@ Expected<std::size_t> LibSerialLink::read(TimeUs now_us, std::vector<std::uint8_
     LibSerial::DataBuffer buffer;
     // The bytes are already in the driver: reading exactly that many cannot block.
     port_->Read(buffer, static_cast<std::size_t>(available), 0);
-    out.insert(out.end(), buffer.begin(), buffer.end());
-    if (!buffer.empty()) mutable_health().on_success(now_us);
+    if (buffer.empty()) return std::size_t{0};
+    out.push_back(TimedBytes{now_us, std::vector<std::uint8_t>(buffer.begin(), buffer.end())});
+    mutable_health().on_success(now_us);
     return buffer.size();
   } catch (const std::exception& e) {
     Error error = make_error(ErrorCode::kIo, name() + ": read failed: " + e.what());

@@ -28,6 +28,7 @@ PtySerialLink::PtySerialLink(const SerialOptions& options)
     : SerialLink("pty:" + options.device, serial_health_options(options)), options_(options) {}
 
 PtySerialLink::~PtySerialLink() {
+  reader_.reset();  // before the fd it reads is closed
   if (!link_path_.empty()) {
     // Remove the link only if it is still ours (another instance may have replaced it).
     char target[4096];
@@ -89,16 +90,33 @@ Status PtySerialLink::do_open() {
   master_fd_ = master;
   slave_fd_ = slave;
   slave_path_ = name;
+  reader_ = std::make_unique<serial_io::StampedReader>(master_fd_, this->name());
+  // Without the thread the link still works, stamped at each read.
+  if (!reader_->start()) reader_.reset();
   return ok_status();
 }
 
 Expected<std::size_t> PtySerialLink::read(TimeUs now_us, std::vector<std::uint8_t>& out) {
+  std::vector<TimedBytes> chunks;
+  Expected<std::size_t> n = read_timed(now_us, chunks);
+  for (const TimedBytes& c : chunks) out.insert(out.end(), c.bytes.begin(), c.bytes.end());
+  return n;
+}
+
+Expected<std::size_t> PtySerialLink::read_timed(TimeUs now_us, std::vector<TimedBytes>& out) {
   if (master_fd_ < 0) {
     Error error = make_error(ErrorCode::kIo, name() + ": not open");
     mutable_health().on_failure(now_us, error);
     return error;
   }
-  Expected<std::size_t> n = serial_io::read_available(master_fd_, out, name());
+  Expected<std::size_t> n = std::size_t{0};
+  if (reader_) {
+    n = reader_->take(now_us, out);
+  } else {
+    TimedBytes chunk{now_us, {}};
+    n = serial_io::read_available(master_fd_, chunk.bytes, name());
+    if (!chunk.bytes.empty()) out.push_back(std::move(chunk));
+  }
   if (!n) {
     mutable_health().on_failure(now_us, n.error());
   } else if (*n > 0) {

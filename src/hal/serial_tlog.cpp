@@ -14,6 +14,13 @@ Status TlogReplayLink::do_open() {
 }
 
 Expected<std::size_t> TlogReplayLink::read(TimeUs now_us, std::vector<std::uint8_t>& out) {
+  std::vector<TimedBytes> chunks;
+  Expected<std::size_t> n = read_timed(now_us, chunks);
+  for (const TimedBytes& c : chunks) out.insert(out.end(), c.bytes.begin(), c.bytes.end());
+  return n;
+}
+
+Expected<std::size_t> TlogReplayLink::read_timed(TimeUs now_us, std::vector<TimedBytes>& out) {
   if (!reader_) {
     Error error = make_error(ErrorCode::kIo, name() + ": not open");
     mutable_health().on_failure(now_us, error);
@@ -35,7 +42,7 @@ Expected<std::size_t> TlogReplayLink::read(TimeUs now_us, std::vector<std::uint8
     const mavlink::Frame& frame = pending_->frame;
     if (frame.system_id == options_.replay_system_id &&
         (options_.replay_component_id == 0 || frame.component_id == options_.replay_component_id)) {
-      out.insert(out.end(), frame.raw.begin(), frame.raw.end());
+      out.push_back(TimedBytes{t_mono_us, frame.raw});
       delivered += frame.raw.size();
       ++frames_delivered_;
     }

@@ -17,44 +17,85 @@ FcLink::FcLink(const MavlinkOptions& options)
     : options_(options),
       encoder_(static_cast<std::uint8_t>(options.system_id),
                static_cast<std::uint8_t>(options.component_id)),
-      timesync_(options.timesync),
+      clock_(options.clock_sync),
       attitude_(options.history_span_us, options.history_max_hold_us),
       local_position_(options.history_span_us, options.history_max_hold_us) {}
 
-TimeUs FcLink::local_time_us(std::uint32_t time_boot_ms, TimeUs now_us) const {
-  if (auto t = timesync_.to_local_us(static_cast<TimeUs>(time_boot_ms) * 1000, now_us)) {
+TimeUs FcLink::local_time_us(TimeUs fc_us, TimeUs t_rx_us) const {
+  if (auto t = clock_.to_local_us(fc_us)) {
     // A stamp from the future is a bad offset or a clock glitch: never later than arrival.
-    return std::min(*t, now_us);
+    return std::min(*t, t_rx_us);
   }
-  return now_us - options_.assumed_latency_us;
+  return t_rx_us - options_.assumed_latency_us;
 }
 
-TimeUs FcLink::fc_time_us(TimeUs t_us, TimeUs now_us) const {
-  const std::optional<TimeUs> offset = timesync_.offset_us(now_us);
-  return offset ? t_us + *offset : t_us;
+TimeUs FcLink::fc_time_us(TimeUs t_us) const {
+  const std::optional<TimeUs> fc = clock_.to_fc_us(t_us);
+  return fc ? *fc : t_us;
 }
 
-std::uint32_t FcLink::fc_time_boot_ms(TimeUs now_us) const {
-  return static_cast<std::uint32_t>(std::max<TimeUs>(0, fc_time_us(now_us, now_us)) / 1000);
+std::uint32_t FcLink::fc_time_boot_ms(TimeUs t_us) const {
+  return static_cast<std::uint32_t>(std::max<TimeUs>(0, fc_time_us(t_us)) / 1000);
 }
 
-void FcLink::receive(const std::vector<std::uint8_t>& bytes, TimeUs now_us,
-                     const std::function<void(const std::vector<std::uint8_t>&)>& record) {
+void FcLink::restart_histories() {
+  attitude_ = TimeHistory<AttitudeSample>(options_.history_span_us, options_.history_max_hold_us);
+  local_position_ =
+      TimeHistory<LocalPositionSample>(options_.history_span_us, options_.history_max_hold_us);
+}
+
+bool FcLink::take_fc_stamp(TimeUs fc_us, TimeUs t_rx_us) {
+  const std::uint64_t outliers = clock_.counters().outliers;
+  clock_.on_message(fc_us, t_rx_us);
+  if (clock_.epoch() != clock_epoch_) {
+    // A new FC clock (reboot): its times do not compare with the histories' any more.
+    clock_epoch_ = clock_.epoch();
+    restart_histories();
+  }
+  return clock_.counters().outliers == outliers;
+}
+
+std::optional<AttitudeSample> FcLink::attitude_at(TimeUs t_us) const {
+  const std::optional<TimeUs> fc = clock_.to_fc_us(t_us);
+  return fc ? attitude_.at(*fc) : std::nullopt;
+}
+
+std::optional<LocalPositionSample> FcLink::local_position_at(TimeUs t_us) const {
+  const std::optional<TimeUs> fc = clock_.to_fc_us(t_us);
+  return fc ? local_position_.at(*fc) : std::nullopt;
+}
+
+FcTiming FcLink::timing_at(TimeUs t_us) const {
+  FcTiming out;
+  out.clock = clock_.estimate(t_us);
+  if (!out.clock) return out;
+  const TimeUs fc = t_us + out.clock->offset_us;
+  if (auto n = attitude_.newest_us()) out.attitude_age_us = fc - *n;
+  if (auto n = local_position_.newest_us()) out.position_age_us = fc - *n;
+  return out;
+}
+
+void FcLink::receive(const std::vector<TimedBytes>& chunks, const RecordFrame& record) {
+  for (const TimedBytes& chunk : chunks) receive(chunk.bytes, chunk.t_us, record);
+}
+
+void FcLink::receive(const std::vector<std::uint8_t>& bytes, TimeUs t_rx_us,
+                     const RecordFrame& record) {
   rx_frames_.clear();
   if (!bytes.empty()) parser_.push(bytes.data(), bytes.size(), rx_frames_);
   for (const mavlink::Frame& f : rx_frames_) {
-    if (record) record(f.raw);
-    on_frame(f, now_us);
+    if (record) record(t_rx_us, f.raw);
+    on_frame(f, t_rx_us);
   }
 }
 
-void FcLink::on_frame(const mavlink::Frame& frame, TimeUs now_us) {
+void FcLink::on_frame(const mavlink::Frame& frame, TimeUs t_rx_us) {
   if (auto cmd = mavlink::unpack_command_long(frame);
       cmd && cmd->target_system == options_.system_id &&
       (cmd->target_component == options_.component_id || cmd->target_component == 0)) {
     ++counters_.companion_commands;
     companion_commands_.push_back(
-        CompanionCommand{now_us, *cmd, frame.system_id, frame.component_id});
+        CompanionCommand{t_rx_us, *cmd, frame.system_id, frame.component_id});
     return;
   }
   if (frame.system_id != options_.fc_system_id || frame.component_id != options_.fc_component_id) {
@@ -62,63 +103,65 @@ void FcLink::on_frame(const mavlink::Frame& frame, TimeUs now_us) {
     return;
   }
   ++counters_.frames_from_fc;
-  // The histories hold one time base: when the offset becomes known (or is lost) they restart.
-  const bool synced = timesync_.offset_us(now_us).has_value();
-  if (synced != history_synced_) {
-    attitude_ = TimeHistory<AttitudeSample>(options_.history_span_us, options_.history_max_hold_us);
-    local_position_ =
-        TimeHistory<LocalPositionSample>(options_.history_span_us, options_.history_max_hold_us);
-    history_synced_ = synced;
-  }
+  constexpr TimeUs kUsPerMs = 1000;
   if (auto hb = mavlink::unpack_heartbeat(frame)) {
     ++counters_.heartbeats;
     fc_heartbeat_ = *hb;
-    last_heartbeat_us_ = now_us;
+    last_heartbeat_us_ = t_rx_us;
   } else if (auto att = mavlink::unpack_attitude(frame)) {
     ++counters_.attitudes;
+    const TimeUs fc_us = static_cast<TimeUs>(att->time_boot_ms) * kUsPerMs;
+    if (!take_fc_stamp(fc_us, t_rx_us)) return;
     AttitudeSample s;
     s.roll_rad = att->roll_rad;
     s.pitch_rad = att->pitch_rad;
     s.yaw_rad = att->yaw_rad;
     s.rates_rad_s =
         Eigen::Vector3d(att->rollspeed_rad_s, att->pitchspeed_rad_s, att->yawspeed_rad_s);
-    attitude_.push(local_time_us(att->time_boot_ms, now_us), s);
+    attitude_.push(fc_us, s);
   } else if (auto pos = mavlink::unpack_local_position_ned(frame)) {
     ++counters_.local_positions;
+    const TimeUs fc_us = static_cast<TimeUs>(pos->time_boot_ms) * kUsPerMs;
+    if (!take_fc_stamp(fc_us, t_rx_us)) return;
     LocalPositionSample s;
     s.p_ned_m = Eigen::Vector3d(pos->x_m, pos->y_m, pos->z_m);
     s.v_ned_m_s = Eigen::Vector3d(pos->vx_m_s, pos->vy_m_s, pos->vz_m_s);
-    local_position_.push(local_time_us(pos->time_boot_ms, now_us), s);
+    local_position_.push(fc_us, s);
   } else if (auto alt = mavlink::unpack_altitude(frame)) {
-    altitude_ = FcAltitude{now_us - options_.assumed_latency_us, alt->altitude_local_m};
+    // time_usec is the FC's boot clock on PX4 and ArduPilot; anything else (an epoch time) is
+    // not believed: arrival then.
+    TimeUs t = local_time_us(static_cast<TimeUs>(alt->time_usec), t_rx_us);
+    if (t_rx_us - t > options_.clock_sync.max_delay_us) t = t_rx_us - options_.assumed_latency_us;
+    altitude_ = FcAltitude{t, alt->altitude_local_m};
   } else if (auto gpi = mavlink::unpack_global_position_int(frame)) {
-    global_ = GlobalFix{local_time_us(gpi->time_boot_ms, now_us), gpi->lat_degE7 * 1e-7,
-                        gpi->lon_degE7 * 1e-7};
+    const TimeUs fc_us = static_cast<TimeUs>(gpi->time_boot_ms) * kUsPerMs;
+    if (!take_fc_stamp(fc_us, t_rx_us)) return;
+    const TimeUs t = local_time_us(fc_us, t_rx_us);
+    global_ = GlobalFix{t, gpi->lat_degE7 * 1e-7, gpi->lon_degE7 * 1e-7};
     // Only when ALTITUDE is not streamed: it is the better (local) altitude.
-    if (!altitude_ || now_us - altitude_->t_us > options_.link_timeout_us) {
-      altitude_ = FcAltitude{local_time_us(gpi->time_boot_ms, now_us), gpi->relative_alt_mm * 1e-3};
+    if (!altitude_ || t_rx_us - altitude_->t_us > options_.link_timeout_us) {
+      altitude_ = FcAltitude{t, gpi->relative_alt_mm * 1e-3};
     }
   } else if (auto ts = mavlink::unpack_timesync(frame)) {
     if (ts->tc1_ns == 0) {
-      // The FC synchronising with us: answer with our time, its stamp mirrored.
+      // The FC synchronising with us: answered at the next poll with our time, its stamp
+      // mirrored.
       const bool for_us = ts->target_system == 0 || ts->target_system == options_.system_id;
-      if (for_us) {
-        mavlink::Timesync answer;
-        answer.tc1_ns = now_us * 1000;
-        answer.ts1_ns = ts->ts1_ns;
-        answer.target_system = frame.system_id;
-        answer.target_component = frame.component_id;
-        queue(answer);
-        ++counters_.timesync_answered;
-      }
+      if (for_us)
+        timesync_requests_.push_back(
+            TimesyncRequest{ts->ts1_ns, frame.system_id, frame.component_id, t_rx_us});
     } else {
-      timesync_.on_response(ts->tc1_ns, ts->ts1_ns, now_us);
+      clock_.on_timesync(ts->tc1_ns, ts->ts1_ns, t_rx_us);
+      if (clock_.epoch() != clock_epoch_) {
+        clock_epoch_ = clock_.epoch();
+        restart_histories();
+      }
     }
   } else if (auto ack = mavlink::unpack_command_ack(frame)) {
     command_ack_ = *ack;
     ++counters_.command_acks;
   } else if (auto ess = mavlink::unpack_extended_sys_state(frame)) {
-    landed_state_ = std::make_pair(now_us, ess->landed_state);
+    landed_state_ = std::make_pair(t_rx_us, ess->landed_state);
   }
 }
 
@@ -130,7 +173,7 @@ std::optional<std::uint8_t> FcLink::landed_state(TimeUs now_us) const {
 
 std::optional<Eigen::Vector2d> FcLink::global_to_local_ne(double lat_deg, double lon_deg) const {
   if (!global_) return std::nullopt;
-  const std::optional<LocalPositionSample> here = local_position_.at(global_->t_us);
+  const std::optional<LocalPositionSample> here = local_position_at(global_->t_us);
   if (!here) return std::nullopt;
   // Flat earth over the few metres to hundreds of metres a landing point is away.
   constexpr double kEarthRadius_m = 6378137.0;
@@ -270,11 +313,12 @@ void FcLink::queue_statustext(std::uint8_t severity, const std::string& text) {
   }
 }
 
-void FcLink::queue_landing_target(const PadTarget& target, TimeUs t_capture_us, TimeUs now_us) {
+void FcLink::queue_landing_target(const PadTarget& target, TimeUs t_capture_us, TimeUs /*now_us*/) {
   if (options_.landing_target == "none") return;
   mavlink::LandingTarget m;
-  // The exposure time on the FC's clock: PX4 fuses the measurement at that time.
-  m.time_usec = static_cast<std::uint64_t>(std::max<TimeUs>(0, fc_time_us(t_capture_us, now_us)));
+  // The exposure on our clock, always: PX4 converts it with its own TIMESYNC estimate of our
+  // clock (sync_stamp), ArduPilot ignores it. One clock, so no switch mid-flight.
+  m.time_usec = static_cast<std::uint64_t>(std::max<TimeUs>(0, t_capture_us));
   m.angle_x_rad = static_cast<float>(target.angle_x_rad);
   m.angle_y_rad = static_cast<float>(target.angle_y_rad);
   m.distance_m = static_cast<float>(target.distance_m);
@@ -300,10 +344,10 @@ void FcLink::queue_landing_target(const PadTarget& target, TimeUs t_capture_us, 
 }
 
 void FcLink::queue_distance_sensor(double height_m, double min_m, double max_m, TimeUs t_us,
-                                   TimeUs now_us) {
+                                   TimeUs /*now_us*/) {
   if (!options_.distance_sensor) return;
   mavlink::DistanceSensor m;
-  m.time_boot_ms = static_cast<std::uint32_t>(std::max<TimeUs>(0, fc_time_us(t_us, now_us)) / 1000);
+  m.time_boot_ms = fc_time_boot_ms(t_us);
   m.min_distance_cm = to_cm(min_m);
   m.max_distance_cm = to_cm(max_m);
   m.current_distance_cm = to_cm(height_m);
@@ -362,9 +406,21 @@ std::vector<std::vector<std::uint8_t>> FcLink::poll(TimeUs now_us, std::uint8_t 
                              ? *next_heartbeat_us_ + period_us
                              : now_us + period_us;
   }
+  // The FC's requests: tc1 halfway between their arrival and our answer going out, where a
+  // symmetric round trip puts it.
+  for (const TimesyncRequest& r : timesync_requests_) {
+    mavlink::Timesync answer;
+    answer.tc1_ns = (r.t_rx_us + (now_us - r.t_rx_us) / 2) * 1000;
+    answer.ts1_ns = r.ts1_ns;
+    answer.target_system = r.system;
+    answer.target_component = r.component;
+    out.push_back(encoder_.encode(mavlink::kMsgIdTimesync, mavlink::pack(answer)));
+    ++counters_.timesync_answered;
+  }
+  timesync_requests_.clear();
   // Our own exchange only once the FC is heard: a request into a dead link is noise.
   if (last_heartbeat_us_) {
-    if (auto ts1 = timesync_.request(now_us)) {
+    if (auto ts1 = clock_.request(now_us)) {
       mavlink::Timesync request;
       request.ts1_ns = *ts1;
       request.target_system = static_cast<std::uint8_t>(options_.fc_system_id);

@@ -16,10 +16,12 @@ void describe(config::Schema& s, MavlinkOptions& o) {
              "No flight-controller heartbeat for this long means the link is lost");
   s.duration("history_span", o.history_span_us, 100'000, 60 * kUsPerSecond,
              "Attitude and local position are kept this long, read at each frame's exposure time");
-  s.duration("history_max_hold", o.history_max_hold_us, 0, kUsPerSecond,
-             "A frame this far past the newest sample still gets it (held, not extrapolated)");
+  s.duration("history_max_hold", o.history_max_hold_us, 0, 2 * kUsPerSecond,
+             "A query this far past the newest sample is extrapolated (position with velocity, "
+             "attitude with rates); beyond it there is no answer");
   s.duration("assumed_latency", o.assumed_latency_us, 0, kUsPerSecond,
-             "Age of a message on arrival while no TIMESYNC offset is known");
+             "Age on arrival of a message without an FC timestamp (HEARTBEAT, "
+             "EXTENDED_SYS_STATE) and of everything before the FC clock is known");
   s.choice("landing_target", o.landing_target, {"none", "px4", "ardupilot"},
            "LANDING_TARGET form: px4 (MAV_FRAME_LOCAL_NED x, y, z), ardupilot (MAV_FRAME_BODY_FRD "
            "x, y, z with angle_x/angle_y and distance), or none");
@@ -27,8 +29,10 @@ void describe(config::Schema& s, MavlinkOptions& o) {
   s.flag("setpoints", o.setpoints,
          "Send SET_POSITION_TARGET_LOCAL_NED when the flight logic gives a desired position");
   s.flag("commands", o.commands, "Send COMMAND_LONG arm/disarm and mode requests");
-  s.child("timesync", "Clock offset to the flight controller (TIMESYNC)",
-          [&o](config::Schema& t) { describe(t, o.timesync); });
+  s.child("clock_sync",
+          "The flight controller's clock on ours: minimum-delay offset and skew from its "
+          "timestamps, bounded by TIMESYNC when it answers",
+          [&o](config::Schema& t) { describe(t, o.clock_sync); });
 }
 
 }  // namespace vtol

@@ -179,6 +179,38 @@ JsonObject to_json(const FlightOutput& out) {
   return j;
 }
 
+namespace {
+
+// The decision line's "timing": the frame's age at this tick, the FC samples' age at its
+// exposure (> 0 extrapolated), and the clock offset it was put on the FC's clock with.
+JsonObject timing_json(const FcTiming& t, TimeUs exposure_age_us) {
+  JsonObject o;
+  o.field("exposure_age_us", exposure_age_us);
+  auto age = [&o](const char* name, const std::optional<TimeUs>& v) {
+    if (v) {
+      o.field(name, *v);
+    } else {
+      o.null_field(name);
+    }
+  };
+  age("att_age_us", t.attitude_age_us);
+  age("pos_age_us", t.position_age_us);
+  if (t.clock) {
+    o.field("offset_source", to_string(t.clock->source))
+        .field("offset_us", t.clock->offset_us)
+        .field("offset_sigma_us", t.clock->uncertainty_us)
+        .field("skew_ppm", std::round(t.clock->skew * 1e7) / 10.0);
+  } else {
+    o.field("offset_source", to_string(OffsetSource::kAssumed))
+        .null_field("offset_us")
+        .null_field("offset_sigma_us")
+        .null_field("skew_ppm");
+  }
+  return o;
+}
+
+}  // namespace
+
 std::string decision_line(const DecisionRecord& r) {
   JsonObject line;
   line.field("tick", r.tick).field("t_us", r.t_us);
@@ -214,6 +246,8 @@ std::string decision_line(const DecisionRecord& r) {
     line.field("flow", flow_json(*r.flow));
   }
   if (r.target != nullptr) line.field("target", target_json(*r.target));
+  if (r.timing != nullptr)
+    line.field("timing", timing_json(*r.timing, r.t_us - r.frame_t_capture_us));
   line.field("flight", to_json(*r.flight));
   if (r.events != nullptr && !r.events->empty()) line.field("events", *r.events);
   return line.str();

@@ -108,7 +108,19 @@ bool Loop::tick() {
   sense(k);
   lap(Stage::kLinkRx);
   perceive(k);
+  const TimeUs vision_us = prof.now_us() - t_mark;
   lap(Stage::kVision);
+  if (k.exposure_timing) {
+    // The latency budget: exposure → the frame's result, and how old the FC's state was then.
+    LatencyBudget& b = timing.latency;
+    b.exposure_to_processed.add(k.now_us - k.frame->t_capture_us + vision_us);
+    if (k.exposure_timing->position_age_us)
+      b.fc_sample_age.add(*k.exposure_timing->position_age_us);
+    if (k.exposure_timing->clock) {
+      ++b.offset_source[static_cast<std::size_t>(k.exposure_timing->clock->source)];
+      b.offset_uncertainty.add(k.exposure_timing->clock->uncertainty_us);
+    }
+  }
   supervise(k);
   fly(k);
   lap(Stage::kDecide);
@@ -174,11 +186,13 @@ void Loop::read_adc(Tick& k) {
 }
 
 void Loop::receive(Tick& k) {
-  // Everything the flight controller sent since the last tick.
-  rx_buffer_.clear();
-  if (serial_opened_ && devices_.serial.read(k.now_us, rx_buffer_)) {
-    fc_link_.receive(rx_buffer_, k.now_us, [&](const std::vector<std::uint8_t>& raw) {
-      if (services_.recorder != nullptr) (void)services_.recorder->link_frame(k.now_us, raw);
+  // Everything the flight controller sent since the last tick, each chunk at its arrival (so
+  // the FC's clock is measured against when its bytes came, not when the tick ran), recorded
+  // at that time.
+  rx_chunks_.clear();
+  if (serial_opened_ && devices_.serial.read_timed(k.now_us, rx_chunks_)) {
+    fc_link_.receive(rx_chunks_, [&](TimeUs t_rx_us, const std::vector<std::uint8_t>& raw) {
+      if (services_.recorder != nullptr) (void)services_.recorder->link_frame(t_rx_us, raw);
     });
   }
 }
@@ -227,6 +241,7 @@ void Loop::perceive(Tick& k) {
     sonar_height_.height_filter().add_time_to_contact(t_capture_us, k.seen->flow.divergence.tau_s,
                                                       config_.mount.z_m);
   last_frame_us_ = t_capture_us;
+  k.exposure_timing = fc_link_.timing_at(t_capture_us);
   const std::optional<LocalPositionSample> local_then = fc_link_.local_position_at(t_capture_us);
   if (k.seen->pad.found && attitude && pin.height_m) {
     if (std::optional<PadTarget> t =
@@ -360,6 +375,7 @@ bool Loop::record(Tick& k) {
     r.flow = &k.seen->flow;
   }
   if (k.pad_fix) r.target = &k.pad_fix->target;
+  if (k.exposure_timing) r.timing = &*k.exposure_timing;
   r.flight = &k.flight;
   r.events = &k.events;
 

@@ -79,6 +79,16 @@ std::string TimingReport::table() const {
                   static_cast<double>(s.max_us()) / 1e3);
     out += line;
   }
+  if (latency.exposure_to_processed.count() > 0) {
+    std::snprintf(line, sizeof line,
+                  "latency: exposure->processed p50 %.1f ms, FC sample age at exposure p50 %.1f "
+                  "ms p95 %.1f ms, offset uncertainty p50 %.1f ms\n",
+                  latency.exposure_to_processed.quantile_us(0.5) / 1e3,
+                  latency.fc_sample_age.quantile_us(0.5) / 1e3,
+                  latency.fc_sample_age.quantile_us(0.95) / 1e3,
+                  latency.offset_uncertainty.quantile_us(0.5) / 1e3);
+    out += line;
+  }
   std::snprintf(line, sizeof line, "budget %.3f ms, overruns %llu of %llu ticks\n",
                 static_cast<double>(budget_us) / 1e3, static_cast<unsigned long long>(overruns),
                 static_cast<unsigned long long>(at(Stage::kWork).count()));
@@ -98,10 +108,28 @@ std::string TimingReport::json() const {
                           .field("p99_ms", s.quantile_us(0.99) / 1e3)
                           .field("max_ms", static_cast<double>(s.max_us()) / 1e3));
   }
+  auto stats = [](const DurationStats& s) {
+    return JsonObject()
+        .field("count", s.count())
+        .field("mean_ms", s.mean_us() / 1e3)
+        .field("p50_ms", s.quantile_us(0.5) / 1e3)
+        .field("p95_ms", s.quantile_us(0.95) / 1e3)
+        .field("max_ms", static_cast<double>(s.max_us()) / 1e3);
+  };
+  const JsonObject latency_json =
+      JsonObject()
+          .field("exposure_to_processed", stats(latency.exposure_to_processed))
+          .field("fc_sample_age", stats(latency.fc_sample_age))
+          .field("offset_source", JsonObject()
+                                      .field("assumed", latency.offset_source[0])
+                                      .field("min-delay", latency.offset_source[1])
+                                      .field("timesync", latency.offset_source[2]))
+          .field("offset_uncertainty", stats(latency.offset_uncertainty));
   return JsonObject()
       .field("budget_ms", static_cast<double>(budget_us) / 1e3)
       .field("overruns", overruns)
       .field("stages", stages_json)
+      .field("latency", latency_json)
       .str();
 }
 

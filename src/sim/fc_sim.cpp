@@ -39,6 +39,8 @@ void describe(config::Schema& s, FcSimOptions& o) {
             "Component id relayed GCS commands are addressed to");
   s.duration("boot_time_offset", o.boot_time_offset_us, 0, 1000 * 3600 * kUsPerSecond,
              "Flight controller uptime when the simulation starts (time_boot_ms offset)");
+  s.number("clock_skew", o.clock_skew, Dimension::kRatio, -0.05, 0.05,
+           "Rate error of the flight controller's clock against ours (0.01 = 1 % fast)");
   s.number("heartbeat_rate", o.heartbeat_rate_hz, Dimension::kFrequency, 0, 100, "HEARTBEAT rate");
   s.number("attitude_rate", o.attitude_rate_hz, Dimension::kFrequency, 0, 500, "ATTITUDE rate");
   s.number("local_position_rate", o.local_position_rate_hz, Dimension::kFrequency, 0, 500,
@@ -174,8 +176,14 @@ void FcSim::start(mavlink::FlightMode mode, bool armed, const VehicleState& trut
   collective_n_ = armed && !truth.on_ground ? airframe_.mass_kg * kGravity_m_s2 : 0.0;
 }
 
+TimeUs FcSim::fc_clock_us(TimeUs t_us) const {
+  // Its crystal runs clock_skew off ours.
+  const double since_us = static_cast<double>(t_us - t0_us_) * (1.0 + options_.clock_skew);
+  return static_cast<TimeUs>(std::llround(since_us)) + options_.boot_time_offset_us;
+}
+
 std::uint32_t FcSim::time_boot_ms(TimeUs t_us) const {
-  return static_cast<std::uint32_t>((t_us - t0_us_ + options_.boot_time_offset_us) / 1000);
+  return static_cast<std::uint32_t>(fc_clock_us(t_us) / 1000);
 }
 
 std::uint8_t FcSim::landed_state() const {
@@ -241,7 +249,7 @@ void FcSim::handle(const mavlink::Frame& frame, TimeUs t_us) {
           ts && ts->tc1_ns == 0 &&
           (ts->target_system == 0 || ts->target_system == options_.system_id)) {
         mavlink::Timesync answer;
-        answer.tc1_ns = (t_us - t0_us_ + options_.boot_time_offset_us) * 1000;
+        answer.tc1_ns = fc_clock_us(t_us) * 1000;
         answer.ts1_ns = ts->ts1_ns;
         answer.target_system = frame.system_id;
         answer.target_component = frame.component_id;
@@ -644,7 +652,7 @@ void FcSim::emit_telemetry(TimeUs t_us, std::vector<std::uint8_t>& out) {
   }
   if (altitude_.due(t_us)) {
     mavlink::Altitude alt;
-    alt.time_usec = static_cast<std::uint64_t>(t_us - t0_us_ + options_.boot_time_offset_us);
+    alt.time_usec = static_cast<std::uint64_t>(fc_clock_us(t_us));
     const float up_m = static_cast<float>(-estimate_.p_ned_m.z() + options_.altitude_bias_m);
     alt.altitude_monotonic_m = up_m;
     alt.altitude_amsl_m = up_m;

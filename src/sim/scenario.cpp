@@ -16,48 +16,69 @@ namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
 
-void landing(SimOptions& s) {
+void landing(SimConfig& c) {
+  SimOptions& s = c.sim;
   s.mission = "land";
 }
-void landing_gusts(SimOptions& s) {
-  landing(s);
+void landing_gusts(SimConfig& c) {
+  SimOptions& s = c.sim;
+  landing(c);
   s.wind.gust_max_m_s = 3.0;
   s.wind.gust_interval_us = 6 * kUsPerSecond;
   s.wind.turbulence_sigma_m_s = 0.3;
 }
-void takeoff_wind(SimOptions& s) {
+void takeoff_wind(SimConfig& c) {
+  SimOptions& s = c.sim;
   s.mission = "takeoff";
   s.wind.steady_east_m_s = 3.0;
   s.wind.turbulence_sigma_m_s = 0.3;
 }
-void occlusion(SimOptions& s) {
-  landing(s);
+void occlusion(SimConfig& c) {
+  SimOptions& s = c.sim;
+  landing(c);
   s.faults.occlusion_height_m = 3.5;
   s.faults.occlusion_duration_s = 3.0;
 }
-void no_pad(SimOptions& s) {
-  landing(s);
+void no_pad(SimConfig& c) {
+  SimOptions& s = c.sim;
+  landing(c);
   s.faults.pad_visible = false;
   // Four searches of the default 60 m box at 1 m/s, with the climbs back between them.
   s.time_limit_us = std::max<TimeUs>(s.time_limit_us, 420 * kUsPerSecond);
 }
-void sonar_failure(SimOptions& s) {
-  landing(s);
+void sonar_failure(SimConfig& c) {
+  SimOptions& s = c.sim;
+  landing(c);
   s.faults.sonar_failure_height_m = 3.0;
 }
-void camera_stall(SimOptions& s) {
-  landing(s);
+void camera_stall(SimConfig& c) {
+  SimOptions& s = c.sim;
+  landing(c);
   s.faults.camera_stall_height_m = 3.0;
   s.faults.camera_stall_duration_s = 3.0;
 }
-void link_loss(SimOptions& s) {
-  landing(s);
+void link_loss(SimConfig& c) {
+  SimOptions& s = c.sim;
+  landing(c);
   s.faults.link_loss_height_m = 3.0;
   s.faults.link_loss_duration_s = 5.0;
 }
-void distractors(SimOptions& s) {
-  landing(s);
+void distractors(SimConfig& c) {
+  SimOptions& s = c.sim;
+  landing(c);
   s.faults.distractors = 6;
+}
+
+void search_fast(SimConfig& c) {
+  landing(c);
+  // A pad out of sight at the start, searched for at 3 m/s, with the FC's timing of PX4 SITL
+  // (issue 18): local position at 10 Hz, its clock 0.8 % slow, 0–10 ms of jitter on the link.
+  c.sim.max_start_offset_m = 12.0;
+  c.flight.landing.search.speed_m_s = 3.0;
+  c.sim.fc.local_position_rate_hz = 10.0;
+  c.sim.fc.attitude_rate_hz = 25.0;
+  c.sim.fc.clock_skew = -0.008;
+  c.sim.link_jitter_us = 10'000;
 }
 
 bool landing_state_done(FlightState s) {
@@ -77,6 +98,8 @@ const std::vector<Scenario>& scenarios() {
       {"camera-stall", "the camera stalls for 3 s at 3 m", camera_stall},
       {"link-loss", "the serial link is silent for 5 s at 3 m", link_loss},
       {"distractors", "six red patches around the pad", distractors},
+      {"search-fast", "the pad up to 12 m off, searched for at 3 m/s, PX4 SITL's link timing",
+       search_fast},
   };
   return kScenarios;
 }

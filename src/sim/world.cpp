@@ -59,6 +59,8 @@ void describe(config::Schema& s, SimOptions& o) {
   s.duration("capture_latency", o.capture_latency_us, 0, kUsPerSecond,
              "Exposure to frame delivery");
   s.duration("link_latency", o.link_latency_us, 0, kUsPerSecond, "Serial latency, each way");
+  s.duration("link_jitter", o.link_jitter_us, 0, kUsPerSecond,
+             "Extra delay FC to us, uniform in 0 … this (bytes keep their order)");
   s.number("pad_north", o.pad_ne_m.x(), Dimension::kLength, -1000, 1000, "Pad centre, north");
   s.number("pad_east", o.pad_ne_m.y(), Dimension::kLength, -1000, 1000, "Pad centre, east");
   s.child("airframe", "The simulated quadrotor",
@@ -179,7 +181,12 @@ void SimWorld::physics_step(TimeUs t_us, double dt_s) {
   const std::array<double, 4> command = fc_.step(t_us, dt_s, vehicle_.state(), fc_out_);
   vehicle_.step(dt_s, command, wind);
   if (!fc_out_.empty() && !link_down(t_us)) {
-    from_fc_.emplace_back(t_us + options_.link_latency_us, fc_out_);
+    // A byte stream keeps its order: jitter delays a chunk, and those behind it wait.
+    TimeUs arrival = t_us + options_.link_latency_us;
+    if (options_.link_jitter_us > 0)
+      arrival += static_cast<TimeUs>(uniform_(rng_) * static_cast<double>(options_.link_jitter_us));
+    if (!from_fc_.empty()) arrival = std::max(arrival, from_fc_.back().first);
+    from_fc_.emplace_back(arrival, fc_out_);
   }
   if (t_us >= next_sonar_us_) {
     sonar_reading(t_us);
@@ -254,12 +261,21 @@ AdcSample SimWorld::adc_sample(TimeUs now_us) {
   return s;
 }
 
-void SimWorld::read_serial(TimeUs now_us, std::vector<std::uint8_t>& out) {
+std::size_t SimWorld::read_serial(TimeUs now_us, std::vector<TimedBytes>& out) {
   advance_to(now_us);
+  std::size_t n = 0;
   while (!from_fc_.empty() && from_fc_.front().first <= now_us) {
-    out.insert(out.end(), from_fc_.front().second.begin(), from_fc_.front().second.end());
+    n += from_fc_.front().second.size();
+    out.push_back(TimedBytes{from_fc_.front().first, std::move(from_fc_.front().second)});
     from_fc_.pop_front();
   }
+  return n;
+}
+
+void SimWorld::read_serial(TimeUs now_us, std::vector<std::uint8_t>& out) {
+  std::vector<TimedBytes> chunks;
+  read_serial(now_us, chunks);
+  for (const TimedBytes& c : chunks) out.insert(out.end(), c.bytes.begin(), c.bytes.end());
 }
 
 void SimWorld::write_serial(TimeUs now_us, const std::uint8_t* data, std::size_t size) {
@@ -314,10 +330,15 @@ class SimSerial final : public SerialLink {
   explicit SimSerial(SimWorld& world)
       : SerialLink("serial (sim)", HealthOptions{}), world_(world) {}
   Expected<std::size_t> read(TimeUs now_us, std::vector<std::uint8_t>& out) override {
-    const std::size_t before = out.size();
-    world_.read_serial(now_us, out);
+    std::vector<TimedBytes> chunks;
+    Expected<std::size_t> n = read_timed(now_us, chunks);
+    for (const TimedBytes& c : chunks) out.insert(out.end(), c.bytes.begin(), c.bytes.end());
+    return n;
+  }
+  Expected<std::size_t> read_timed(TimeUs now_us, std::vector<TimedBytes>& out) override {
+    const std::size_t n = world_.read_serial(now_us, out);
     mutable_health().on_success(now_us);
-    return out.size() - before;
+    return n;
   }
   Status write(TimeUs now_us, const std::uint8_t* data, std::size_t size) override {
     world_.write_serial(now_us, data, size);

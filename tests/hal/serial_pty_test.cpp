@@ -79,6 +79,40 @@ TEST(PtyLink, SimulatorConnectsThroughTheSymlinkAndBytesFlowBothWays) {
   EXPECT_NE(::lstat(device.c_str(), &st), 0);
 }
 
+TEST(PtyLink, BytesAreStampedWhenTheyArriveNotWhenTheLoopReads) {
+  // GIVEN the pty backend open and a "flight controller" on its slave end
+  test::TempDir dir;
+  const std::string device = dir.file("fc");
+  PtySerialLink link(pty_options(device));
+  ASSERT_TRUE(link.open(0));
+  const int fc = ::open(device.c_str(), O_RDWR | O_NOCTTY);
+  ASSERT_GE(fc, 0);
+  // WHEN it sends a frame's worth of bytes, and the reader thread has picked them up
+  const MonotonicClock clock;
+  const TimeUs t_sent = clock.now_us();
+  const Bytes bytes(40, 0xFD);
+  ASSERT_EQ(::write(fc, bytes.data(), bytes.size()), static_cast<ssize_t>(bytes.size()));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (link.stamped_chunks_waiting() == 0 && std::chrono::steady_clock::now() < deadline)
+    sched_yield();
+  const TimeUs t_picked = clock.now_us();
+  // AND the loop reads them at a tick 300 ms later (it was blocked on the camera)
+  std::vector<TimedBytes> chunks;
+  const TimeUs tick = t_picked + 300'000;
+  Expected<std::size_t> n = link.read_timed(tick, chunks);
+  ASSERT_TRUE(n) << n.error().message;
+  // THEN they carry the time they came in, not the tick's
+  Bytes got;
+  for (const TimedBytes& c : chunks) {
+    EXPECT_GE(c.t_us, t_sent);
+    EXPECT_LE(c.t_us, t_picked);
+    got.insert(got.end(), c.bytes.begin(), c.bytes.end());
+  }
+  EXPECT_EQ(got, bytes);
+  EXPECT_EQ(link.health().status(tick), DeviceStatus::kOk);
+  ::close(fc);
+}
+
 TEST(PtyLink, ReplacesAStaleSymlink) {
   // GIVEN a symlink left by a previous run
   test::TempDir dir;

@@ -58,6 +58,25 @@ SerialOptions tlog_options(const std::string& path) {
   return options;
 }
 
+TEST(TlogLink, EachFrameArrivesAtItsRecordedTimeInsideTheTicksWindow) {
+  // GIVEN a recording whose FC frames are 0.5 s apart
+  test::TempDir dir;
+  const Recording rec = make_recording(dir);
+  TlogReplayLink link(tlog_options(rec.path));
+  ASSERT_TRUE(link.open(0));
+  // WHEN a slow tick reads at 12 s, past all three
+  std::vector<TimedBytes> chunks;
+  ASSERT_EQ(*link.read_timed(12'000'000, chunks),
+            rec.fc_frames[0].size() + rec.fc_frames[1].size() + rec.fc_frames[2].size());
+  // THEN each comes as its own chunk stamped with its recorded time, as the live link would
+  // have stamped it, not with the tick's
+  ASSERT_EQ(chunks.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(chunks[i].t_us, rec.fc_first_mono_us + static_cast<TimeUs>(i) * 500'000);
+    EXPECT_EQ(chunks[i].bytes, rec.fc_frames[i]);
+  }
+}
+
 TEST(TlogLink, DeliversOnlyTheChosenSystemAndOnlyWhenDue) {
   // GIVEN a recording and the tlog backend with the recording's epoch offset
   test::TempDir dir;

@@ -50,8 +50,9 @@ TEST(FcLink, HearsAFlightControllerThatSignsEveryFrame) {
   FcLink link(MavlinkOptions{});
   std::vector<std::vector<std::uint8_t>> recorded;
   // WHEN its bytes are received
-  link.receive(bytes, 1'000'000,
-               [&recorded](const std::vector<std::uint8_t>& raw) { recorded.push_back(raw); });
+  link.receive(bytes, 1'000'000, [&recorded](TimeUs, const std::vector<std::uint8_t>& raw) {
+    recorded.push_back(raw);
+  });
   // THEN the link is alive, the frame counted as signed and recorded whole
   EXPECT_TRUE(link.alive(1'000'000));
   EXPECT_EQ(link.counters().heartbeats, 1u);
@@ -175,8 +176,11 @@ TEST(FcLink, AttitudeIsStampedOnOurClockThroughTheTimesyncOffset) {
   FcLink link(MavlinkOptions{});
   TimeUs now = 100 * kUsPerSecond;
   sync(link, -40 * kUsPerSecond, now, 4);
-  ASSERT_TRUE(link.timesync().offset_us(now));
-  EXPECT_EQ(*link.timesync().offset_us(now), -40 * kUsPerSecond);
+  const std::optional<ClockEstimate> clock = link.clock_sync().estimate(now);
+  ASSERT_TRUE(clock);
+  EXPECT_EQ(clock->offset_us, -40 * kUsPerSecond);
+  EXPECT_EQ(clock->source, OffsetSource::kTimesync);
+  EXPECT_EQ(clock->uncertainty_us, 2'000);  // half the 4 ms round trip
   // WHEN two ATTITUDEs measured at FC times 64.00 s and 64.02 s arrive 15 ms late each
   mavlink::Attitude a, b;
   a.time_boot_ms = 64'000;
@@ -189,20 +193,79 @@ TEST(FcLink, AttitudeIsStampedOnOurClockThroughTheTimesyncOffset) {
   const std::optional<AttitudeSample> at = link.attitude_at(104'010'000);
   ASSERT_TRUE(at);
   EXPECT_NEAR(at->pitch_rad, 0.01, 1e-6);
+  // AND the FC's state at that exposure is 10 ms before its newest sample
+  EXPECT_EQ(*link.timing_at(104'010'000).attitude_age_us, -10'000);
 }
 
-TEST(FcLink, WithoutTimesyncAttitudeIsStampedAtArrivalMinusTheAssumedLatency) {
-  MavlinkOptions options;
-  options.assumed_latency_us = 10'000;
-  FcLink link(options);
+TEST(FcLink, WithoutTimesyncTheFcStampsAreTakenAtTheirMinimumDelay) {
+  // GIVEN an FC whose clock is 3 s behind ours, not answering TIMESYNC; its ATTITUDEs measured
+  // 20 ms apart arrive 1 ms (the assumed shortest delay) and 12 ms after they were measured
+  FcLink link(MavlinkOptions{});
   mavlink::Attitude a, b;
-  a.time_boot_ms = 1;
-  b.time_boot_ms = 2;
+  a.time_boot_ms = 2'000;
+  b.time_boot_ms = 2'020;
   b.roll_rad = 0.1f;
-  link.on_frame(from_fc(a), 5'010'000);
-  link.on_frame(from_fc(b), 5'030'000);
+  link.on_frame(from_fc(a), 5'001'000);
+  link.on_frame(from_fc(b), 5'032'000);
+  // THEN the offset is the fastest message's, and the attitude at 5.010 s on our clock is the one
+  // measured at 2.010 s FC time, whatever the second message's delay
+  const std::optional<ClockEstimate> clock = link.clock_sync().estimate(5'010'000);
+  ASSERT_TRUE(clock);
+  EXPECT_EQ(clock->source, OffsetSource::kMinDelay);
+  EXPECT_EQ(clock->offset_us, -3 * kUsPerSecond);
   EXPECT_NEAR(link.attitude_at(5'010'000)->roll_rad, 0.05, 1e-6);
   EXPECT_FALSE(link.attitude_at(4'990'000));
+}
+
+TEST(FcLink, EveryMessageReadInOneTickIsKept) {
+  // GIVEN three ATTITUDEs 20 ms apart read together in one chunk (a 10 Hz loop, a 50 Hz stream)
+  FcLink link(MavlinkOptions{});
+  mavlink::Encoder fc(1, 1);
+  std::vector<std::uint8_t> bytes;
+  for (int i = 0; i < 3; ++i) {
+    mavlink::Attitude a;
+    a.time_boot_ms = static_cast<std::uint32_t>(1'000 + 20 * i);
+    a.yaw_rad = 0.1f * static_cast<float>(i);
+    const std::vector<std::uint8_t> f = fc.encode(a);
+    bytes.insert(bytes.end(), f.begin(), f.end());
+  }
+  // WHEN received with one arrival stamp
+  link.receive(std::vector<TimedBytes>{TimedBytes{2'100'000, bytes}});
+  // THEN all three are in the history (by their own stamps), none dropped as out of order
+  EXPECT_EQ(link.counters().attitudes, 3u);
+  const std::optional<ClockEstimate> clock = link.clock_sync().estimate(2'100'000);
+  ASSERT_TRUE(clock);
+  const TimeUs t_second = 1'020'000 - clock->offset_us;
+  EXPECT_NEAR(link.attitude_at(t_second)->yaw_rad, 0.1, 1e-6);
+}
+
+TEST(FcLink, ARebootedFcRestartsTheHistoriesAndNothingElseDoes) {
+  // GIVEN an FC streaming ATTITUDE at 50 Hz for 3 s, then answering TIMESYNC (the sync state
+  // changes from min-delay to timesync)
+  FcLink link(MavlinkOptions{});
+  TimeUs now = 10 * kUsPerSecond;
+  mavlink::Attitude a;
+  for (int i = 0; i < 150; ++i, now += 20'000) {
+    a.time_boot_ms = static_cast<std::uint32_t>(1'000 + 20 * i);
+    link.on_frame(from_fc(a), now + 1'000);
+  }
+  const std::size_t before = link.counters().attitudes;
+  EXPECT_EQ(link.clock_sync().estimate(now)->source, OffsetSource::kMinDelay);
+  sync(link, 1'000'000 - 10 * kUsPerSecond, now, 2);
+  EXPECT_EQ(link.clock_sync().estimate(now)->source, OffsetSource::kTimesync);
+  // THEN the history still answers for a time before the change
+  EXPECT_TRUE(link.attitude_at(12 * kUsPerSecond));
+  EXPECT_EQ(link.clock_sync().epoch(), 0u);
+  // WHEN it reboots (its clock starts again at 0.5 s) and streams again
+  for (int i = 0; i < 5; ++i, now += 20'000) {
+    a.time_boot_ms = static_cast<std::uint32_t>(500 + 20 * i);
+    link.on_frame(from_fc(a), now + 1'000);
+  }
+  // THEN a new clock is taken after reset_after samples, and the old history is gone
+  EXPECT_EQ(link.clock_sync().epoch(), 1u);
+  EXPECT_FALSE(link.attitude_at(12 * kUsPerSecond));
+  EXPECT_TRUE(link.attitude_at(now - 30'000));
+  EXPECT_GT(link.counters().attitudes, before);
 }
 
 PadTarget target_at(double x, double y, double z) {
@@ -235,7 +298,7 @@ TEST(FcLink, LandingTargetInThePx4Form) {
   EXPECT_FLOAT_EQ(sent[0].x_m, 5.3f);
   EXPECT_FLOAT_EQ(sent[0].y_m, 1.8f);
   EXPECT_FLOAT_EQ(sent[0].z_m, 0.0f);
-  EXPECT_EQ(sent[0].time_usec, 7'500'000u);  // not synchronised: our clock
+  EXPECT_EQ(sent[0].time_usec, 7'500'000u);  // our clock, synchronised or not
   EXPECT_EQ(link.counters().landing_targets_unsent, 1u);
 }
 

@@ -14,7 +14,7 @@ SimConfig sim_config(const std::string& scenario) {
   Expected<SimConfig> c = load_config(test::source_dir() + "/config/sim.xml");
   EXPECT_TRUE(c) << (c ? "" : c.error().message);
   SimConfig config = c ? *c : SimConfig{};
-  find_scenario(scenario)->apply(config.sim);
+  find_scenario(scenario)->apply(config);
   return config;
 }
 
@@ -51,6 +51,16 @@ TEST(Scenario, LandingFromUpTo2mOffLandsOnThePad) {
 TEST(Scenario, LandingInGustsLandsOnThePad) {
   const SimConfig config = sim_config("landing-gusts");
   for (std::uint64_t seed : {21, 22}) expect_landed_on_the_pad(run(config, "landing-gusts", seed));
+}
+
+TEST(Scenario, SearchingAt3msOnPx4SitlTimingFindsAndLandsOnThePad) {
+  // GIVEN the pad up to 12 m off, a 3 m/s search, and the FC's timing of PX4 SITL (issue 18):
+  // local position at 10 Hz, its clock 0.8 % slow, 0–10 ms of jitter, no TIMESYNC needed
+  const SimConfig config = sim_config("search-fast");
+  // WHEN the ground station asks us to land
+  const RunResult r = run(config, "search-fast", 7);
+  // THEN it searches, finds the pad and lands on it: no abort for timing
+  expect_landed_on_the_pad(r);
 }
 
 TEST(Scenario, RedDistractorsDoNotPullTheLandingOffThePad) {

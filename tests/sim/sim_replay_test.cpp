@@ -13,7 +13,7 @@ TEST(SimReplay, ARecordedSimulatedLandingReplaysThroughItsStates) {
   test::TempDir dir;
   Expected<SimConfig> config = load_config(test::source_dir() + "/config/sim.xml");
   ASSERT_TRUE(config);
-  find_scenario("landing")->apply(config->sim);
+  find_scenario("landing")->apply(*config);
   config->record.frames = "jpg";  // not bit-exact, but the states are what is looked at here
   RunOutputs outputs;
   outputs.flight_dir = dir.file("flight");

@@ -72,6 +72,26 @@ TEST(SimWorld, TheGroundStationsRequestArrivesOverTheSerialLink) {
   EXPECT_TRUE(land);
 }
 
+TEST(SimWorld, SerialBytesComeWithTheirSimulatedArrivalTimes) {
+  // GIVEN a world whose link adds 0–10 ms of jitter to the FC's bytes
+  SimConfig config = quiet_config();
+  config.sim.link_jitter_us = 10'000;
+  SimWorld world(config, config.sim, 5);
+  // WHEN 200 ms of telemetry are read at once
+  const TimeUs now = world.now_us() + 200'000;
+  std::vector<TimedBytes> chunks;
+  EXPECT_GT(world.read_serial(now, chunks), 0u);
+  // THEN each chunk has its own arrival, in order, none after the read, many distinct
+  ASSERT_GT(chunks.size(), 10u);
+  for (std::size_t i = 0; i < chunks.size(); ++i) {
+    EXPECT_LE(chunks[i].t_us, now);
+    if (i > 0) {
+      EXPECT_GE(chunks[i].t_us, chunks[i - 1].t_us);
+    }
+  }
+  EXPECT_LT(chunks.front().t_us, now - 100'000);
+}
+
 TEST(SimWorld, LinkLossSilencesTheSerialLinkForItsDuration) {
   // GIVEN a link loss triggered at 6 m (at once: the hover is at 5 m) for 2 s after the request
   SimConfig config = quiet_config();

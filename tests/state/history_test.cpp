@@ -1,5 +1,5 @@
 // The flight controller's state at a frame's exposure time: interpolation between samples,
-// holding the newest for a moment, nothing outside, yaw across ±π, out-of-order samples.
+// extrapolating the newest for a moment, nothing outside, yaw across ±π, out-of-order samples.
 #include "vtolpilot/state/history.hpp"
 
 #include <gtest/gtest.h>
@@ -44,16 +44,40 @@ TEST(TimeHistory, YawInterpolatesAcrossPlusMinusPi) {
   EXPECT_NEAR(std::abs(s->yaw_rad) / kDeg, 180.0, 1e-6);  // through 180°, not through 0°
 }
 
-TEST(TimeHistory, HoldsTheNewestBrieflyAndKnowsNothingElse) {
+TEST(TimeHistory, ExtrapolatesTheNewestBrieflyAndKnowsNothingElse) {
+  // GIVEN positions 100 ms apart, the newest moving north at 8 m/s, and a 30 ms max hold
   TimeHistory<LocalPositionSample> h(200'000, 30'000);
   LocalPositionSample a, b;
   b.p_ned_m = Eigen::Vector3d(1, 2, -3);
+  b.v_ned_m_s = Eigen::Vector3d(8, 0, 0);
   h.push(100'000, a);
   h.push(200'000, b);
+  // THEN between samples it interpolates, 20 ms after the newest it moves on with the velocity
+  // (not held: that was 16 cm behind), and too late or too early there is no answer
   EXPECT_EQ(h.at(150'000)->p_ned_m, Eigen::Vector3d(0.5, 1, -1.5));
-  EXPECT_EQ(h.at(220'000)->p_ned_m, b.p_ned_m);  // held: 20 ms after the newest
-  EXPECT_FALSE(h.at(240'000));                   // too long after
-  EXPECT_FALSE(h.at(99'999));                    // before the oldest
+  EXPECT_NEAR((h.at(220'000)->p_ned_m - Eigen::Vector3d(1.16, 2, -3)).norm(), 0.0, 1e-12);
+  EXPECT_FALSE(h.at(240'000));
+  EXPECT_FALSE(h.at(99'999));
+}
+
+TEST(TimeHistory, AttitudeExtrapolatesWithItsBodyRates) {
+  // GIVEN a level vehicle yawed 90° pitching up at 0.5 rad/s, and one rolled 10° yawing at 1 rad/s
+  TimeHistory<AttitudeSample> h(1 * kUsPerSecond, 100'000);
+  h.push(0, att(0, 0, 90, 0.5));
+  // WHEN asked 40 ms after the newest
+  const std::optional<AttitudeSample> s = h.at(40'000);
+  // THEN the pitch moved on by 0.02 rad, the rest unchanged
+  ASSERT_TRUE(s);
+  EXPECT_NEAR(s->pitch_rad, 0.02, 1e-9);
+  EXPECT_NEAR(s->roll_rad, 0.0, 1e-9);
+  EXPECT_NEAR(s->yaw_rad / kDeg, 90.0, 1e-6);
+  // AND a body yaw rate with roll turns the heading and pitch as the body frame says
+  AttitudeSample r = att(10, 0, 0);
+  r.rates_rad_s = Eigen::Vector3d(0, 0, 1.0);
+  const AttitudeSample e = extrapolate(r, 0.05);
+  // Body z is tilted by the roll: yaw rate 1·cos(10°), pitch rate −1·sin(10°)·… to first order.
+  EXPECT_NEAR(e.yaw_rad, 0.05 * std::cos(10 * kDeg), 2e-3);
+  EXPECT_NEAR(e.pitch_rad, -0.05 * std::sin(10 * kDeg), 2e-3);
 }
 
 TEST(TimeHistory, DropsOldSamplesAndOutOfOrderOnes) {

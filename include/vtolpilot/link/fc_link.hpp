@@ -3,9 +3,16 @@
 //
 // Listening: only the configured flight controller (system and component id). Its heartbeat
 // tells whether the link is alive; ATTITUDE and LOCAL_POSITION_NED go into short histories
-// stamped on our clock — through the TIMESYNC offset when one is known, else at arrival minus
-// an assumed latency — so that each frame is fused with the state at its exposure time. We
-// answer its TIMESYNC requests and run our own exchange to estimate the offset.
+// kept on the FC's own clock (their time_boot_ms), and a query on our clock (a frame's
+// exposure) is put on the FC's through ClockSync: the offset and skew from every FC stamp
+// against the arrival time of its bytes (minimum delay), bounded by our TIMESYNC exchange when
+// the FC answers it. So a change of what the offset is known from never restarts the
+// histories; only a new FC clock (a reboot) does. We answer the FC's TIMESYNC requests.
+//
+// Clocks of what we send: LANDING_TARGET.time_usec is the exposure on OUR clock, whatever the
+// sync state — PX4 puts it on its own through the TIMESYNC exchange it runs with us (we answer
+// with our clock; until it has converged it takes the arrival time), ArduPilot ignores it.
+// DISTANCE_SENSOR and SET_POSITION_TARGET_LOCAL_NED time_boot_ms are on the FC's clock.
 //
 // Sending: our HEARTBEAT, STATUSTEXTs, TIMESYNC, and — each selectable in <mavlink> —
 // LANDING_TARGET (PX4 or ArduPilot form), DISTANCE_SENSOR, SET_POSITION_TARGET_LOCAL_NED and
@@ -23,10 +30,11 @@
 #include <Eigen/Core>
 
 #include "vtolpilot/core/time.hpp"
+#include "vtolpilot/core/timed_bytes.hpp"
 #include "vtolpilot/link/autopilot_modes.hpp"
+#include "vtolpilot/link/clock_sync.hpp"
 #include "vtolpilot/link/link_options.hpp"
 #include "vtolpilot/link/mavlink.hpp"
-#include "vtolpilot/link/timesync.hpp"
 #include "vtolpilot/state/fc_state.hpp"
 #include "vtolpilot/state/history.hpp"
 #include "vtolpilot/state/pad_target.hpp"
@@ -74,28 +82,43 @@ struct FcAltitude {
   double altitude_m = 0.0;  // ALTITUDE.altitude_local, else GLOBAL_POSITION_INT.relative_alt
 };
 
+// How old the FC's state is at one of our times (a frame's exposure), and how well its clock is
+// known: the loop's latency budget.
+struct FcTiming {
+  std::optional<ClockEstimate> clock;
+  // Our time on the FC's clock minus its newest sample's stamp: > 0 the answer is extrapolated
+  // that far, ≤ 0 interpolated.
+  std::optional<TimeUs> attitude_age_us;
+  std::optional<TimeUs> position_age_us;
+};
+
+using RecordFrame = std::function<void(TimeUs t_rx_us, const std::vector<std::uint8_t>& raw)>;
+
 class FcLink {
  public:
   explicit FcLink(const MavlinkOptions& options);
 
-  // Bytes read from the link at now_us: parsed, each whole frame handed to `record` (its raw
-  // bytes, when given) and then taken in by on_frame.
-  void receive(const std::vector<std::uint8_t>& bytes, TimeUs now_us,
-               const std::function<void(const std::vector<std::uint8_t>&)>& record = {});
-  // One frame received at now_us. Only the configured flight controller is listened to.
-  void on_frame(const mavlink::Frame& frame, TimeUs now_us);
+  // Bytes read from the link, each chunk stamped with its arrival: parsed, each whole frame
+  // handed to `record` (with the arrival of the chunk that completed it) and to on_frame.
+  void receive(const std::vector<TimedBytes>& chunks, const RecordFrame& record = {});
+  // The same for bytes that all arrived at t_rx_us.
+  void receive(const std::vector<std::uint8_t>& bytes, TimeUs t_rx_us,
+               const RecordFrame& record = {});
+  // One frame whose bytes arrived at t_rx_us. Only the configured flight controller is
+  // listened to.
+  void on_frame(const mavlink::Frame& frame, TimeUs t_rx_us);
   const mavlink::ParserStats& parser_stats() const { return parser_.stats(); }
 
   // True while the FC's heartbeat is younger than the link timeout.
   bool alive(TimeUs now_us) const;
   std::optional<TimeUs> heartbeat_age_us(TimeUs now_us) const;
   const std::optional<mavlink::Heartbeat>& fc_heartbeat() const { return fc_heartbeat_; }
-  // The state at t_us on our clock (e.g. a frame's exposure), interpolated; nullopt outside
-  // the history.
-  std::optional<AttitudeSample> attitude_at(TimeUs t_us) const { return attitude_.at(t_us); }
-  std::optional<LocalPositionSample> local_position_at(TimeUs t_us) const {
-    return local_position_.at(t_us);
-  }
+  // The state at t_us on our clock (e.g. a frame's exposure), interpolated, or extrapolated up
+  // to history_max_hold past the newest sample; nullopt outside, or before the FC's clock is
+  // known.
+  std::optional<AttitudeSample> attitude_at(TimeUs t_us) const;
+  std::optional<LocalPositionSample> local_position_at(TimeUs t_us) const;
+  FcTiming timing_at(TimeUs t_us) const;
   const std::optional<FcAltitude>& altitude() const { return altitude_; }
   const std::optional<mavlink::CommandAck>& last_command_ack() const { return command_ack_; }
   mavlink::Autopilot autopilot() const {
@@ -127,7 +150,7 @@ class FcLink {
   void request_control();
   void arm(bool on);
   void hand_back();
-  const TimesyncEstimator& timesync() const { return timesync_; }
+  const ClockSync& clock_sync() const { return clock_; }
   const FcLinkCounters& counters() const { return counters_; }
 
   void queue_statustext(std::uint8_t severity, const std::string& text);
@@ -147,11 +170,16 @@ class FcLink {
                                               bool engaged = false);
 
  private:
-  // A flight-controller time_boot_ms on our clock.
-  TimeUs local_time_us(std::uint32_t time_boot_ms, TimeUs now_us) const;
+  // A flight-controller time (µs) on our clock; before its clock is known, arrival minus the
+  // assumed latency. Never later than the arrival.
+  TimeUs local_time_us(TimeUs fc_us, TimeUs t_rx_us) const;
   // Our time (µs) as the FC's clock would show it, when the offset is known, else ours.
-  TimeUs fc_time_us(TimeUs t_us, TimeUs now_us) const;
-  std::uint32_t fc_time_boot_ms(TimeUs now_us) const;
+  TimeUs fc_time_us(TimeUs t_us) const;
+  std::uint32_t fc_time_boot_ms(TimeUs t_us) const;
+  // An FC-stamped sample: feeds the clock, restarts the histories on a new FC clock; false when
+  // the sample is an outlier not to be kept.
+  bool take_fc_stamp(TimeUs fc_us, TimeUs t_rx_us);
+  void restart_histories();
   // Queued as payloads and encoded at poll, so that sequence numbers follow the sending order.
   template <class Message>
   void queue(const Message& m) {
@@ -164,12 +192,20 @@ class FcLink {
 
   MavlinkOptions options_;
   mavlink::Encoder encoder_;
-  TimesyncEstimator timesync_;
+  ClockSync clock_;
+  std::uint64_t clock_epoch_ = 0;
   std::optional<TimeUs> last_heartbeat_us_;
   std::optional<mavlink::Heartbeat> fc_heartbeat_;
+  // On the FC's clock (µs since its boot).
   TimeHistory<AttitudeSample> attitude_;
   TimeHistory<LocalPositionSample> local_position_;
-  bool history_synced_ = false;  // the histories' stamps came through the TIMESYNC offset
+  // The FC's TIMESYNC requests not answered yet: their ts1, who asked, when they arrived.
+  struct TimesyncRequest {
+    std::int64_t ts1_ns;
+    std::uint8_t system, component;
+    TimeUs t_rx_us;
+  };
+  std::vector<TimesyncRequest> timesync_requests_;
   std::optional<FcAltitude> altitude_;
   std::optional<mavlink::CommandAck> command_ack_;
   std::optional<std::pair<TimeUs, std::uint8_t>> landed_state_;

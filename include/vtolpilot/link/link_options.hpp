@@ -6,7 +6,7 @@
 
 #include "vtolpilot/config/schema.hpp"
 #include "vtolpilot/core/time.hpp"
-#include "vtolpilot/link/timesync.hpp"
+#include "vtolpilot/link/clock_sync.hpp"
 
 namespace vtol {
 
@@ -19,10 +19,12 @@ struct MavlinkOptions {
   TimeUs link_timeout_us = 3 * kUsPerSecond;  // no FC heartbeat for this long → link lost
   // The flight controller's state is kept this long, to be read at each frame's exposure time.
   TimeUs history_span_us = 2 * kUsPerSecond;
-  TimeUs history_max_hold_us = 60'000;  // a query this far past the newest sample holds it
-  // Without a clock offset (TIMESYNC), a message is taken as this old on arrival.
+  // A query this far past the newest sample extrapolates it. PX4 SITL streams local position
+  // at 10 Hz on the default link, so the newest sample is up to ~100 ms old at a frame.
+  TimeUs history_max_hold_us = 250'000;
+  // A message without an FC timestamp (or before the FC's clock is known) is this old on arrival.
   TimeUs assumed_latency_us = 0;
-  TimesyncOptions timesync;
+  ClockSyncOptions clock_sync;
   // What we send (each selectable): LANDING_TARGET in the form PX4 takes (local NED x, y, z),
   // the one ArduPilot takes (body FRD x, y, z + angle_x/angle_y + distance), or none;
   // DISTANCE_SENSOR with the fused height; SET_POSITION_TARGET_LOCAL_NED setpoints and

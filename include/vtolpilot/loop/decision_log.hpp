@@ -14,6 +14,7 @@
 #include "vtolpilot/hal/adc.hpp"
 #include "vtolpilot/hal/device.hpp"
 #include "vtolpilot/hal/status_light.hpp"
+#include "vtolpilot/link/fc_link.hpp"
 #include "vtolpilot/loop/supervisor.hpp"
 #include "vtolpilot/sense/sonar.hpp"
 #include "vtolpilot/sense/sonar_height.hpp"
@@ -68,6 +69,7 @@ struct DecisionRecord {
   const PadDetection* pad = nullptr;  // with flow: the frame was looked at
   const FlowResult* flow = nullptr;
   const PadTarget* target = nullptr;
+  const FcTiming* timing = nullptr;  // a frame looked at: the FC's state and clock at its exposure
   const FlightOutput* flight = nullptr;
   const std::vector<std::string>* events = nullptr;  // shown when not empty
 };

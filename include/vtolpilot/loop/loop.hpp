@@ -96,6 +96,7 @@ class Loop {
     std::optional<PerceptionOutput> seen;
     std::optional<PadMeasurement> pad_fix;  // the pad seen, with the state it was seen in
     std::optional<FlowMeasurement> flow_fix;
+    std::optional<FcTiming> exposure_timing;  // the FC's state and clock at the frame's exposure
     SupervisorInput health;
     SupervisorOutput decision;
     FlightOutput flight;
@@ -147,7 +148,7 @@ class Loop {
   std::optional<TimeUs> next_adc_us_;
   std::optional<TimeUs> next_idle_tick_us_;
   std::optional<AdcSample> last_adc_;
-  std::vector<std::uint8_t> rx_buffer_;
+  std::vector<TimedBytes> rx_chunks_;
   bool link_was_alive_ = false;
   bool frame_size_was_ok_ = true;
   LoopSummary summary_;

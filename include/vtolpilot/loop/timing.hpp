@@ -35,12 +35,24 @@ class DurationStats {
   TimeUs max_us_ = 0;
 };
 
+// The loop's latency budget, per frame looked at: exposure → processed (the loop's time at the
+// tick minus the exposure, plus the vision step on the real clock), how old the FC's newest
+// local position was at the exposure (0: a newer one was there to interpolate), and what the
+// FC's clock offset was known from, with its uncertainty.
+struct LatencyBudget {
+  DurationStats exposure_to_processed;
+  DurationStats fc_sample_age;
+  std::array<std::uint64_t, 3> offset_source{};  // assumed, min-delay, timesync (OffsetSource)
+  DurationStats offset_uncertainty;
+};
+
 struct TimingReport {
   std::array<DurationStats, static_cast<std::size_t>(Stage::kCount)> stages;
   TimeUs budget_us = 0;  // one period of the loop
   std::uint64_t overruns =
       0;  // ticks whose work (everything but waiting for the frame) exceeded it
 
+  LatencyBudget latency;
   DurationStats& at(Stage s) { return stages[static_cast<std::size_t>(s)]; }
   const DurationStats& at(Stage s) const { return stages[static_cast<std::size_t>(s)]; }
   std::string table() const;  // human-readable, printed at exit

@@ -61,6 +61,8 @@ struct FcSimOptions {
   int companion_system_id = 1;
   int companion_component_id = 191;
   TimeUs boot_time_offset_us = 0;  // added to the sim time since construction in time_boot_ms
+  double clock_skew = 0.0;         // its clock's rate error (0.01: 1 % fast; PX4 SITL lockstep
+                                   // ran 0.8 % slow, −0.008)
 
   double heartbeat_rate_hz = 1.0;
   double attitude_rate_hz = 50.0;
@@ -183,6 +185,7 @@ class FcSim {
   std::optional<TimeUs> last_setpoint_us() const { return last_setpoint_us_; }
   double collective_thrust_n() const { return collective_n_; }
   std::uint32_t time_boot_ms(TimeUs t_us) const;
+  TimeUs fc_clock_us(TimeUs t_us) const;  // its boot clock at our t_us
   const FcSimCounters& counters() const { return counters_; }
   const std::vector<FcCommandRecord>& commands() const { return commands_; }
   const std::vector<mavlink::CommandAck>& companion_acks() const { return companion_acks_; }

@@ -25,7 +25,7 @@ namespace vtol {
 struct Scenario {
   const char* name;
   const char* summary;
-  void (*apply)(SimOptions& sim);
+  void (*apply)(SimConfig& config);  // the world's options, and the autopilot's where it must
 };
 const std::vector<Scenario>& scenarios();
 const Scenario* find_scenario(const std::string& name);

@@ -52,6 +52,7 @@ struct SimOptions {
   double physics_rate_hz = 500.0;
   TimeUs capture_latency_us = 30'000;  // exposure → frame delivered to the loop
   TimeUs link_latency_us = 2'000;      // one way, serial
+  TimeUs link_jitter_us = 0;           // FC to us: extra delay, uniform in 0 … this
   Eigen::Vector2d pad_ne_m = Eigen::Vector2d::Zero();
   AirframeOptions airframe;
   WindOptions wind;

@@ -27,6 +27,7 @@
 
 #include "vtolpilot/config/schema.hpp"
 #include "vtolpilot/core/time.hpp"
+#include "vtolpilot/core/timed_bytes.hpp"
 #include "vtolpilot/hal/adc.hpp"
 #include "vtolpilot/hal/camera.hpp"
 #include "vtolpilot/hal/devices.hpp"
@@ -58,7 +59,9 @@ class SimWorld {
   std::optional<Frame> next_frame();
   // ADC: what the sonars' analog outputs read at now.
   AdcSample adc_sample(TimeUs now_us);
-  // Serial: bytes from the FC that have arrived by now_us; bytes to the FC.
+  // Serial: bytes from the FC that have arrived by now_us, each chunk with its arrival time;
+  // bytes to the FC.
+  std::size_t read_serial(TimeUs now_us, std::vector<TimedBytes>& out);
   void read_serial(TimeUs now_us, std::vector<std::uint8_t>& out);
   void write_serial(TimeUs now_us, const std::uint8_t* data, std::size_t size);
 

@@ -2,7 +2,9 @@
 // position), so that a camera frame is fused with the vehicle's state at its exposure time, not
 // at the time the frame or the message arrived. Samples are kept for `span_us`; a query between
 // two samples interpolates (attitude by quaternion slerp, rates and positions linearly); a query
-// a little after the newest (up to `max_hold_us`) holds it; anything else has no answer.
+// after the newest, up to `max_hold_us`, extrapolates it (position with its velocity, attitude
+// with its body rates: at 8 m/s a held sample 70 ms old is 0.56 m off, an extrapolated one a
+// few cm at most); anything else has no answer.
 #pragma once
 
 #include <deque>
@@ -28,6 +30,9 @@ struct LocalPositionSample {
 };
 LocalPositionSample interpolate(const LocalPositionSample& a, const LocalPositionSample& b,
                                 double f);
+// The sample dt_s later, at constant body rates / constant velocity.
+AttitudeSample extrapolate(const AttitudeSample& a, double dt_s);
+LocalPositionSample extrapolate(const LocalPositionSample& a, double dt_s);
 
 template <class T>
 class TimeHistory {
@@ -51,7 +56,8 @@ class TimeHistory {
     const Entry& newest = samples_.back();
     if (t_us >= newest.t_us) {
       if (t_us - newest.t_us > max_hold_us_) return std::nullopt;
-      return newest.value;
+      if (t_us == newest.t_us) return newest.value;
+      return extrapolate(newest.value, us_to_s(t_us - newest.t_us));
     }
     // The first sample after t (there is one: t < newest).
     std::size_t hi = samples_.size() - 1;
@@ -67,6 +73,8 @@ class TimeHistory {
     return samples_.back().t_us;
   }
   std::size_t size() const { return samples_.size(); }
+  bool empty() const { return samples_.empty(); }
+  TimeUs max_hold_us() const { return max_hold_us_; }
   std::uint64_t out_of_order() const { return out_of_order_; }
 
  private:
