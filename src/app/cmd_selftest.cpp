@@ -91,16 +91,11 @@ int cmd_selftest(const std::vector<std::string>& argv, std::ostream& out, std::o
   if (opened(*devices->serial, config->serial.type)) {
     Check c{devices->serial->name(), "flight controller heartbeat", false, ""};
     FcLink link(config->mavlink);
-    mavlink::Parser parser;
     std::vector<std::uint8_t> bytes;
-    std::vector<mavlink::Frame> frames;
     const TimeUs deadline_us = clock.now_us() + s_to_us(*timeout_s);
     while (clock.now_us() <= deadline_us && !link.fc_heartbeat()) {
       bytes.clear();
-      frames.clear();
-      if (devices->serial->read(clock.now_us(), bytes))
-        parser.push(bytes.data(), bytes.size(), frames);
-      for (const auto& f : frames) link.on_frame(f, clock.now_us());
+      if (devices->serial->read(clock.now_us(), bytes)) link.receive(bytes, clock.now_us());
       if (!link.fc_heartbeat()) wait(10'000);
     }
     if (const auto& hb = link.fc_heartbeat()) {
@@ -109,7 +104,7 @@ int cmd_selftest(const std::vector<std::string>& argv, std::ostream& out, std::o
                  std::to_string(hb->type) + ", autopilot " + std::to_string(hb->autopilot);
     } else {
       // Every way a byte stream can fail to be our FC's heartbeat, so that the cause shows.
-      const mavlink::ParserStats& st = parser.stats();
+      const LinkParserStats& st = link.parser_stats();
       c.detail = "none within " + std::to_string(*timeout_s) + " s (" +
                  std::to_string(st.frames_ok) + " frames (" + std::to_string(st.signed_frames) +
                  " signed), " + std::to_string(link.counters().frames_ignored) +
