@@ -18,8 +18,21 @@ target_compile_definitions(vtolpilot_test_support PRIVATE
   VTOL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   VTOL_BINARY="$<TARGET_FILE:vtolpilot>")
 
+# tests/px4 flies against the real PX4 SITL: registered only when the package is there (it is in
+# CI), one PX4 at a time (each run is real time and wants a core).
+set(VTOL_PX4_SITL_DIR "${CMAKE_SOURCE_DIR}/../shared/px4-sitl" CACHE PATH "PX4 SITL package")
+get_filename_component(VTOL_PX4_SITL_DIR "${VTOL_PX4_SITL_DIR}" ABSOLUTE)
+set(VTOL_WITH_PX4_SITL OFF)
+if(EXISTS "${VTOL_PX4_SITL_DIR}/bin/px4")
+  set(VTOL_WITH_PX4_SITL ON)
+endif()
+message(STATUS "PX4 SITL tests (label px4): ${VTOL_WITH_PX4_SITL} (${VTOL_PX4_SITL_DIR})")
+
 file(GLOB VTOL_TEST_MODULES LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir ${VTOL_TEST_MODULES})
+  if(dir MATCHES "/px4$" AND NOT VTOL_WITH_PX4_SITL)
+    continue()
+  endif()
   if(IS_DIRECTORY ${dir} AND NOT dir MATCHES "/(data|support)$")
     get_filename_component(module ${dir} NAME)
     file(GLOB sources CONFIGURE_DEPENDS ${dir}/*_test.cpp)
@@ -27,8 +40,14 @@ foreach(dir ${VTOL_TEST_MODULES})
       add_executable(test_${module} ${sources})
       target_link_libraries(test_${module} PRIVATE vtolpilot_test_support GTest::gtest_main GTest::gmock)
       add_dependencies(test_${module} vtolpilot)
-      gtest_discover_tests(test_${module} TEST_PREFIX "${module}." DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES
-        PROPERTIES LABELS ${module})
+      if(module STREQUAL "px4")
+        target_compile_definitions(test_px4 PRIVATE VTOL_PX4_SITL_DIR="${VTOL_PX4_SITL_DIR}")
+        gtest_discover_tests(test_${module} TEST_PREFIX "${module}." DISCOVERY_TIMEOUT 60
+          NO_PRETTY_VALUES PROPERTIES LABELS ${module} RESOURCE_LOCK px4_sitl TIMEOUT 400)
+      else()
+        gtest_discover_tests(test_${module} TEST_PREFIX "${module}." DISCOVERY_TIMEOUT 60
+          NO_PRETTY_VALUES PROPERTIES LABELS ${module})
+      endif()
     endif()
   endif()
 endforeach()

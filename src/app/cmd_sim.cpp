@@ -19,7 +19,8 @@ namespace vtol {
 
 const char* const kUsageSim =
     "usage: vtolpilot sim --config FILE [--scenario NAME] [--runs N] [--seed K] [--jobs J]\n"
-    "                     [--json] [--out DIR] [--record-runs N]\n"
+    "                     [--json] [--out DIR] [--record-runs N] [--fc model|px4-sitl]\n"
+    "                     [--px4-dir DIR]\n"
     "Flies the real autopilot (the loop, stages and state machines of 'run') against a\n"
     "simulated quadrotor, flight controller (MAVLink), wind, camera and sonars, in lock-step\n"
     "simulated time, N times with seeds K, K+1, ... and judges every run: landed (or reached,\n"
@@ -27,6 +28,9 @@ const char* const kUsageSim =
     "  --scenario NAME  a preset over the XML's <sim> (default: its scenario attribute):\n"
     "                   landing        from 5 m, up to 2 m off the pad, still air\n"
     "                   landing-gusts  the same in gusts up to 3 m/s, 0.3 m/s turbulence\n"
+    "                   precland       PX4 lands itself (AUTO.PRECLAND) on our LANDING_TARGET\n"
+    "                                  (--fc px4-sitl only)\n"
+    "                   takeoff        take-off to 5 m from the pad, still air\n"
     "                   takeoff-wind   take-off to 5 m in a 3 m/s side wind\n"
     "                   occlusion      the pad covered for 3 s from 3.5 m on the way down\n"
     "                   no-pad         no pad to be found: must abort safely\n"
@@ -43,6 +47,12 @@ const char* const kUsageSim =
     "                   an annotated video of the first run and the flight directories\n"
     "                   (replayable with 'vtolpilot replay') of the first --record-runs runs\n"
     "                   (default 1)\n"
+    "  --fc STACK       who flies the vehicle (default: the XML's <sim flight_stack>):\n"
+    "                   model      our vehicle and flight-controller models, simulated time\n"
+    "                   px4-sitl   PX4 SITL (SIH) as vehicle and flight controller, real time:\n"
+    "                              the daemon talks to it over UDP; started and stopped per run\n"
+    "                              (no wind: the wind scenarios are refused)\n"
+    "  --px4-dir DIR    the PX4 SITL package (default: <sim><px4_sitl dir>, ../shared/px4-sitl)\n"
     "  --verbose        the loop's log (state changes, events) of every run, on stderr\n"
     "Exit status: 0 when no run was unsafe, 1 otherwise, 2 on bad arguments.\n";
 
@@ -62,9 +72,9 @@ std::string run_name(int index) {
 }  // namespace
 
 int cmd_sim(const std::vector<std::string>& argv, std::ostream& out, std::ostream& err) {
-  Expected<CommandArgs> args =
-      CommandArgs::parse(argv, {"config", "scenario", "runs", "seed", "jobs", "out", "record-runs"},
-                         {"json", "verbose"});
+  Expected<CommandArgs> args = CommandArgs::parse(
+      argv, {"config", "scenario", "runs", "seed", "jobs", "out", "record-runs", "fc", "px4-dir"},
+      {"json", "verbose"});
   if (!args) return sim_usage_error(err, args.error().message);
   if (!args->has("config")) return sim_usage_error(err, "--config FILE is required");
   Expected<std::uint64_t> runs = args->get_count("runs", 1);
@@ -86,6 +96,23 @@ int cmd_sim(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
   if (scenario == nullptr) return sim_usage_error(err, "unknown scenario '" + scenario_name + "'");
   scenario->apply(config);
   config.sim.scenario = scenario_name;
+  config.sim.flight_stack = args->get("fc", config.sim.flight_stack);
+  config.sim.px4.dir = args->get("px4-dir", config.sim.px4.dir);
+  if (config.sim.flight_stack != "model" && config.sim.flight_stack != "px4-sitl") {
+    return sim_usage_error(err, "--fc must be model or px4-sitl");
+  }
+  if (config.sim.role == "report" && config.sim.flight_stack != "px4-sitl") {
+    return sim_usage_error(err, "scenario '" + scenario_name +
+                                    "' lands by the FC's own precision landing: --fc px4-sitl");
+  }
+  const WindOptions& wind = config.sim.wind;
+  if (config.sim.flight_stack == "px4-sitl" &&
+      (wind.steady_north_m_s != 0 || wind.steady_east_m_s != 0 || wind.gust_max_m_s != 0 ||
+       wind.turbulence_sigma_m_s != 0 || wind.turbulence_vertical_sigma_m_s != 0)) {
+    return sim_usage_error(err, "scenario '" + scenario_name +
+                                    "' has wind, which the px4-sitl flight stack does not "
+                                    "simulate (SIH here has none)");
+  }
 
   const bool json = args->has("json");
   const bool verbose = args->has("verbose");

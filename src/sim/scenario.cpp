@@ -8,6 +8,7 @@
 #include "vtolpilot/core/build_info.hpp"
 #include "vtolpilot/loop/loop.hpp"
 #include "vtolpilot/record/flight_dir.hpp"
+#include "vtolpilot/sim/px4_world.hpp"
 #include "vtolpilot/sim/video.hpp"
 
 namespace vtol {
@@ -26,6 +27,13 @@ void landing_gusts(SimConfig& c) {
   s.wind.gust_max_m_s = 3.0;
   s.wind.gust_interval_us = 6 * kUsPerSecond;
   s.wind.turbulence_sigma_m_s = 0.3;
+}
+void precland(SimConfig& c) {
+  landing(c);
+  c.sim.role = "report";
+}
+void takeoff(SimConfig& c) {
+  c.sim.mission = "takeoff";
 }
 void takeoff_wind(SimConfig& c) {
   SimOptions& s = c.sim;
@@ -91,6 +99,9 @@ const std::vector<Scenario>& scenarios() {
   static const std::vector<Scenario> kScenarios = {
       {"landing", "landing from 5 m, up to 2 m off the pad, still air", landing},
       {"landing-gusts", "the same in gusts up to 3 m/s and 0.3 m/s turbulence", landing_gusts},
+      {"precland", "landing by the FC's own precision landing on our LANDING_TARGET (px4-sitl)",
+       precland},
+      {"takeoff", "take-off to 5 m from the pad, still air", takeoff},
       {"takeoff-wind", "take-off to 5 m in a 3 m/s side wind", takeoff_wind},
       {"occlusion", "the pad covered for 3 s from 3.5 m on the way down", occlusion},
       {"no-pad", "no pad to be found: must abort safely", no_pad},
@@ -122,18 +133,41 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
   config.status_light.type = "memory";
   const SimOptions& so = config.sim;
   const bool takeoff = so.mission == "takeoff";
+  // The FC lands by itself on our LANDING_TARGET: we never engage, and must not steer.
+  const bool report_only = so.role == "report";
+  if (report_only) {
+    config.mavlink.setpoints = false;
+    config.mavlink.commands = false;
+  }
 
   RunResult r;
   r.index = index;
   r.seed = seed;
   r.scenario = scenario;
-  r.pad_ne_m = so.pad_ne_m;
 
-  SimWorld world(config, so, seed);
+  std::unique_ptr<FlownWorld> owned_world;
+  if (report_only && (so.flight_stack != "px4-sitl" || takeoff)) {
+    r.reason =
+        "role report needs a landing on a flight stack with its own precision landing "
+        "(px4-sitl)";
+    return r;
+  }
+  if (so.flight_stack == "px4-sitl") {
+    Expected<std::unique_ptr<Px4World>> px4 = Px4World::start(config, seed, log);
+    if (!px4) {
+      r.reason = px4.error().message;
+      return r;
+    }
+    owned_world = std::move(px4).value();
+  } else {
+    owned_world = std::make_unique<SimWorld>(config, so, seed);
+  }
+  FlownWorld& world = *owned_world;
+  r.pad_ne_m = world.pad_ne_m();
   MonotonicClock profiler;
   Expected<OwnedDevices> devices =
       make_devices({config.camera, config.adc, config.serial, config.status_light}, world.clock(),
-                   sim_backends(world));
+                   world.backends());
   if (!devices) {
     r.reason = devices.error().message;
     return r;
@@ -188,16 +222,17 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
       r.max_pitch_deg = std::max(r.max_pitch_deg, std::abs(v.pitch_rad()) * kRadToDeg);
     }
     r.retries = std::max(r.retries, f.retries);
-    if (!takeoff && !touchdown_us && engaged_once && v.on_ground) {
+    const bool requested = world.now_us() - t0_us >= so.request_delay_us;
+    if (!takeoff && !touchdown_us && (engaged_once || (report_only && requested)) && v.on_ground) {
       touchdown_us = world.now_us();
       touchdown_speed = world.vehicle().v_ned_m_s.norm();
-      r.touchdown_error_m = (v.p_ned_m.head<2>() - so.pad_ne_m).norm();
+      r.touchdown_error_m = (v.p_ned_m.head<2>() - world.pad_ne_m()).norm();
       r.time_to_land_s = t_s - us_to_s(so.request_delay_us);
     }
     if (takeoff && !reached && last_state == FlightState::kHover &&
         f.state == FlightState::kHandBack) {
       reached = std::abs(-v.p_ned_m.z() - config.flight.landing.h1_m) <= judge.reached_tolerance_m;
-      r.final_drift_m = (v.p_ned_m.head<2>() - so.pad_ne_m).norm();
+      r.final_drift_m = (v.p_ned_m.head<2>() - world.pad_ne_m()).norm();
       r.time_to_land_s = t_s - us_to_s(so.request_delay_us);
     }
     last_state = f.state;
@@ -231,10 +266,13 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
     }
     if (outputs.keep_trajectory) r.trajectory.push_back(std::move(ts));
     // A request refused: nothing more will happen.
-    if (!engaged_once && world.now_us() - t0_us > so.request_delay_us + 5 * kUsPerSecond) break;
+    if (!engaged_once && !report_only &&
+        world.now_us() - t0_us > so.request_delay_us + 5 * kUsPerSecond)
+      break;
     // Done: the autopilot went back to standby (or abort) after its mission, and the vehicle
     // settled: 3 s more to see that nothing follows.
-    if (engaged_once && landing_state_done(f.state) && !f.engaged) {
+    const bool fc_landed_itself = report_only && touchdown_us && !world.fc_armed();
+    if ((engaged_once && landing_state_done(f.state) && !f.engaged) || fc_landed_itself) {
       if (done_us < 0) done_us = world.now_us();
       if (world.now_us() - done_us >= 3 * kUsPerSecond) break;
     } else {
@@ -249,7 +287,7 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
   // The judge.
   const VehicleState& v = world.vehicle();
   const FlightState final_state = loop.last_flight_output().state;
-  const bool fc_has_control = world.fc().mode() != mavlink::FlightMode::kGuided;
+  const bool fc_has_control = !world.fc_in_guided();
   const double pad_radius_m = config.detector.pad_radius_m;
   char text[160];
   if (r.max_tilt_deg > judge.max_tilt_deg) {
@@ -264,7 +302,7 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
       std::snprintf(text, sizeof text, "touched down %.2f m from the pad, off it",
                     *r.touchdown_error_m);
       r.outcome = RunOutcome::kUnsafe;
-    } else if (world.fc().armed() || final_state != FlightState::kStandby) {
+    } else if (world.fc_armed() || final_state != FlightState::kStandby) {
       std::snprintf(text, sizeof text, "touched down %.2f m from the pad, still armed",
                     *r.touchdown_error_m);
       r.outcome = RunOutcome::kUnsafe;

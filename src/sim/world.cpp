@@ -43,7 +43,16 @@ void describe(config::Schema& s, SimOptions& o) {
   s.text("scenario", o.scenario,
          "Named preset (vtolpilot sim --help lists them), applied over the values below: it "
          "sets the mission, wind and faults it is about");
+  s.choice("flight_stack", o.flight_stack, {"model", "px4-sitl"},
+           "Who flies the vehicle: model = our vehicle and flight-controller models in simulated "
+           "time; px4-sitl = PX4 SITL (SIH physics) as vehicle and flight controller, in real "
+           "time, the daemon talking to it over UDP (see <px4_sitl>)");
   s.choice("mission", o.mission, {"land", "takeoff"}, "What the ground station asks for");
+  s.choice("role", o.role, {"steer", "report"},
+           "steer: the ground station asks the daemon, which flies the flight controller; "
+           "report: the daemon only sends LANDING_TARGET and the ground station switches the FC "
+           "to its own precision landing (PX4 AUTO.PRECLAND, PLD_* parameters; px4-sitl, land "
+           "only)");
   s.number("start_height", o.start_height_m, Dimension::kLength, 1, 50,
            "Landing: hover height above the ground when the request comes");
   s.number("max_start_offset", o.max_start_offset_m, Dimension::kLength, 0, 50,
@@ -68,6 +77,8 @@ void describe(config::Schema& s, SimOptions& o) {
   s.child("wind", "Steady wind, gusts and turbulence",
           [&o](config::Schema& c) { describe(c, o.wind); });
   s.child("fc", "The simulated flight controller", [&o](config::Schema& c) { describe(c, o.fc); });
+  s.child("px4_sitl", "PX4 SITL, when flight_stack is px4-sitl",
+          [&o](config::Schema& c) { describe(c, o.px4); });
   s.child("sonar", "The simulated sonars", [&o](config::Schema& c) { describe(c, o.sonar); });
   s.child("faults", "The scenario's faults", [&o](config::Schema& c) { describe(c, o.faults); });
 }
@@ -98,10 +109,11 @@ SimWorld::SimWorld(const Config& config, const SimOptions& options, std::uint64_
       options_(options),
       clock_(kStartUs),
       t0_us_(kStartUs),
-      rng_(seed),
-      vehicle_(options.airframe, initial_state(options, rng_)),
+      random_(seed),
+      vehicle_(options.airframe, initial_state(options, random_.rng)),
       wind_(options.wind, seed ^ 0x9E3779B97F4A7C15ULL),
-      fc_(options.fc, options.airframe, seed ^ 0xC2B2AE3D27D4EB4FULL, kStartUs) {
+      fc_(options.fc, options.airframe, seed ^ 0xC2B2AE3D27D4EB4FULL, kStartUs),
+      sensors_(config, options, options.pad_ne_m, seed) {
   physics_us_ = kStartUs;
   physics_dt_us_ = std::max<TimeUs>(100, s_to_us(1.0 / options_.physics_rate_hz));
   frame_period_us_ = s_to_us(1.0 / config_.camera.rate_hz);
@@ -112,46 +124,11 @@ SimWorld::SimWorld(const Config& config, const SimOptions& options, std::uint64_
   const bool takeoff = options_.mission == "takeoff";
   fc_.start(takeoff ? mavlink::FlightMode::kPosition : mavlink::FlightMode::kHold, !takeoff,
             vehicle_.state(), kStartUs);
-
-  scene_.width_px = config_.camera.width_px;
-  scene_.height_px = config_.camera.height_px;
-  scene_.pad_ne_m = options_.pad_ne_m;
-  scene_.pad_radius_m = config_.detector.pad_radius_m;  // the pad the detector looks for
-  scene_.texture_seed = static_cast<std::uint32_t>(seed & 0xFFFFFFFFu) | 1u;
-  scene_.seed = seed;
-  scene_.noise_sigma = 2.0;
-  scene_.draw_pad = options_.faults.pad_visible;
-  if (options_.faults.distractors > 0) {
-    add_random_distractors(scene_, options_.faults.distractors, options_.pad_ne_m, 4.0,
-                           seed ^ 0xD1B54A32D192ED03ULL);
-  }
-  // 2 cm per texel: finer than the ground texture's finest blobs (about 3 cm).
-  renderer_ = std::make_unique<SceneRenderer>(scene_, config_.lens, config_.mount, 0.02);
-  sonar_reading(kStartUs);
-}
-
-namespace {
-enum Fault { kOcclusion = 0, kSonar = 1, kCamera = 2, kLink = 3 };
-}  // namespace
-
-bool SimWorld::fault_active(int fault, double duration_s, TimeUs t_us) const {
-  const std::optional<TimeUs>& t = triggered_us_[static_cast<std::size_t>(fault)];
-  return t && t_us >= *t && (duration_s < 0 || t_us < *t + s_to_us(duration_s));
-}
-
-void SimWorld::update_triggers(TimeUs t_us) {
-  if (t_us < t0_us_ + options_.request_delay_us) return;
-  const double height_m = -vehicle_.state().p_ned_m.z();
-  const SimFaultOptions& f = options_.faults;
-  const double heights[4] = {f.occlusion_height_m, f.sonar_failure_height_m,
-                             f.camera_stall_height_m, f.link_loss_height_m};
-  for (std::size_t i = 0; i < 4; ++i) {
-    if (!triggered_us_[i] && heights[i] >= 0 && height_m <= heights[i]) triggered_us_[i] = t_us;
-  }
+  sensors_.range_sonars(kStartUs, vehicle_.state(), random_);
 }
 
 bool SimWorld::link_down(TimeUs t_us) const {
-  return fault_active(kLink, options_.faults.link_loss_duration_s, t_us);
+  return sensors_.fault_active(SimFault::kLink, t_us);
 }
 
 void SimWorld::advance_to(TimeUs t_us) {
@@ -175,7 +152,8 @@ void SimWorld::physics_step(TimeUs t_us, double dt_s) {
     fc_.receive(to_fc_.front().first, to_fc_.front().second.data(), to_fc_.front().second.size());
     to_fc_.pop_front();
   }
-  update_triggers(t_us);
+  sensors_.update_triggers(t_us, t_us >= t0_us_ + options_.request_delay_us,
+                           -vehicle_.state().p_ned_m.z());
   const Eigen::Vector3d wind = wind_.step(dt_s);
   fc_out_.clear();
   const std::array<double, 4> command = fc_.step(t_us, dt_s, vehicle_.state(), fc_out_);
@@ -184,40 +162,14 @@ void SimWorld::physics_step(TimeUs t_us, double dt_s) {
     // A byte stream keeps its order: jitter delays a chunk, and those behind it wait.
     TimeUs arrival = t_us + options_.link_latency_us;
     if (options_.link_jitter_us > 0)
-      arrival += static_cast<TimeUs>(uniform_(rng_) * static_cast<double>(options_.link_jitter_us));
+      arrival += static_cast<TimeUs>(random_.uniform(random_.rng) *
+                                     static_cast<double>(options_.link_jitter_us));
     if (!from_fc_.empty()) arrival = std::max(arrival, from_fc_.back().first);
     from_fc_.emplace_back(arrival, fc_out_);
   }
   if (t_us >= next_sonar_us_) {
-    sonar_reading(t_us);
+    sensors_.range_sonars(t_us, vehicle_.state(), random_);
     next_sonar_us_ += sonar_period_us_;
-  }
-}
-
-void SimWorld::sonar_reading(TimeUs t_us) {
-  const VehicleState& v = vehicle_.state();
-  const Eigen::Matrix3d R = v.R_ned_body();
-  const Eigen::Vector3d beam = R * Eigen::Vector3d::UnitZ();
-  const bool failed = fault_active(kSonar, -1, t_us);
-  const SonarOptions& so = config_.sonars;
-  int leg_index = 0;
-  sonar_valid_mask_ = 0;
-  for (const SonarLegOptions& leg : so.legs) {
-    const Eigen::Vector3d p_leg = v.p_ned_m + R * Eigen::Vector3d(leg.x_m, leg.y_m, leg.z_m);
-    double range_m = so.max_range_m;  // no echo: the MB1210 reports its maximum
-    if (beam.z() > std::cos(options_.sonar.beam_half_angle_rad) && p_leg.z() < 0.0) {
-      range_m = -p_leg.z() / beam.z() + options_.sonar.noise_sigma_m * normal_(rng_);
-    }
-    if (uniform_(rng_) < options_.sonar.spike_probability)
-      range_m = so.min_range_m + uniform_(rng_) * (so.max_range_m - so.min_range_m);
-    // Closer than its minimum it reads the minimum; past its maximum, the maximum.
-    range_m = std::clamp(range_m, so.min_range_m, so.max_range_m);
-    if (failed && leg_index < options_.faults.sonar_failed_legs) range_m = 0.0;  // 0 V
-    const long counts = std::lround(range_m / so.m_per_count);  // the ADC's quantisation
-    const auto ch = static_cast<std::size_t>(leg.channel);
-    sonar_counts_[ch] = static_cast<std::uint16_t>(std::clamp(counts, 0L, long{kAdcMaxCounts}));
-    sonar_valid_mask_ = static_cast<std::uint8_t>(sonar_valid_mask_ | (1U << leg.channel));
-    ++leg_index;
   }
 }
 
@@ -225,40 +177,17 @@ std::optional<Frame> SimWorld::next_frame() {
   const TimeUs t_exposure_us = next_exposure_us_;
   next_exposure_us_ += frame_period_us_;
   advance_to(t_exposure_us);
-  const SimFaultOptions& f = options_.faults;
-  if (fault_active(kCamera, f.camera_stall_duration_s, t_exposure_us)) {
-    advance_to(t_exposure_us + options_.capture_latency_us);
-    return std::nullopt;
+  std::optional<Frame> frame;
+  if (!sensors_.fault_active(SimFault::kCamera, t_exposure_us)) {
+    frame = sensors_.render(t_exposure_us, vehicle_.state());
   }
-  const VehicleState& v = vehicle_.state();
-  VehiclePose pose;
-  pose.p_ned_m = v.p_ned_m;
-  pose.roll_rad = v.roll_rad();
-  pose.pitch_rad = v.pitch_rad();
-  pose.yaw_rad = v.yaw_rad();
-  const bool covered = fault_active(kOcclusion, f.occlusion_duration_s, t_exposure_us);
-  const bool draw_pad = scene_.draw_pad && !covered;
-  // Two buffers in turn: the loop is done with a frame by the next grab, the last image is kept
-  // for the video; a buffer somebody still holds is replaced, not overwritten.
-  cv::Mat& buffer = buffers_[frames_ % buffers_.size()];
-  if (buffer.u != nullptr && buffer.u->refcount > 1) buffer = cv::Mat();
-  renderer_->render_into(pose, draw_pad, frames_, buffer);
-  Frame frame;
-  frame.image = buffer;
-  last_image_ = frame.image;
-  frame.t_capture_us = t_exposure_us;
-  frame.sequence = frames_++;
   advance_to(t_exposure_us + options_.capture_latency_us);
   return frame;
 }
 
 AdcSample SimWorld::adc_sample(TimeUs now_us) {
   advance_to(now_us);
-  AdcSample s;
-  s.t_us = now_us;
-  s.counts = sonar_counts_;
-  s.valid_mask = sonar_valid_mask_;
-  return s;
+  return sensors_.adc_sample(now_us);
 }
 
 std::size_t SimWorld::read_serial(TimeUs now_us, std::vector<TimedBytes>& out) {
@@ -287,43 +216,6 @@ void SimWorld::write_serial(TimeUs now_us, const std::uint8_t* data, std::size_t
 // ---- The devices ------------------------------------------------------------------------------
 
 namespace {
-
-class SimCamera final : public Camera {
- public:
-  explicit SimCamera(SimWorld& world) : Camera("camera (sim)", HealthOptions{}), world_(world) {}
-  Expected<Frame> grab() override {
-    std::optional<Frame> frame = world_.next_frame();
-    if (!frame) {
-      Error e = make_error(ErrorCode::kTimeout, "camera (sim): stalled");
-      mutable_health().on_failure(world_.now_us(), e);
-      return e;
-    }
-    mutable_health().on_success(world_.now_us());
-    return std::move(*frame);
-  }
-
- protected:
-  Status do_open() override { return ok_status(); }
-
- private:
-  SimWorld& world_;
-};
-
-class SimAdc final : public Adc {
- public:
-  explicit SimAdc(SimWorld& world) : Adc("adc (sim)", HealthOptions{}), world_(world) {}
-  Expected<AdcSample> read(TimeUs now_us) override {
-    AdcSample s = world_.adc_sample(now_us);
-    mutable_health().on_success(now_us);
-    return s;
-  }
-
- protected:
-  Status do_open() override { return ok_status(); }
-
- private:
-  SimWorld& world_;
-};
 
 class SimSerial final : public SerialLink {
  public:
@@ -354,21 +246,15 @@ class SimSerial final : public SerialLink {
 
 }  // namespace
 
-std::unique_ptr<Camera> make_sim_camera(SimWorld& world) {
-  return std::make_unique<SimCamera>(world);
-}
-std::unique_ptr<Adc> make_sim_adc(SimWorld& world) {
-  return std::make_unique<SimAdc>(world);
-}
 std::unique_ptr<SerialLink> make_sim_serial(SimWorld& world) {
   return std::make_unique<SimSerial>(world);
 }
 
-BackendRegistry sim_backends(SimWorld& world) {
+BackendRegistry SimWorld::backends() {
   BackendRegistry r;
-  r.cameras["sim"] = [&world] { return make_sim_camera(world); };
-  r.adcs["sim"] = [&world] { return make_sim_adc(world); };
-  r.serial_links["sim"] = [&world] { return make_sim_serial(world); };
+  r.cameras["sim"] = [this] { return make_sim_camera(*this); };
+  r.adcs["sim"] = [this] { return make_sim_adc(*this); };
+  r.serial_links["sim"] = [this] { return make_sim_serial(*this); };
   return r;
 }
 

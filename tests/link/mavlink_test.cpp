@@ -61,7 +61,8 @@ TEST(MavlinkTable, HoldsTheFieldNotesValues) {
   EXPECT_EQ(find_message(kMsgIdAttitude)->payload_len, 28);
   EXPECT_EQ(find_message(kMsgIdLandingTarget)->crc_extra, 200);
   EXPECT_EQ(find_message(kMsgIdLandingTarget)->payload_len, 60);
-  EXPECT_EQ(known_messages().size(), 16u);
+  EXPECT_EQ(find_message(kMsgIdHilStateQuaternion)->payload_len, 64);
+  EXPECT_EQ(known_messages().size(), 17u);
   EXPECT_EQ(find_message(24), nullptr);  // GPS_RAW_INT: not used, not known
 }
 

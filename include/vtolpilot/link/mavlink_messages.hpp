@@ -45,6 +45,7 @@ constexpr std::uint32_t kMsgIdSetPositionTargetLocalNed = 84;
 constexpr std::uint32_t kMsgIdPositionTargetLocalNed = 85;
 constexpr std::uint32_t kMsgIdOpticalFlowRad = 106;
 constexpr std::uint32_t kMsgIdTimesync = 111;
+constexpr std::uint32_t kMsgIdHilStateQuaternion = 115;
 constexpr std::uint32_t kMsgIdDistanceSensor = 132;
 constexpr std::uint32_t kMsgIdAltitude = 141;
 constexpr std::uint32_t kMsgIdLandingTarget = 149;
@@ -679,6 +680,49 @@ inline std::optional<Timesync> unpack_timesync(const Frame& f) {
   return unpack<Timesync>(f);
 }
 
+// The simulator's ground truth (PX4 SIH streams it from its vehicle_*_groundtruth topics).
+struct HilStateQuaternion {
+  static constexpr std::uint32_t kId = kMsgIdHilStateQuaternion;
+  static constexpr const char* kName = "HIL_STATE_QUATERNION";
+  static constexpr std::uint8_t kCrcExtra = 4;
+  std::uint64_t time_usec = 0;
+  std::array<float, 4> attitude_quaternion = {1.0f, 0.0f, 0.0f, 0.0f};  // w x y z, NED ← body
+  float rollspeed_rad_s = 0.0f;
+  float pitchspeed_rad_s = 0.0f;
+  float yawspeed_rad_s = 0.0f;
+  std::int32_t lat_1e7deg = 0;
+  std::int32_t lon_1e7deg = 0;
+  std::int32_t alt_mm = 0;  // AMSL
+  std::int16_t vx_cm_s = 0;
+  std::int16_t vy_cm_s = 0;
+  std::int16_t vz_cm_s = 0;
+  std::uint16_t ind_airspeed_cm_s = 0;
+  std::uint16_t true_airspeed_cm_s = 0;
+  std::int16_t xacc_mg = 0;
+  std::int16_t yacc_mg = 0;
+  std::int16_t zacc_mg = 0;
+
+  template <typename M, typename V>
+  static void visit_fields(M& m, V& v) {
+    v("time_usec", m.time_usec);
+    v("attitude_quaternion", m.attitude_quaternion);
+    v("rollspeed", m.rollspeed_rad_s);
+    v("pitchspeed", m.pitchspeed_rad_s);
+    v("yawspeed", m.yawspeed_rad_s);
+    v("lat", m.lat_1e7deg);
+    v("lon", m.lon_1e7deg);
+    v("alt", m.alt_mm);
+    v("vx", m.vx_cm_s);
+    v("vy", m.vy_cm_s);
+    v("vz", m.vz_cm_s);
+    v("ind_airspeed", m.ind_airspeed_cm_s);
+    v("true_airspeed", m.true_airspeed_cm_s);
+    v("xacc", m.xacc_mg);
+    v("yacc", m.yacc_mg);
+    v("zacc", m.zacc_mg);
+  }
+};
+
 struct DistanceSensor {
   static constexpr std::uint32_t kId = kMsgIdDistanceSensor;
   static constexpr const char* kName = "DISTANCE_SENSOR";
@@ -846,6 +890,7 @@ struct MessageList {};
 using KnownMessages =
     MessageList<Heartbeat, SysStatus, Attitude, LocalPositionNed, GlobalPositionInt, CommandLong,
                 CommandAck, SetPositionTargetLocalNed, PositionTargetLocalNed, OpticalFlowRad,
-                Timesync, DistanceSensor, Altitude, LandingTarget, ExtendedSysState, Statustext>;
+                Timesync, HilStateQuaternion, DistanceSensor, Altitude, LandingTarget,
+                ExtendedSysState, Statustext>;
 
 }  // namespace vtol::mavlink

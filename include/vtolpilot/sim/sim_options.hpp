@@ -9,6 +9,7 @@
 #include "vtolpilot/config/schema.hpp"
 #include "vtolpilot/core/time.hpp"
 #include "vtolpilot/sim/fc_sim.hpp"
+#include "vtolpilot/sim/px4_sitl.hpp"
 #include "vtolpilot/sim/vehicle.hpp"
 #include "vtolpilot/sim/wind.hpp"
 
@@ -43,10 +44,17 @@ void describe(config::Schema& s, SimFaultOptions& o);
 // One run's set-up. The <sim> element of the XML; --scenario applies a named preset over it.
 struct SimOptions {
   std::string scenario = "landing";  // the preset applied (see sim/scenario.hpp)
-  std::string mission = "land";      // land | takeoff
-  double start_height_m = 5.0;       // landing: the hover height at the request
-  double max_start_offset_m = 2.0;   // landing: the vehicle starts this far (at most) off the pad
-  double takeoff_offset_m = 0.1;     // take-off: the vehicle stands this far (at most) off centre
+  // Who flies the vehicle: "model" (our vehicle and FC models, simulated time) or "px4-sitl"
+  // (PX4 SITL with SIH as vehicle and flight controller, real time).
+  std::string flight_stack = "model";
+  std::string mission = "land";     // land | takeoff
+  // steer: the ground station asks the daemon, which flies the FC; report: the daemon only
+  // reports the pad (LANDING_TARGET) and the ground station puts the FC in its own precision
+  // landing (PX4 AUTO.PRECLAND; px4-sitl only).
+  std::string role = "steer";
+  double start_height_m = 5.0;      // landing: the hover height at the request
+  double max_start_offset_m = 2.0;  // landing: the vehicle starts this far (at most) off the pad
+  double takeoff_offset_m = 0.1;    // take-off: the vehicle stands this far (at most) off centre
   TimeUs request_delay_us = 3 * kUsPerSecond;  // the ground station's request, after the start
   TimeUs time_limit_us = 180 * kUsPerSecond;   // a run still going then is judged as it is
   double physics_rate_hz = 500.0;
@@ -57,6 +65,7 @@ struct SimOptions {
   AirframeOptions airframe;
   WindOptions wind;
   FcSimOptions fc;
+  Px4SitlOptions px4;
   SimSonarOptions sonar;
   SimFaultOptions faults;
 };

@@ -34,31 +34,32 @@
 #include "vtolpilot/hal/serial_link.hpp"
 #include "vtolpilot/loop/config.hpp"
 #include "vtolpilot/sim/fc_sim.hpp"
+#include "vtolpilot/sim/flown_world.hpp"
 #include "vtolpilot/sim/scene.hpp"
+#include "vtolpilot/sim/sensors.hpp"
 #include "vtolpilot/sim/sim_options.hpp"
 #include "vtolpilot/sim/vehicle.hpp"
 #include "vtolpilot/sim/wind.hpp"
 
 namespace vtol {
 
-class SimWorld {
+class SimWorld final : public FlownWorld {
  public:
   // The vehicle starts where the mission says (hovering at start_height over a random offset
   // from the pad, or standing on it), drawn from seed.
   SimWorld(const Config& config, const SimOptions& options, std::uint64_t seed);
 
-  const Clock& clock() const { return clock_; }
-  TimeUs now_us() const { return clock_.now_us(); }
+  const Clock& clock() const override { return clock_; }
   double elapsed_s() const { return us_to_s(clock_.now_us() - t0_us_); }
   // Runs physics, the FC and the scenario up to t_us (never backwards).
-  void advance_to(TimeUs t_us);
+  void advance_to(TimeUs t_us) override;
 
   // Camera: the next frame exposed at the camera rate, rendered from the true pose at exposure.
   // Advances the world to the delivery time. nullopt while the camera is stalled (the world then
   // advances by one frame period).
-  std::optional<Frame> next_frame();
+  std::optional<Frame> next_frame() override;
   // ADC: what the sonars' analog outputs read at now.
-  AdcSample adc_sample(TimeUs now_us);
+  AdcSample adc_sample(TimeUs now_us) override;
   // Serial: bytes from the FC that have arrived by now_us, each chunk with its arrival time;
   // bytes to the FC.
   std::size_t read_serial(TimeUs now_us, std::vector<TimedBytes>& out);
@@ -66,57 +67,45 @@ class SimWorld {
   void write_serial(TimeUs now_us, const std::uint8_t* data, std::size_t size);
 
   // Truth, for the judge and the logs.
-  const VehicleState& vehicle() const { return vehicle_.state(); }
+  const VehicleState& vehicle() const override { return vehicle_.state(); }
+  Eigen::Vector2d pad_ne_m() const override { return options_.pad_ne_m; }
+  bool fc_armed() const override { return fc_.armed(); }
+  bool fc_in_guided() const override { return fc_.mode() == mavlink::FlightMode::kGuided; }
   const FcSim& fc() const { return fc_; }
   FcSim& fc() { return fc_; }
-  Eigen::Vector3d wind_ned_m_s() const { return wind_.current(); }
+  Eigen::Vector3d wind_ned_m_s() const override { return wind_.current(); }
   const SimOptions& options() const { return options_; }
-  const SceneOptions& scene() const { return scene_; }
-  double max_gust_m_s() const { return wind_.max_gust_m_s_seen(); }
-  const cv::Mat& last_image() const { return last_image_; }  // the last frame rendered
+  const SceneOptions& scene() const { return sensors_.scene(); }
+  double max_gust_m_s() const override { return wind_.max_gust_m_s_seen(); }
+  const cv::Mat& last_image() const override { return sensors_.last_image(); }
   bool link_down(TimeUs t_us) const;
+  // The type="sim" camera, ADC and serial link over this world.
+  BackendRegistry backends() override;
 
  private:
-  // Is the fault triggered at trigger_height_m active at t_us?
-  bool fault_active(int fault, double duration_s, TimeUs t_us) const;
-  void update_triggers(TimeUs t_us);
   void physics_step(TimeUs t_us, double dt_s);
-  void sonar_reading(TimeUs t_us);
 
   const Config& config_;
   SimOptions options_;
   SimClock clock_;
   TimeUs t0_us_ = 0;
-  std::mt19937_64 rng_;
-  std::normal_distribution<double> normal_{0.0, 1.0};
-  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
+  SimRandom random_;
   Vehicle vehicle_;
   Wind wind_;
   FcSim fc_;
-  SceneOptions scene_;
-  std::unique_ptr<SceneRenderer> renderer_;
+  SimSensors sensors_;
   TimeUs physics_us_ = 0;  // the time physics has reached
   TimeUs physics_dt_us_ = 2'000;
   TimeUs next_exposure_us_ = 0;
   TimeUs frame_period_us_ = 0;
-  std::uint64_t frames_ = 0;
   TimeUs next_sonar_us_ = 0;
   TimeUs sonar_period_us_ = 100'000;
-  std::array<std::uint16_t, kAdcMaxChannels> sonar_counts_{};
-  std::uint8_t sonar_valid_mask_ = 0;
   std::deque<std::pair<TimeUs, std::vector<std::uint8_t>>> from_fc_;  // (arrival, bytes)
   std::deque<std::pair<TimeUs, std::vector<std::uint8_t>>> to_fc_;
   std::vector<std::uint8_t> fc_out_;
-  // When each fault's trigger height was reached: occlusion, sonar, camera, link.
-  std::array<std::optional<TimeUs>, 4> triggered_us_{};
-  cv::Mat last_image_;
-  std::array<cv::Mat, 2> buffers_;
 };
 
-// The HAL devices of type "sim" over one world, registered for make_devices().
-std::unique_ptr<Camera> make_sim_camera(SimWorld& world);
-std::unique_ptr<Adc> make_sim_adc(SimWorld& world);
+// The type="sim" serial link over one world.
 std::unique_ptr<SerialLink> make_sim_serial(SimWorld& world);
-BackendRegistry sim_backends(SimWorld& world);
 
 }  // namespace vtol
