@@ -134,10 +134,7 @@ Status LibSerialLink::do_open() {
 }
 
 Expected<std::size_t> LibSerialLink::read(TimeUs now_us, std::vector<std::uint8_t>& out) {
-  std::vector<TimedBytes> chunks;
-  Expected<std::size_t> n = read_timed(now_us, chunks);
-  for (const TimedBytes& c : chunks) out.insert(out.end(), c.bytes.begin(), c.bytes.end());
-  return n;
+  return read_joined(now_us, out);
 }
 
 Expected<std::size_t> LibSerialLink::read_timed(TimeUs now_us, std::vector<TimedBytes>& out) {
@@ -147,13 +144,7 @@ Expected<std::size_t> LibSerialLink::read_timed(TimeUs now_us, std::vector<Timed
     return error;
   }
   if (reader_) {
-    Expected<std::size_t> n = reader_->take(now_us, out);
-    if (!n) {
-      mutable_health().on_failure(now_us, n.error());
-    } else if (*n > 0) {
-      mutable_health().on_success(now_us);
-    }
-    return n;
+    return reported(now_us, reader_->take(now_us, out));
   }
   try {
     const int available = port_->GetNumberOfBytesAvailable();

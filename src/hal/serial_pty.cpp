@@ -97,10 +97,7 @@ Status PtySerialLink::do_open() {
 }
 
 Expected<std::size_t> PtySerialLink::read(TimeUs now_us, std::vector<std::uint8_t>& out) {
-  std::vector<TimedBytes> chunks;
-  Expected<std::size_t> n = read_timed(now_us, chunks);
-  for (const TimedBytes& c : chunks) out.insert(out.end(), c.bytes.begin(), c.bytes.end());
-  return n;
+  return read_joined(now_us, out);
 }
 
 Expected<std::size_t> PtySerialLink::read_timed(TimeUs now_us, std::vector<TimedBytes>& out) {
@@ -117,12 +114,7 @@ Expected<std::size_t> PtySerialLink::read_timed(TimeUs now_us, std::vector<Timed
     n = serial_io::read_available(master_fd_, chunk.bytes, name());
     if (!chunk.bytes.empty()) out.push_back(std::move(chunk));
   }
-  if (!n) {
-    mutable_health().on_failure(now_us, n.error());
-  } else if (*n > 0) {
-    mutable_health().on_success(now_us);
-  }
-  return n;
+  return reported(now_us, std::move(n));
 }
 
 Status PtySerialLink::write(TimeUs now_us, const std::uint8_t* data, std::size_t size) {

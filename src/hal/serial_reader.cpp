@@ -1,4 +1,4 @@
-// The reader thread of the fd backends (serial, pty): bytes stamped when they come in.
+// The reader thread of the fd backends (serial, pty, udp, tcp): bytes stamped when they come in.
 #include <poll.h>
 #include <sys/eventfd.h>
 #include <unistd.h>
@@ -16,7 +16,16 @@ constexpr TimeUs kMaxStampAge_us = kUsPerSecond;
 
 }  // namespace
 
-StampedReader::StampedReader(int fd, std::string what) : fd_(fd), what_(std::move(what)) {}
+StampedReader::StampedReader(int fd, std::string what)
+    : StampedReader(fd, what, [fd, what](TimeUs t_us, std::vector<TimedBytes>& out) {
+        TimedBytes chunk{t_us, {}};
+        Expected<std::size_t> got = read_available(fd, chunk.bytes, what);
+        if (!chunk.bytes.empty()) out.push_back(std::move(chunk));
+        return got;
+      }) {}
+
+StampedReader::StampedReader(int fd, std::string what, ChunkReader read_chunk)
+    : fd_(fd), what_(std::move(what)), read_chunk_(std::move(read_chunk)) {}
 
 StampedReader::~StampedReader() {
   stop();
@@ -51,15 +60,12 @@ void StampedReader::run() {
     // The stamp is taken the moment poll says bytes are there, before the read.
     const TimeUs t_us = clock_.now_us();
     std::lock_guard<std::mutex> lock(mutex_);
-    TimedBytes chunk{t_us, {}};
-    Expected<std::size_t> got = read_available(fd_, chunk.bytes, what_);
+    Expected<std::size_t> got = read_chunk_(t_us, chunks_);
     if (!got) {
       if (!error_) error_ = got.error();
       backoff = true;
-    } else if (chunk.bytes.empty()) {
+    } else if (*got == 0) {
       backoff = (fds[1].revents & (POLLHUP | POLLERR)) != 0;
-    } else {
-      chunks_.push_back(std::move(chunk));
     }
   }
 }
@@ -79,12 +85,9 @@ Expected<std::size_t> StampedReader::take(TimeUs now_us, std::vector<TimedBytes>
     out.push_back(std::move(c));
   }
   chunks_.clear();
-  TimedBytes rest{now_us, {}};
-  Expected<std::size_t> got = read_available(fd_, rest.bytes, what_);
-  if (!rest.bytes.empty()) {
-    total += rest.bytes.size();
-    out.push_back(std::move(rest));
-  }
+  // What came after the thread's last read, chunk by chunk (a datagram socket holds several).
+  Expected<std::size_t> got = std::size_t{0};
+  while ((got = read_chunk_(now_us, out)) && *got > 0) total += *got;
   if (total > 0) return total;
   if (!got) return got.error();
   if (error_) {

@@ -47,7 +47,8 @@ TEST(SerialFactory, DescribeDeclaresEveryOption) {
   describe(schema, options);
   // THEN each member is an attribute of the right kind
   EXPECT_EQ(schema.kinds["type"], "choice");
-  EXPECT_EQ(schema.type_choices, (std::vector<std::string>{"serial", "tlog", "pty", "sim"}));
+  EXPECT_EQ(schema.type_choices,
+            (std::vector<std::string>{"serial", "tlog", "pty", "udp", "tcp", "sim"}));
   EXPECT_EQ(schema.kinds["device"], "path");
   EXPECT_EQ(schema.kinds["baud"], "integer");
   EXPECT_EQ(schema.kinds["path"], "path");
@@ -56,6 +57,13 @@ TEST(SerialFactory, DescribeDeclaresEveryOption) {
   EXPECT_EQ(schema.kinds["epoch_offset"], "duration");
   EXPECT_EQ(schema.kinds["timeout"], "duration");
   EXPECT_EQ(schema.kinds["max_consecutive_failures"], "integer");
+  EXPECT_EQ(schema.kinds["local_address"], "text");
+  EXPECT_EQ(schema.kinds["local_port"], "integer");
+  EXPECT_EQ(schema.kinds["remote_address"], "text");
+  EXPECT_EQ(schema.kinds["remote_port"], "integer");
+  EXPECT_EQ(schema.kinds["mode"], "choice");
+  EXPECT_EQ(schema.kinds["address"], "text");
+  EXPECT_EQ(schema.kinds["port"], "integer");
   // AND epoch_offset binds tlog_epoch_offset_us, default 0
   ASSERT_EQ(schema.epoch_offset, &options.tlog_epoch_offset_us);
   EXPECT_EQ(options.tlog_epoch_offset_us, 0);

@@ -40,9 +40,19 @@ struct AdcOptions {
 void describe(config::Schema& s, AdcOptions& o);
 
 struct SerialOptions {
-  std::string type = "serial";        // serial | tlog | pty
+  std::string type = "serial";        // serial | tlog | pty | udp | tcp
   std::string device = "/dev/ttyO2";  // serial: the tty; pty: where to link the slave end
   int baud = 57600;
+  // udp: the address and port bound here (port 0: any free one), and where datagrams go; no
+  // remote = reply to whoever sent the latest datagram (a server, as mavlink-router's).
+  std::string local_address = "0.0.0.0";
+  int local_port = 0;
+  std::string remote_address;
+  int remote_port = 0;
+  // tcp: connect to address:port (client) or listen there for one client (server).
+  std::string mode = "client";  // client | server
+  std::string address = "127.0.0.1";
+  int port = 0;
   std::string path;                 // tlog: a recorded flight.tlog to replay
   int replay_system_id = 1;         // tlog: replay only frames sent by this system id
   int replay_component_id = 1;      // ... and this component (the companion may share the id)
@@ -51,6 +61,9 @@ struct SerialOptions {
   int max_consecutive_failures = 5;
 };
 void describe(config::Schema& s, SerialOptions& o);
+// The rules across the link's values (a udp link needs a local port or a remote, a tcp one a
+// port, ...): the loader and make_serial_link both check them here.
+Status check_serial_options(const SerialOptions& o);
 
 struct StatusLightOptions {
   std::string type = "none";  // sysfs | memory | none

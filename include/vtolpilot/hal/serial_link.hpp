@@ -25,6 +25,25 @@ class SerialLink : public Device {
     return n;
   }
   virtual Status write(TimeUs now_us, const std::uint8_t* data, std::size_t size) = 0;
+
+ protected:
+  // read() for a backend whose reads are stamped chunks: read_timed(), the chunks joined.
+  Expected<std::size_t> read_joined(TimeUs now_us, std::vector<std::uint8_t>& out) {
+    std::vector<TimedBytes> chunks;
+    Expected<std::size_t> n = read_timed(now_us, chunks);
+    for (const TimedBytes& c : chunks) out.insert(out.end(), c.bytes.begin(), c.bytes.end());
+    return n;
+  }
+  // Tells the health record what a read gave (an error: a failure; bytes: a success) and
+  // passes it on.
+  Expected<std::size_t> reported(TimeUs now_us, Expected<std::size_t> n) {
+    if (!n) {
+      mutable_health().on_failure(now_us, n.error());
+    } else if (*n > 0) {
+      mutable_health().on_success(now_us);
+    }
+    return n;
+  }
 };
 
 }  // namespace vtol
