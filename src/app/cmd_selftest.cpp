@@ -11,7 +11,8 @@ namespace vtol {
 const char* const kUsageSelftest =
     "usage: vtolpilot selftest --config FILE [--timeout SECONDS]\n"
     "Grabs a frame, reads every enabled ADC channel, waits for a flight-controller heartbeat\n"
-    "(default 5 s) and switches the status light. Prints a table; exit 0 only if all pass.\n";
+    "(default 5 s; sending ours meanwhile) and switches the status light. Prints a table; exit\n"
+    "0 only if all pass.\n";
 
 namespace {
 
@@ -94,6 +95,12 @@ int cmd_selftest(const std::vector<std::string>& argv, std::ostream& out, std::o
     std::vector<std::uint8_t> bytes;
     const TimeUs deadline_us = clock.now_us() + s_to_us(*timeout_s);
     while (clock.now_us() <= deadline_us && !link.fc_heartbeat()) {
+      // Our HEARTBEAT too: an FC (or router) on UDP that answers whoever spoke to it last
+      // would otherwise never send us anything.
+      for (const std::vector<std::uint8_t>& frame :
+           link.poll(clock.now_us(), mavlink::kMavStateBoot)) {
+        (void)devices->serial->write(clock.now_us(), frame.data(), frame.size());
+      }
       bytes.clear();
       if (devices->serial->read(clock.now_us(), bytes)) link.receive(bytes, clock.now_us());
       if (!link.fc_heartbeat()) wait(10'000);

@@ -204,7 +204,8 @@ TEST(ConfigDocs, ReferenceInDocsMatchesTheLoader) {
 
 TEST(ConfigFiles, ShippedConfigsLoad) {
   // GIVEN every configuration in config/ WHEN loaded THEN none has an error
-  for (const char* name : {"pandaboard.xml", "replay.xml", "synth.xml", "sim.xml"}) {
+  for (const char* name :
+       {"pandaboard.xml", "px4-sitl.xml", "replay.xml", "synth.xml", "sim.xml"}) {
     Expected<SimConfig> c = load_config(test::source_dir() + "/config/" + name);
     EXPECT_TRUE(c) << name << ": " << (c ? "" : c.error().message);
   }
@@ -222,6 +223,17 @@ TEST(ConfigFiles, PandaboardDescribesTheSourceCamera) {
   EXPECT_DOUBLE_EQ(c->lens.cy_px, 240.0);
   EXPECT_EQ(c->adc.type, "ad7997");
   EXPECT_EQ(c->serial.type, "serial");
+}
+
+TEST(ConfigFiles, Px4SitlTalksToTheOffboardLinkOfInstanceZero) {
+  // GIVEN the PX4 SITL config WHEN loaded THEN its link is PX4's offboard UDP pair
+  Expected<SimConfig> c = load_config(test::source_dir() + "/config/px4-sitl.xml");
+  ASSERT_TRUE(c) << c.error().message;
+  EXPECT_EQ(c->serial.type, "udp");
+  EXPECT_EQ(c->serial.local_port, 14540);
+  EXPECT_EQ(c->serial.remote_address, "127.0.0.1");
+  EXPECT_EQ(c->serial.remote_port, 14580);
+  EXPECT_EQ(c->mavlink.fc_system_id, 1);
 }
 
 }  // namespace
