@@ -101,8 +101,7 @@ Expected<std::size_t> TcpSerialLink::read_timed(TimeUs now_us, std::vector<Timed
   return reported(now_us, std::move(n));
 }
 
-Status TcpSerialLink::write(TimeUs now_us, const std::uint8_t* data, std::size_t size) {
-  (void)now_us;
+Status TcpSerialLink::write(TimeUs /*now_us*/, const std::uint8_t* data, std::size_t size) {
   service();
   if (conn_fd_ < 0) {
     ++writes_dropped_;
