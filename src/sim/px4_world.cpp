@@ -153,6 +153,14 @@ Status Px4World::take_off_to_start(const std::function<void(const std::string&)>
                                              mavlink::FlightMode::kHold;
     const bool there = v && std::abs(-v->p_ned_m.z() - options_.start_height_m) < 0.3 &&
                        v->v_ned_m_s.norm() < 0.15;
+    if (v && now_us >= next_report_us) {
+      char line[120];
+      std::snprintf(line, sizeof line, "PX4 set-up: %s, mode 0x%08x, height %.2f m, speed %.2f m/s",
+                    armed ? "armed" : "disarmed", st.heartbeat ? st.heartbeat->custom_mode : 0u,
+                    -v->p_ned_m.z(), v->v_ned_m_s.norm());
+      log(line);
+      next_report_us = now_us + 2 * kUsPerSecond;
+    }
     if (armed && holding && there) {
       if (settled_since_us < 0) settled_since_us = now_us;
       if (now_us - settled_since_us >= 2 * kUsPerSecond) break;
