@@ -5,7 +5,8 @@
 // min_fixes fixes in a row resume the state that lost the pad, or lost_timeout sends it back to
 // the start (return, at most max_retries times, then abort); return climbs to h1 over the start
 // point and searches again (landing) or hovers (take-off); abort and the take-off's hand-back
-// wait for the FC to leave the mode that takes our setpoints, repeating the hand-back.
+// wait for the FC to leave the mode that takes our setpoints, repeating the hand-back (the land
+// mode instead while armed on the ground).
 #include "vtolpilot/flight/flight_logic.hpp"
 
 #include <cmath>
@@ -17,6 +18,32 @@ namespace vtol {
 
 using flight_text::retry_text;
 
+namespace {
+
+// "arm (result 4)": which of our commands the FC refused, and how.
+std::string refused_text(const FcState& fc) {
+  const char* what = "command";
+  switch (fc.denied_command) {
+    case FcCommand::kMode:
+      what = "mode";
+      break;
+    case FcCommand::kArm:
+      what = "arm";
+      break;
+    case FcCommand::kDisarm:
+      what = "disarm";
+      break;
+    case FcCommand::kTakeoff:
+      what = "take-off";
+      break;
+    case FcCommand::kNone:
+      break;
+  }
+  return std::string(what) + " (result " + std::to_string(fc.denied_result) + ")";
+}
+
+}  // namespace
+
 bool FlightLogic::global_failsafes(Tick& k) {
   const FlightInput& in = k.in;
   if (!in.fc.link_alive) {
@@ -24,7 +51,9 @@ bool FlightLogic::global_failsafes(Tick& k) {
     return true;
   }
   const bool returning = state_ == FlightState::kHandBack || state_ == FlightState::kAbort;
-  if (in.fc.pilot_override || (guided_seen_ && !in.fc.guided)) {
+  // Our own switch to the land mode at the end of a landing is no takeover.
+  const bool landing_itself = land_mode_requested_ && in.fc.land_mode && !returning;
+  if (in.fc.pilot_override || (guided_seen_ && !in.fc.guided && !landing_itself)) {
     if (returning) {
       enter(FlightState::kStandby, k, "control handed back");
     } else {
@@ -46,7 +75,7 @@ bool FlightLogic::global_failsafes(Tick& k) {
     return true;
   }
   if (in.fc.command_denied && state_ != FlightState::kDisarm) {
-    enter(FlightState::kAbort, k, "command refused", kSeverityWarning);
+    enter(FlightState::kAbort, k, "command refused: " + refused_text(in.fc), kSeverityWarning);
     return true;
   }
   if (control_requested_ && !guided_seen_ &&
@@ -91,7 +120,7 @@ void FlightLogic::failsafe(Tick& k) {
       } else if (k.in_state_us >= fo.hand_back_timeout_us) {
         enter(FlightState::kStandby, k, "hand-back not confirmed", kSeverityWarning);
       } else if (k.retry_due) {
-        command(k, FlightCommand::kHandBack);
+        hand_back(k);
       }
       break;
 

@@ -66,6 +66,10 @@ const char* to_string(FlightCommand command) {
       return "disarm";
     case FlightCommand::kHandBack:
       return "hand-back";
+    case FlightCommand::kLandMode:
+      return "land-mode";
+    case FlightCommand::kTakeoff:
+      return "takeoff";
   }
   return "unknown";
 }
@@ -86,6 +90,12 @@ std::string metres(double value_m) {
   return buf;
 }
 
+std::string seconds(TimeUs t_us) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.0f s", us_to_s(t_us));
+  return buf;
+}
+
 std::string retry_text(int retries, int max_retries) {
   return std::to_string(retries) + "/" + std::to_string(max_retries);
 }
@@ -101,6 +111,7 @@ void FlightLogic::command(Tick& k, FlightCommand c) {
 }
 
 void FlightLogic::enter(FlightState next, Tick& k, const std::string& reason, Severity severity) {
+  const FlightState from = state_;
   state_ = next;
   entered_us_ = k.in.t_us;
   since_us_.reset();
@@ -115,6 +126,8 @@ void FlightLogic::enter(FlightState next, Tick& k, const std::string& reason, Se
       mission_ = Mission::kNone;
       control_requested_ = false;
       guided_seen_ = false;
+      land_mode_requested_ = false;
+      withheld_ = false;
       paused_ = false;
       break;
     case FlightState::kSearch:
@@ -134,19 +147,26 @@ void FlightLogic::enter(FlightState next, Tick& k, const std::string& reason, Se
     case FlightState::kLanded:
       break;
     case FlightState::kDisarm:
-      command(k, FlightCommand::kDisarm);
-      break;
+      break;  // disarm() decides on the next tick what this stack needs
     case FlightState::kArm:
       break;
     case FlightState::kAscend:
       height_target_m_ = k.h ? *k.h : 0.0;
+      if (from != FlightState::kArm) break;  // resumed after a lost pad: in the air already
+      climb_start_z_ned_m_ = have_local ? k.in.local->p_ned_m.z() : 0.0;
+      climbed_ = false;
+      if (k.in.fc.stack == FcStack::kArduPilot) {
+        // GUIDED ignores position targets while landed: its own take-off first.
+        k.out.takeoff_altitude_m = start_.h1_m;
+        command(k, FlightCommand::kTakeoff);
+      }
       break;
     case FlightState::kHover:
       height_target_m_ = start_.h1_m;
       break;
     case FlightState::kHandBack:
     case FlightState::kAbort:
-      command(k, FlightCommand::kHandBack);
+      hand_back(k);
       break;
     case FlightState::kLost:
       if (have_local) hold_xy_ = k.p_xy();
@@ -174,6 +194,33 @@ bool FlightLogic::blind_touchdown(const Tick& k) const {
   return state_ == FlightState::kTouchdown && !k.h_valid && last_valid_height_m_ &&
          *last_valid_height_m_ <=
              options_.landing.blind_height_m + options_.landing.height_tolerance_m;
+}
+
+bool FlightLogic::armed_on_ground(const Tick& k) const {
+  if (!k.in.fc.armed) return false;
+  return k.in.fc.landed == LandedState::kOnGround ||
+         (k.h && *k.h <= options_.landing.landed_height_m);
+}
+
+void FlightLogic::hand_back(Tick& k) {
+  if (armed_on_ground(k)) {
+    land_mode(k);  // a hold armed on the ground could sit there armed: the land mode disarms
+  } else {
+    command(k, FlightCommand::kHandBack);
+  }
+}
+
+void FlightLogic::land_mode(Tick& k) {
+  land_mode_requested_ = true;
+  command(k, FlightCommand::kLandMode);
+}
+
+bool FlightLogic::withhold_setpoints(const Tick& k) const {
+  if (k.in.fc.stack != FcStack::kArduPilot || mission_ != Mission::kTakeoff) return false;
+  if (state_ != FlightState::kArm && state_ != FlightState::kAscend) return false;
+  const LandedState l = k.in.fc.landed;
+  const bool airborne = climbed_ || l == LandedState::kInAir || l == LandedState::kTakingOff;
+  return state_ == FlightState::kArm || !airborne;
 }
 
 void FlightLogic::handle_request(Tick& k) {
@@ -366,7 +413,15 @@ FlightOutput FlightLogic::step(const FlightInput& in) {
     command(k, FlightCommand::kArm);
   }
 
-  if (engaged) {
+  const bool withhold = engaged && withhold_setpoints(k);
+  if (engaged && in.local && in.attitude && (withhold || withheld_)) {
+    // ArduPilot's own take-off climbs: the controller waits at the vehicle, and resumes from
+    // where it is once airborne, the ramp with it (not back down at the pad).
+    controller_.start(in.t_us, *in.local, in.attitude->yaw_rad);
+    if (k.h && state_ == FlightState::kAscend) height_target_m_ = std::max(height_target_m_, *k.h);
+  }
+  withheld_ = withhold;
+  if (engaged && !withhold) {
     if (in.local) {
       out.setpoint = controller_.step(in.t_us, *in.local, in.attitude, demand(k), &out.controller);
     } else {

@@ -32,6 +32,8 @@ namespace flight_text {
 
 // "1.23 m", for the event texts.
 std::string metres(double value_m);
+// "5 s", for the event texts.
+std::string seconds(TimeUs t_us);
 // "2/3": the retries made of the most allowed.
 std::string retry_text(int retries, int max_retries);
 

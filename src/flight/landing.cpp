@@ -3,8 +3,13 @@
 // align holds over the pad until centred for align_dwell; descend ramps h1 → h2 at descent_rate,
 // pausing while the error exceeds pause_error; touchdown ramps below h2 on the sonar height to
 // touchdown_push under landed_height and needs landed_dwell of stillness (or the FC's on-ground);
-// then disarm_delay before the disarm, repeated until confirmed or disarm_timeout. Pad lost →
-// lost (failsafes.cpp); the path done without a pad → retry or abort.
+// then disarm_delay before the disarm. The disarm finishes the way each stack expects
+// (disarm()): DISARM only while the FC's land detector says on-ground (PX4 refuses it before,
+// "temporarily rejected", and disarms by itself after COM_DISARM_LAND); the FC's land mode at
+// once on ArduPilot (GUIDED never detects a landing with the setpoint below the ground; LAND
+// lands and disarms), on the others when still armed after land_mode_delay; disarmed → hand-back;
+// still armed after disarm_timeout → standby in the land mode with a critical warning, never a
+// hand-back. Pad lost → lost (failsafes.cpp); the path done without a pad → retry or abort.
 #include "vtolpilot/flight/flight_logic.hpp"
 
 #include <algorithm>
@@ -125,19 +130,45 @@ void FlightLogic::landing(Tick& k) {
       break;
 
     case FlightState::kDisarm:
-      if (!in.fc.armed) {
-        command(k, FlightCommand::kHandBack);
-        enter(FlightState::kStandby, k, "landed and disarmed");
-      } else if (k.in_state_us >= lo.disarm_timeout_us) {
-        command(k, FlightCommand::kHandBack);
-        enter(FlightState::kStandby, k, "disarm not confirmed", kSeverityWarning);
-      } else if (k.retry_due) {
-        command(k, FlightCommand::kDisarm);
-      }
+      disarm(k);
       break;
 
     default:
       break;  // not a state of this part
+  }
+}
+
+void FlightLogic::disarm(Tick& k) {
+  const FlightInput& in = k.in;
+  const LandingOptions& lo = options_.landing;
+  if (!in.fc.armed) {
+    hand_back(k);  // disarmed: the pilot's mode again
+    enter(FlightState::kStandby, k, "landed and disarmed");
+    return;
+  }
+  if (k.in_state_us >= lo.disarm_timeout_us) {
+    // Never a hold armed on the ground: the land mode keeps at it (both stacks disarm in it once
+    // their land detector decides); the pilot must know.
+    if (!land_mode_requested_ || !in.fc.land_mode) land_mode(k);
+    enter(FlightState::kStandby, k,
+          "still armed on the ground after " + flight_text::seconds(lo.disarm_timeout_us) +
+              (in.fc.land_mode ? ", left in land mode" : ", land mode not confirmed") +
+              (in.fc.landed == LandedState::kOnGround ? "" : ", FC land detector undecided") +
+              ": disarm it",
+          kSeverityCritical);
+    return;
+  }
+  const bool stack_lands_itself = in.fc.stack == FcStack::kArduPilot;
+  const bool on_ground = in.fc.landed == LandedState::kOnGround;
+  if (!land_mode_requested_ && (stack_lands_itself || k.in_state_us >= lo.land_mode_delay_us)) {
+    land_mode(k);
+  } else if (k.retry_due) {
+    if (land_mode_requested_ && !in.fc.land_mode) {
+      land_mode(k);
+    } else if (on_ground && !in.fc.land_mode) {
+      // PX4: accepted once its land detector decided (a refusal before is "not yet").
+      command(k, FlightCommand::kDisarm);
+    }
   }
 }
 

@@ -41,12 +41,18 @@ void describe(config::Schema& s, LandingOptions& o) {
              "Touchdown conditions held this long mean landed");
   s.duration("disarm_delay", o.disarm_delay_us, 0, 10 * kUsPerSecond,
              "Wait after touchdown before disarming");
-  s.duration("disarm_timeout", o.disarm_timeout_us, 100'000, 60 * kUsPerSecond,
-             "Give up waiting for the flight controller to disarm after this");
+  s.duration("land_mode_delay", o.land_mode_delay_us, 0, 60 * kUsPerSecond,
+             "Still armed this long into the disarm: switch the flight controller to its land "
+             "mode (ArduPilot: at once)");
+  s.duration("disarm_timeout", o.disarm_timeout_us, 100'000, 120 * kUsPerSecond,
+             "Still armed this long into the disarm: stop, leaving the flight controller in its "
+             "land mode, with a critical warning (never a hand-back armed on the ground)");
   s.child("search", "Box search for the pad around the landing coordinates",
           [&o](config::Schema& c) { describe(c, o.search); });
   s.require(o.h2_m < o.h1_m, "h2 must be below h1");
   s.require(o.landed_height_m < o.h2_m, "landed_height must be below h2");
+  s.require(o.land_mode_delay_us < o.disarm_timeout_us,
+            "land_mode_delay must be shorter than disarm_timeout");
   s.require(o.blind_height_m < o.h2_m, "blind_height must be below h2");
 }
 
@@ -59,6 +65,11 @@ void describe(config::Schema& s, TakeoffOptions& o) {
              "Hold over the pad at h1 this long before handing control back");
   s.duration("arm_timeout", o.arm_timeout_us, 100'000, 60 * kUsPerSecond,
              "The flight controller must report armed this soon, or the take-off aborts");
+  s.number("climb_min", o.climb_min_m, Dimension::kLength, 0.05, 10,
+           "The vehicle must rise this much (local position) within climb_timeout, or the "
+           "take-off aborts");
+  s.duration("climb_timeout", o.climb_timeout_us, 100'000, 60 * kUsPerSecond,
+             "Time from the start of the ascent to rise climb_min");
 }
 
 void describe(config::Schema& s, FailsafeOptions& o) {

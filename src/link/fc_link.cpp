@@ -158,8 +158,7 @@ void FcLink::on_frame(const mavlink::Frame& frame, TimeUs t_rx_us) {
       }
     }
   } else if (auto ack = mavlink::unpack_command_ack(frame)) {
-    command_ack_ = *ack;
-    ++counters_.command_acks;
+    on_command_ack(*ack);
   } else if (auto ess = mavlink::unpack_extended_sys_state(frame)) {
     landed_state_ = std::make_pair(t_rx_us, ess->landed_state);
   }
@@ -199,24 +198,54 @@ void FcLink::queue_command_ack(const CompanionCommand& to, std::uint8_t result) 
   queue(ack);
 }
 
+void FcLink::on_command_ack(const mavlink::CommandAck& ack) {
+  // Ours only when addressed to us exactly (0 is "not addressed": PX4 sends the ground
+  // station's ACKs on our link too) and for a command we still await.
+  const bool to_us =
+      ack.target_system == options_.system_id && ack.target_component == options_.component_id;
+  const auto waiting = std::find_if(awaited_.begin(), awaited_.end(),
+                                    [&ack](const auto& a) { return a.command == ack.command; });
+  if (!to_us || waiting == awaited_.end()) {
+    ++counters_.command_acks_ignored;
+    return;
+  }
+  command_ack_ = ack;
+  ++counters_.command_acks;
+  if (ack.result == mavlink::kMavResultInProgress) return;  // the final answer follows
+  const bool refused = ack.result != mavlink::kMavResultAccepted;
+  if (refused && !refusal_) refusal_ = std::make_pair(waiting->kind, ack.result);
+  awaited_.erase(waiting);  // a second ACK for it (PX4's mode change) is not ours any more
+}
+
 FcState FcLink::fc_state(TimeUs now_us) {
   FcState fc;
   fc.link_alive = alive(now_us);
+  switch (autopilot()) {
+    case mavlink::Autopilot::kPx4:
+      fc.stack = FcStack::kPx4;
+      break;
+    case mavlink::Autopilot::kArduPilot:
+      fc.stack = FcStack::kArduPilot;
+      break;
+    case mavlink::Autopilot::kUnknown:
+      break;
+  }
   if (fc.link_alive && fc_heartbeat_) {
     fc.armed = mavlink::armed(*fc_heartbeat_);
-    fc.guided = mavlink::flight_mode_of(autopilot(), fc_heartbeat_->custom_mode) ==
-                mavlink::FlightMode::kGuided;
+    const mavlink::FlightMode mode =
+        mavlink::flight_mode_of(autopilot(), fc_heartbeat_->custom_mode);
+    fc.guided = mode == mavlink::FlightMode::kGuided;
+    fc.land_mode = mode == mavlink::FlightMode::kLand;
   }
   if (const std::optional<std::uint8_t> landed = landed_state(now_us);
       landed && *landed <= static_cast<std::uint8_t>(LandedState::kLanding)) {
     fc.landed = static_cast<LandedState>(*landed);
   }
-  if (counters_.command_acks != acks_seen_) {
-    acks_seen_ = counters_.command_acks;
-    const bool ours = command_ack_->command == mavlink::kMavCmdDoSetMode ||
-                      command_ack_->command == mavlink::kMavCmdComponentArmDisarm;
-    fc.command_denied = ours && command_ack_->result != mavlink::kMavResultAccepted &&
-                        command_ack_->result != mavlink::kMavResultInProgress;
+  if (refusal_) {
+    fc.command_denied = true;
+    fc.denied_command = refusal_->first;
+    fc.denied_result = refusal_->second;
+    refusal_.reset();
   }
   return fc;
 }
@@ -275,6 +304,18 @@ void FcLink::arm(bool on) {
   queue_command(mavlink::kMavCmdComponentArmDisarm, {on ? 1.0f : 0.0f, 0, 0, 0, 0, 0, 0});
 }
 
+void FcLink::takeoff(double altitude_above_home_m) {
+  queue_command(mavlink::kMavCmdNavTakeoff,
+                {0, 0, 0, 0, 0, 0, static_cast<float>(altitude_above_home_m)});
+}
+
+void FcLink::land_mode() {
+  const mavlink::Autopilot ap = autopilot();
+  queue_command(
+      mavlink::kMavCmdDoSetMode,
+      mavlink::set_mode_params(ap, mavlink::custom_mode_of(ap, mavlink::FlightMode::kLand)));
+}
+
 void FcLink::hand_back() {
   const mavlink::Autopilot ap = autopilot();
   queue_command(mavlink::kMavCmdDoSetMode,
@@ -324,7 +365,12 @@ void FcLink::queue_landing_target(const PadTarget& target, TimeUs t_capture_us, 
   m.distance_m = static_cast<float>(target.distance_m);
   m.type = mavlink::kLandingTargetTypeVisionOther;
   m.position_valid = 1;
-  if (options_.landing_target == "px4") {
+  // auto: the form of the stack the heartbeat names (PX4 LOCAL_NED position, ArduPilot BODY_FRD);
+  // before a heartbeat, or for another autopilot, PX4's.
+  const bool px4_form =
+      options_.landing_target == "px4" ||
+      (options_.landing_target == "auto" && autopilot() != mavlink::Autopilot::kArduPilot);
+  if (px4_form) {
     if (!target.p_ned_m) {
       ++counters_.landing_targets_unsent;  // PX4 takes local NED only
       return;
@@ -377,6 +423,19 @@ void FcLink::queue_setpoint(const Eigen::Vector3d& p_ned_m, double yaw_rad, Time
 
 void FcLink::queue_command(std::uint16_t command, const std::array<float, 7>& params) {
   if (!options_.commands) return;
+  // Awaited from now on; a repeat of a command still awaited keeps the one wait.
+  FcCommand kind = FcCommand::kNone;
+  if (command == mavlink::kMavCmdDoSetMode) kind = FcCommand::kMode;
+  if (command == mavlink::kMavCmdNavTakeoff) kind = FcCommand::kTakeoff;
+  if (command == mavlink::kMavCmdComponentArmDisarm)
+    kind = params[0] > 0.5f ? FcCommand::kArm : FcCommand::kDisarm;
+  const auto same = std::find_if(awaited_.begin(), awaited_.end(),
+                                 [command](const auto& a) { return a.command == command; });
+  if (same != awaited_.end()) {
+    same->kind = kind;
+  } else {
+    awaited_.push_back(AwaitedCommand{command, kind});
+  }
   mavlink::CommandLong m;
   m.command = command;
   m.target_system = static_cast<std::uint8_t>(options_.fc_system_id);

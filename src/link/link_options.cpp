@@ -22,13 +22,15 @@ void describe(config::Schema& s, MavlinkOptions& o) {
   s.duration("assumed_latency", o.assumed_latency_us, 0, kUsPerSecond,
              "Age on arrival of a message without an FC timestamp (HEARTBEAT, "
              "EXTENDED_SYS_STATE) and of everything before the FC clock is known");
-  s.choice("landing_target", o.landing_target, {"none", "px4", "ardupilot"},
-           "LANDING_TARGET form: px4 (MAV_FRAME_LOCAL_NED x, y, z), ardupilot (MAV_FRAME_BODY_FRD "
+  s.choice("landing_target", o.landing_target, {"auto", "none", "px4", "ardupilot"},
+           "LANDING_TARGET form: auto (by the FC heartbeat's autopilot: PX4 gets px4, ArduPilot "
+           "gets ardupilot), px4 (MAV_FRAME_LOCAL_NED x, y, z), ardupilot (MAV_FRAME_BODY_FRD "
            "x, y, z with angle_x/angle_y and distance), or none");
   s.flag("distance_sensor", o.distance_sensor, "Send DISTANCE_SENSOR with the fused height");
   s.flag("setpoints", o.setpoints,
          "Send SET_POSITION_TARGET_LOCAL_NED when the flight logic gives a desired position");
-  s.flag("commands", o.commands, "Send COMMAND_LONG arm/disarm and mode requests");
+  s.flag("commands", o.commands,
+         "Send COMMAND_LONG arm/disarm, mode and (ArduPilot) take-off requests");
   s.child("clock_sync",
           "The flight controller's clock on ours: minimum-delay offset and skew from its "
           "timestamps, bounded by TIMESYNC when it answers",

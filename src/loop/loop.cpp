@@ -441,6 +441,12 @@ void Loop::send_commands(const FlightOutput& out) {
       case FlightCommand::kHandBack:
         fc_link_.hand_back();
         break;
+      case FlightCommand::kLandMode:
+        fc_link_.land_mode();
+        break;
+      case FlightCommand::kTakeoff:
+        fc_link_.takeoff(out.takeoff_altitude_m);
+        break;
     }
   }
 }

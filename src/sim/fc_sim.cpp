@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
+#include <utility>
 
 namespace vtol {
 
@@ -15,6 +17,9 @@ constexpr double kClimbIntentSpeed_m_s = 0.3;  // a velocity demand upwards beyo
 constexpr TimeUs kOffboardStreamWindowUs = 500'000;
 constexpr double kIntegrateBelowError_m_s = 1.0;
 constexpr TimeUs kTakeoffReportUs = 3 * kUsPerSecond;
+constexpr double kTakeoffDoneWithin_m = 0.1;          // ArduPilot NAV_TAKEOFF reached
+constexpr double kGuidedTargetBelowGround_m = 0.1;    // ArduPilot GUIDED: the detector never fires
+constexpr std::uint16_t kMavCmdRequestMessage = 512;  // a ground station's usual command
 
 std::uint8_t mav_autopilot(mavlink::Autopilot autopilot) {
   return autopilot == mavlink::Autopilot::kArduPilot ? mavlink::kMavAutopilotArdupilotmega
@@ -112,7 +117,12 @@ void describe(config::Schema& s, FcSimOptions& o) {
   s.duration("disarm_after_landing", o.disarm_after_landing_us, 0, 600 * kUsPerSecond,
              "Automatic disarm this long after a landing (0: never); land mode disarms at once");
   s.duration("disarm_preflight", o.disarm_preflight_us, 0, 600 * kUsPerSecond,
-             "Automatic disarm when armed this long without taking off (0: never)");
+             "Automatic disarm when armed this long without taking off (0: never); ArduPilot "
+             "(DISARM_DELAY): also this long after a landing");
+  s.number("gcs_ack_rate", o.gcs_ack_rate_hz, Dimension::kFrequency, 0, 100,
+           "PX4: COMMAND_ACKs to the ground station also sent on the companion's link, this often");
+  s.integer("gcs_system_id", o.gcs_system_id, 1, 255, "System id of the ground station");
+  s.integer("gcs_component_id", o.gcs_component_id, 0, 255, "Component id of the ground station");
 }
 
 bool FcSim::Stream::due(TimeUs t_us) {
@@ -133,11 +143,13 @@ FcSim::FcSim(const FcSimOptions& options, const AirframeOptions& airframe, std::
       encoder_(static_cast<std::uint8_t>(options.system_id),
                static_cast<std::uint8_t>(options.component_id)),
       now_us_(t0_us) {
-  for (auto [stream, rate] : {std::pair{&heartbeat_, options.heartbeat_rate_hz},
-                              {&attitude_, options.attitude_rate_hz},
-                              {&local_position_, options.local_position_rate_hz},
-                              {&altitude_, options.altitude_rate_hz},
-                              {&extended_sys_state_, options.extended_sys_state_rate_hz}}) {
+  for (auto [stream, rate] :
+       {std::pair{&heartbeat_, options.heartbeat_rate_hz},
+        {&attitude_, options.attitude_rate_hz},
+        {&local_position_, options.local_position_rate_hz},
+        {&altitude_, options.altitude_rate_hz},
+        {&extended_sys_state_, options.extended_sys_state_rate_hz},
+        {&gcs_ack_, options.flavour == "px4" ? options.gcs_ack_rate_hz : 0.0}}) {
     stream->period_us = period_us(rate);
     stream->next_us = t0_us;
   }
@@ -189,6 +201,7 @@ std::uint32_t FcSim::time_boot_ms(TimeUs t_us) const {
 std::uint8_t FcSim::landed_state() const {
   if (landed_) return mavlink::kMavLandedStateOnGround;
   if (armed_ && mode_ == mavlink::FlightMode::kLand) return mavlink::kMavLandedStateLanding;
+  if (takeoff_active_) return mavlink::kMavLandedStateTakeoff;
   if (armed_ && now_us_ - airborne_since_us_ < kTakeoffReportUs && estimate_.v_ned_m_s.z() < -0.2) {
     return mavlink::kMavLandedStateTakeoff;
   }
@@ -237,11 +250,7 @@ void FcSim::handle(const mavlink::Frame& frame, TimeUs t_us) {
         ++counters_.setpoints_ignored;
         break;
       }
-      ++counters_.setpoints_received;
-      setpoint_ = *sp;
-      last_setpoint_us_ = t_us;
-      setpoint_times_us_.push_back(t_us);
-      while (setpoint_times_us_.front() < t_us - kUsPerSecond) setpoint_times_us_.pop_front();
+      handle_setpoint(*sp, t_us);
       break;
     }
     case mavlink::kMsgIdTimesync:
@@ -273,8 +282,7 @@ void FcSim::handle(const mavlink::Frame& frame, TimeUs t_us) {
       }
       break;
     case mavlink::kMsgIdLandingTarget:
-      ++counters_.landing_targets;
-      landing_target_ = mavlink::unpack_landing_target(frame);
+      handle_landing_target(frame);
       break;
     case mavlink::kMsgIdDistanceSensor:
       ++counters_.distance_sensors;
@@ -285,6 +293,49 @@ void FcSim::handle(const mavlink::Frame& frame, TimeUs t_us) {
   }
 }
 
+void FcSim::handle_setpoint(const mavlink::SetPositionTargetLocalNed& sp, TimeUs t_us) {
+  if (!px4() && armed_ && landed_ && mode_ == mavlink::FlightMode::kGuided) {
+    // ArduPilot landed: the target switches GUIDED to position control, which sits on the
+    // ground (a NAV_TAKEOFF still on the ground is cancelled by it).
+    takeoff_active_ = false;
+    ++counters_.setpoints_ignored;
+    return;
+  }
+  if (takeoff_active_) {
+    // In the air: the target replaces the take-off, holding from here.
+    takeoff_active_ = false;
+  }
+  ++counters_.setpoints_received;
+  setpoint_ = sp;
+  last_setpoint_us_ = t_us;
+  setpoint_times_us_.push_back(t_us);
+  while (setpoint_times_us_.front() < t_us - kUsPerSecond) setpoint_times_us_.pop_front();
+}
+
+void FcSim::handle_landing_target(const mavlink::Frame& frame) {
+  ++counters_.landing_targets;
+  landing_target_ = mavlink::unpack_landing_target(frame);
+  if (!landing_target_) return;
+  constexpr std::uint8_t kMavFrameLocalFrd = 20;
+  const std::uint8_t f = landing_target_->frame;
+  const bool taken = px4() ? f == mavlink::kMavFrameLocalNed && landing_target_->position_valid
+                           : f == mavlink::kMavFrameBodyFrd || f == kMavFrameLocalFrd;
+  if (taken) return;
+  ++counters_.landing_targets_rejected;
+  if (!px4() && !plnd_frame_warned_) {
+    plnd_frame_warned_ = true;  // once, as AC_PrecLand does
+    send_statustext(mavlink::kMavSeverityWarning, "Plnd: Frame not supported");
+  }
+}
+
+void FcSim::send_statustext(std::uint8_t severity, const std::string& text) {
+  mavlink::Statustext st;
+  st.severity = severity;
+  st.text = text.substr(0, mavlink::kStatustextLen);
+  send(st, pending_);
+  sent_statustexts_.push_back(st.text);
+}
+
 void FcSim::handle_command(const mavlink::CommandLong& c, const mavlink::Frame& frame,
                            TimeUs t_us) {
   ++counters_.commands_received;
@@ -293,6 +344,8 @@ void FcSim::handle_command(const mavlink::CommandLong& c, const mavlink::Frame& 
     result = command_arm(c, t_us);
   } else if (c.command == mavlink::kMavCmdDoSetMode) {
     result = command_set_mode(c, t_us);
+  } else if (c.command == mavlink::kMavCmdNavTakeoff && !px4()) {
+    result = command_takeoff(c);
   }
   commands_.push_back(FcCommandRecord{t_us, c, result});
   mavlink::CommandAck ack;
@@ -302,6 +355,21 @@ void FcSim::handle_command(const mavlink::CommandLong& c, const mavlink::Frame& 
   ack.target_component = frame.component_id;
   send(ack, pending_);
   ++counters_.acks_sent;
+  if (px4() && c.command == mavlink::kMavCmdDoSetMode) {
+    send(ack, pending_);  // PX4 answers a mode change twice
+    ++counters_.acks_sent;
+  }
+}
+
+std::uint8_t FcSim::command_takeoff(const mavlink::CommandLong& c) {
+  const bool ok = armed_ && landed_ && mode_ == mavlink::FlightMode::kGuided &&
+                  std::isfinite(c.param7) && c.param7 > 0.0f;
+  if (!ok) return mavlink::kMavResultFailed;
+  takeoff_active_ = true;
+  takeoff_ned_m_ = Eigen::Vector3d(estimate_.p_ned_m.x(), estimate_.p_ned_m.y(),
+                                   home_ned_m_.z() - static_cast<double>(c.param7));
+  setpoint_.reset();  // the take-off, not an older target
+  return mavlink::kMavResultAccepted;
 }
 
 std::uint8_t FcSim::command_arm(const mavlink::CommandLong& c, TimeUs t_us) {
@@ -317,7 +385,11 @@ std::uint8_t FcSim::command_arm(const mavlink::CommandLong& c, TimeUs t_us) {
     return mavlink::kMavResultAccepted;
   }
   if (!armed_) return mavlink::kMavResultAccepted;
-  if (!landed_ && c.param2 != kForceDisarmMagic) return mavlink::kMavResultTemporarilyRejected;
+  if (!landed_ && c.param2 != kForceDisarmMagic) {
+    if (!px4()) return mavlink::kMavResultFailed;
+    send_statustext(mavlink::kMavSeverityCritical, "Disarming denied: not landed");
+    return mavlink::kMavResultTemporarilyRejected;
+  }
   disarm();
   return mavlink::kMavResultAccepted;
 }
@@ -379,6 +451,7 @@ void FcSim::enter_mode(mavlink::FlightMode mode, TimeUs t_us) {
   now_us_ = std::max(now_us_, t_us);
   if (mode == mode_) return;
   mode_ = mode;
+  takeoff_active_ = false;
   if (estimate_valid_) {
     hold_ned_m_ = estimate_.p_ned_m;
     hold_yaw_rad_ = estimate_.yaw_rad;
@@ -391,6 +464,8 @@ void FcSim::arm(TimeUs t_us) {
   armed_ = true;
   armed_us_ = t_us;
   flown_since_arming_ = false;
+  takeoff_active_ = false;
+  home_ned_m_ = estimate_.p_ned_m;
   velocity_integral_.setZero();
   hold_ned_m_ = estimate_.p_ned_m;
   hold_yaw_rad_ = estimate_.yaw_rad;
@@ -398,6 +473,7 @@ void FcSim::arm(TimeUs t_us) {
 
 void FcSim::disarm() {
   armed_ = false;
+  takeoff_active_ = false;
   velocity_integral_.setZero();
   collective_n_ = 0.0;
 }
@@ -458,7 +534,8 @@ void FcSim::update_land_detector(TimeUs t_us, double dt_s, const VehicleState& t
     return;
   }
   const bool conditions =
-      truth.on_ground && std::abs(estimate_.v_ned_m_s.z()) < options_.land_max_vz_m_s &&
+      truth.on_ground && !land_detector_blocked() &&
+      std::abs(estimate_.v_ned_m_s.z()) < options_.land_max_vz_m_s &&
       collective_n_ < options_.land_thrust_ratio * airframe_.mass_kg * kGravity_m_s2;
   land_condition_us_ = conditions ? land_condition_us_ + s_to_us(dt_s) : 0;
   if (land_condition_us_ >= options_.land_detect_time_us) {
@@ -466,6 +543,13 @@ void FcSim::update_land_detector(TimeUs t_us, double dt_s, const VehicleState& t
     landed_since_us_ = t_us;
     land_condition_us_ = 0;
   }
+}
+
+bool FcSim::land_detector_blocked() const {
+  // ArduPilot GUIDED with the target below the vehicle: the throttle never reaches the
+  // detector's lower limit.
+  return !px4() && mode_ == mavlink::FlightMode::kGuided && setpoint_ &&
+         static_cast<double>(setpoint_->z_m) > estimate_.p_ned_m.z() + kGuidedTargetBelowGround_m;
 }
 
 // ---- Control ---------------------------------------------------------------------------------
@@ -479,7 +563,9 @@ std::array<double, 4> FcSim::control(double dt_s) {
   target_ned_m_ = hold_ned_m_;
   target_yaw_rad_ = hold_yaw_rad_;
   Eigen::Vector3d v_ff = Eigen::Vector3d::Zero();
-  if (mode_ == mavlink::FlightMode::kGuided && setpoint_) {
+  if (takeoff_active_) {
+    target_ned_m_ = takeoff_ned_m_;
+  } else if (mode_ == mavlink::FlightMode::kGuided && setpoint_) {
     const auto& sp = *setpoint_;
     target_ned_m_ = Eigen::Vector3d(sp.x_m, sp.y_m, sp.z_m);
     if ((sp.type_mask & mavlink::kTypeMaskYawIgnore) == 0) hold_yaw_rad_ = sp.yaw_rad;
@@ -501,10 +587,11 @@ std::array<double, 4> FcSim::control(double dt_s) {
   if (speed_xy > options_.max_speed_xy_m_s) v_sp.head<2>() *= options_.max_speed_xy_m_s / speed_xy;
   v_sp.z() = std::clamp(v_sp.z(), -options_.max_speed_up_m_s, options_.max_speed_down_m_s);
 
-  // Landed and not asked to climb: idle (the legs carry it; nothing to wind up).
+  // Landed and not asked to climb: idle (the legs carry it; nothing to wind up). ArduPilot
+  // climbs off the ground only in its take-off.
   if (landed_) {
     velocity_integral_.setZero();
-    if (v_sp.z() > -kClimbIntentSpeed_m_s) {
+    if (v_sp.z() > -kClimbIntentSpeed_m_s || (!px4() && !takeoff_active_)) {
       collective_n_ = 4.0 * options_.idle_command * airframe_.max_thrust_n;
       std::array<double, 4> idle;
       idle.fill(options_.idle_command);
@@ -584,6 +671,11 @@ std::array<double, 4> FcSim::step(TimeUs t_us, double dt_s, const VehicleState& 
     hold_pending_ = false;
   }
   update_land_detector(t_us, dt_s, truth);
+  if (takeoff_active_ && !landed_ &&
+      std::abs(estimate_.p_ned_m.z() - takeoff_ned_m_.z()) <= kTakeoffDoneWithin_m) {
+    takeoff_active_ = false;  // reached: GUIDED holds there
+    hold_ned_m_ = takeoff_ned_m_;
+  }
 
   if (autopilot_ == mavlink::Autopilot::kPx4 && mode_ == mavlink::FlightMode::kGuided &&
       (!last_setpoint_us_ || t_us - *last_setpoint_us_ > options_.setpoint_timeout_us)) {
@@ -593,12 +685,12 @@ std::array<double, 4> FcSim::step(TimeUs t_us, double dt_s, const VehicleState& 
     const TimeUs since_landed = t_us - std::max(landed_since_us_, armed_us_);
     if (mode_ == mavlink::FlightMode::kLand) {
       disarm();
-    } else if (flown_since_arming_ && options_.disarm_after_landing_us > 0 &&
+    } else if (px4() && flown_since_arming_ && options_.disarm_after_landing_us > 0 &&
                since_landed >= options_.disarm_after_landing_us) {
       disarm();
-    } else if (!flown_since_arming_ && options_.disarm_preflight_us > 0 &&
+    } else if ((!px4() || !flown_since_arming_) && options_.disarm_preflight_us > 0 &&
                since_landed >= options_.disarm_preflight_us) {
-      disarm();
+      disarm();  // ArduPilot DISARM_DELAY: landed and armed, flown or not
     }
   }
 
@@ -666,6 +758,21 @@ void FcSim::emit_telemetry(TimeUs t_us, std::vector<std::uint8_t>& out) {
     mavlink::ExtendedSysState ess;
     ess.landed_state = landed_state();
     send(ess, out);
+  }
+  if (gcs_ack_.due(t_us)) {
+    // What PX4 answers the ground station, on every link: commands we use too, refused.
+    static constexpr std::pair<std::uint16_t, std::uint8_t> kCycle[] = {
+        {mavlink::kMavCmdDoSetMode, mavlink::kMavResultDenied},
+        {mavlink::kMavCmdComponentArmDisarm, mavlink::kMavResultTemporarilyRejected},
+        {kMavCmdRequestMessage, mavlink::kMavResultUnsupported}};
+    const auto& [command, result] = kCycle[gcs_acks_cycle_++ % std::size(kCycle)];
+    mavlink::CommandAck ack;
+    ack.command = command;
+    ack.result = result;
+    ack.target_system = static_cast<std::uint8_t>(options_.gcs_system_id);
+    ack.target_component = static_cast<std::uint8_t>(options_.gcs_component_id);
+    send(ack, out);
+    ++counters_.gcs_acks_sent;
   }
 }
 

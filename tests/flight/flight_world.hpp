@@ -142,6 +142,19 @@ inline FlightOutput run_to_state(FlightLogic& logic, World& w, FlightState state
       logic, w, [state](const FlightOutput& o) { return o.state == state; }, max_ticks, ticks);
 }
 
+// Steps until `state` or max_ticks with the sonar height valid only above 0.6 m, as the sonars
+// are (their minimum range): a touchdown's final centimetres.
+inline FlightOutput run_blind_to_state(FlightLogic& logic, World& w, FlightState state,
+                                       int max_ticks) {
+  FlightOutput out;
+  for (int i = 0; i < max_ticks && out.state != state; ++i) {
+    w.height_valid = w.height() > 0.6;
+    out = logic.step(w.input());
+    w.apply(out);
+  }
+  return out;
+}
+
 inline FlightOutput run_ticks(FlightLogic& logic, World& w, int n) {
   return run_until(
       logic, w, [](const FlightOutput&) { return false; }, n);

@@ -209,21 +209,19 @@ TEST(Landing, TouchdownDetectedThenDisarmThenStandby) {
   test::engage_landing(logic, w);
   test::run_to_state(logic, w, FlightState::kTouchdown, 300);
   // WHEN the vehicle comes down on its legs (0.3 m) and stops
-  FlightOutput out;
-  for (int i = 0; i < 200 && out.state != FlightState::kLanded; ++i) {
-    w.height_valid = w.height() > 0.6;
-    out = logic.step(w.input());
-    w.apply(out);
-  }
+  FlightOutput out = test::run_blind_to_state(logic, w, FlightState::kLanded, 200);
   // THEN touchdown is detected (stopped at the landed height for landed_dwell)
   ASSERT_EQ(out.state, FlightState::kLanded);
   EXPECT_TRUE(test::has_event(out, "flight landed: touchdown"));
   EXPECT_NEAR(w.height(), 0.3, 1e-9);
-  // AND after disarm_delay it disarms, repeating the command each second until disarmed
+  // AND after disarm_delay, with the FC's land detector saying on-ground, it disarms,
+  // repeating the command each second until disarmed
+  w.fc.landed = LandedState::kOnGround;
   out = test::run_to_state(logic, w, FlightState::kDisarm, 10);
-  EXPECT_TRUE(test::has_command(out, FlightCommand::kDisarm));
-  EXPECT_FALSE(test::has_command(test::run_ticks(logic, w, 5), FlightCommand::kDisarm));
-  EXPECT_TRUE(test::has_command(test::run_ticks(logic, w, 5), FlightCommand::kDisarm));
+  EXPECT_FALSE(test::has_command(out, FlightCommand::kDisarm));
+  EXPECT_TRUE(test::has_command(test::run_ticks(logic, w, 1), FlightCommand::kDisarm));
+  EXPECT_FALSE(test::has_command(test::run_ticks(logic, w, 9), FlightCommand::kDisarm));
+  EXPECT_TRUE(test::has_command(test::run_ticks(logic, w, 1), FlightCommand::kDisarm));
   w.fc.armed = false;
   out = test::run_ticks(logic, w, 1);
   // AND then stands by, handing the mode back
@@ -249,21 +247,24 @@ TEST(Landing, FlightControllerLandedStateAlsoMeansTouchdown) {
   EXPECT_EQ(ticks, 11);
 }
 
-TEST(Landing, DisarmNotConfirmedStandsByWithAWarning) {
-  // GIVEN landed and disarming, and a flight controller that never disarms
+TEST(Landing, DisarmNotConfirmedLeavesItInLandModeWithACriticalWarning) {
+  // GIVEN landed and disarming, and a flight controller that never disarms nor changes mode
   FlightOptions o = quick_options();
   FlightLogic logic(o);
   World w;
   test::engage_landing(logic, w);
   w.fc.landed = LandedState::kOnGround;
   test::run_to_state(logic, w, FlightState::kDisarm, 400);
-  // WHEN disarm_timeout passes THEN standby with a warning, control handed back
+  // WHEN disarm_timeout (12 s) passes THEN standby with a critical warning, the land mode asked
+  // for again and no hand-back: never a hold armed on the ground
   int ticks = 0;
-  const FlightOutput out = test::run_to_state(logic, w, FlightState::kStandby, 100, &ticks);
-  EXPECT_EQ(ticks, 50);
-  EXPECT_TRUE(test::has_event(out, "disarm not confirmed"));
-  EXPECT_EQ(out.events.at(0).severity, 4);  // MAV_SEVERITY_WARNING
-  EXPECT_TRUE(test::has_command(out, FlightCommand::kHandBack));
+  const FlightOutput out = test::run_to_state(logic, w, FlightState::kStandby, 200, &ticks);
+  EXPECT_EQ(ticks, 120);
+  EXPECT_TRUE(test::has_event(out, "still armed on the ground after 12 s"));
+  EXPECT_TRUE(test::has_event(out, "land mode not confirmed"));
+  EXPECT_EQ(out.events.at(0).severity, 2);  // MAV_SEVERITY_CRITICAL
+  EXPECT_TRUE(test::has_command(out, FlightCommand::kLandMode));
+  EXPECT_FALSE(test::has_command(out, FlightCommand::kHandBack));
 }
 
 TEST(Landing, RequestsWhileEngagedAreIgnoredAndSaidSo) {

@@ -1,5 +1,8 @@
 // FcLink: listens only to the configured flight controller, times the link out, sends our
-// heartbeat on schedule and splits long status texts.
+// heartbeat on schedule and splits long status texts; which COMMAND_ACKs are ours (addressed to
+// us, for a command we sent and still await: PX4 forwards the ground station's and answers a
+// mode change twice), the take-off and land-mode commands, and the LANDING_TARGET form chosen
+// from the heartbeat's autopilot.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -449,6 +452,171 @@ TEST(FcLink, LatitudeLongitudeBecomeLocalNorthEast) {
   ASSERT_TRUE(ne);
   EXPECT_NEAR(ne->x(), 10.0 + 11.132, 0.01);
   EXPECT_NEAR(ne->y(), -5.0 + 7.592, 0.01);
+}
+
+// ---- Commands and the FC's answers, the LANDING_TARGET form ----
+
+mavlink::CommandAck ack(std::uint16_t command, std::uint8_t result, std::uint8_t to_system = 1,
+                        std::uint8_t to_component = 191) {
+  mavlink::CommandAck a;
+  a.command = command;
+  a.result = result;
+  a.target_system = to_system;
+  a.target_component = to_component;
+  return a;
+}
+
+mavlink::Heartbeat heartbeat(std::uint8_t autopilot) {
+  mavlink::Heartbeat hb;
+  hb.autopilot = autopilot;
+  hb.base_mode = mavlink::kMavModeFlagCustomModeEnabled | mavlink::kMavModeFlagSafetyArmed;
+  return hb;
+}
+
+PadTarget target_with_local() {
+  PadTarget t = target_at(0.3, -0.2, 2.0);
+  t.p_ned_m = Eigen::Vector3d(5.3, 1.8, 0.0);
+  return t;
+}
+
+// The messages a poll sends that `unpack` takes, decoded.
+template <class Unpack>
+auto sent_of(FcLink& link, TimeUs now_us, Unpack unpack) {
+  std::vector<typename decltype(unpack(mavlink::Frame{}))::value_type> out;
+  for (const mavlink::Frame& f : poll_frames(link, now_us))
+    if (auto m = unpack(f)) out.push_back(*m);
+  return out;
+}
+
+std::optional<mavlink::LandingTarget> sent_target(FcLink& link, TimeUs now_us) {
+  link.queue_landing_target(target_with_local(), now_us, now_us);
+  const auto sent = sent_of(link, now_us, mavlink::unpack_landing_target);
+  if (sent.empty()) return std::nullopt;
+  return sent.back();
+}
+
+// Each test: a link of its own to a PX4 that is heard (1/1), we are 1/191.
+class FcLinkCommands : public ::testing::Test {
+ protected:
+  FcLinkCommands() { link.on_frame(from_fc(heartbeat(mavlink::kMavAutopilotPx4)), now_us); }
+  void receive(const mavlink::CommandAck& a) { link.on_frame(from_fc(a), now_us); }
+  FcLink link{MavlinkOptions{}};
+  TimeUs now_us = 1'000'000;
+};
+
+TEST_F(FcLinkCommands, AckForTheGroundStationIsNotARefusalOfOurs) {
+  // GIVEN we asked for a mode change
+  link.request_control();
+  (void)poll_frames(link, now_us);
+  // WHEN the FC's refusal of a ground station's mode change (to 255/190) arrives on our link
+  receive(ack(mavlink::kMavCmdDoSetMode, mavlink::kMavResultDenied, 255, 190));
+  // THEN it is not ours: no refusal, counted as ignored
+  EXPECT_FALSE(link.fc_state(now_us).command_denied);
+  EXPECT_EQ(link.counters().command_acks_ignored, 1u);
+  EXPECT_EQ(link.counters().command_acks, 0u);
+  // AND our own refusal still is
+  receive(ack(mavlink::kMavCmdDoSetMode, mavlink::kMavResultTemporarilyRejected));
+  const FcState fc = link.fc_state(now_us);
+  EXPECT_TRUE(fc.command_denied);
+  EXPECT_EQ(fc.denied_command, FcCommand::kMode);
+  EXPECT_EQ(fc.denied_result, mavlink::kMavResultTemporarilyRejected);
+}
+
+TEST_F(FcLinkCommands, UnaddressedAckIsNotOurs) {
+  // GIVEN an arm sent WHEN an ACK without targets (0/0, a MAVLink 1 or old sender) refuses it
+  link.arm(true);
+  receive(ack(mavlink::kMavCmdComponentArmDisarm, mavlink::kMavResultDenied, 0, 0));
+  // THEN not addressed means not ours; nor to our system but another component
+  receive(ack(mavlink::kMavCmdComponentArmDisarm, mavlink::kMavResultDenied, 1, 0));
+  EXPECT_FALSE(link.fc_state(now_us).command_denied);
+  EXPECT_EQ(link.counters().command_acks_ignored, 2u);
+}
+
+TEST_F(FcLinkCommands, AckForACommandNotSentIsIgnored) {
+  // GIVEN nothing sent WHEN a refusal addressed to us arrives THEN it is not an answer of ours
+  receive(ack(mavlink::kMavCmdComponentArmDisarm, mavlink::kMavResultDenied));
+  EXPECT_FALSE(link.fc_state(now_us).command_denied);
+  EXPECT_EQ(link.counters().command_acks_ignored, 1u);
+}
+
+TEST_F(FcLinkCommands, Px4sTwoAcksOfAModeChangeCountOnce) {
+  // GIVEN a mode change sent
+  link.request_control();
+  // WHEN PX4 answers it twice, accepted, then a late duplicate refusal arrives
+  receive(ack(mavlink::kMavCmdDoSetMode, mavlink::kMavResultAccepted));
+  receive(ack(mavlink::kMavCmdDoSetMode, mavlink::kMavResultAccepted));
+  receive(ack(mavlink::kMavCmdDoSetMode, mavlink::kMavResultDenied));
+  // THEN one answer of ours, no refusal
+  EXPECT_EQ(link.counters().command_acks, 1u);
+  EXPECT_EQ(link.counters().command_acks_ignored, 2u);
+  EXPECT_FALSE(link.fc_state(now_us).command_denied);
+}
+
+TEST_F(FcLinkCommands, InProgressKeepsTheWaitAndARefusalInATickIsNotLostToALaterAck) {
+  // GIVEN an arm and a take-off sent
+  link.arm(true);
+  link.takeoff(5.0);
+  // WHEN the arm is in progress, then refused, and the take-off accepted, all in one tick
+  receive(ack(mavlink::kMavCmdComponentArmDisarm, mavlink::kMavResultInProgress));
+  receive(ack(mavlink::kMavCmdComponentArmDisarm, mavlink::kMavResultFailed));
+  receive(ack(mavlink::kMavCmdNavTakeoff, mavlink::kMavResultAccepted));
+  // THEN the refusal of the arm is what the tick reads, once
+  FcState fc = link.fc_state(now_us);
+  EXPECT_TRUE(fc.command_denied);
+  EXPECT_EQ(fc.denied_command, FcCommand::kArm);
+  EXPECT_EQ(fc.denied_result, mavlink::kMavResultFailed);
+  fc = link.fc_state(now_us);
+  EXPECT_FALSE(fc.command_denied);
+}
+
+TEST_F(FcLinkCommands, TakeoffAndLandModeCommands) {
+  // WHEN a take-off to 4.5 m and the land mode are asked of an ArduPilot
+  link.on_frame(from_fc(heartbeat(mavlink::kMavAutopilotArdupilotmega)), now_us);
+  link.takeoff(4.5);
+  link.land_mode();
+  const auto sent = sent_of(link, now_us, mavlink::unpack_command_long);
+  // THEN NAV_TAKEOFF with param7 = 4.5 and DO_SET_MODE custom mode 9 (LAND), to the FC
+  ASSERT_EQ(sent.size(), 2u);
+  EXPECT_EQ(sent[0].command, mavlink::kMavCmdNavTakeoff);
+  EXPECT_FLOAT_EQ(sent[0].param7, 4.5f);
+  EXPECT_EQ(sent[0].target_system, 1);
+  EXPECT_EQ(sent[0].target_component, 1);
+  EXPECT_EQ(sent[1].command, mavlink::kMavCmdDoSetMode);
+  EXPECT_FLOAT_EQ(sent[1].param1, 1.0f);
+  EXPECT_FLOAT_EQ(sent[1].param2, 9.0f);
+  EXPECT_EQ(link.fc_state(now_us).stack, FcStack::kArduPilot);
+}
+
+TEST(FcLinkLandingTarget, AutoFormFollowsTheHeartbeatsAutopilot) {
+  // GIVEN the default form (auto)
+  EXPECT_EQ(MavlinkOptions{}.landing_target, "auto");
+  // WHEN the FC is a PX4 THEN LOCAL_NED position
+  FcLink px4(MavlinkOptions{});
+  px4.on_frame(from_fc(heartbeat(mavlink::kMavAutopilotPx4)), 0);
+  auto lt = sent_target(px4, 0);
+  ASSERT_TRUE(lt);
+  EXPECT_EQ(lt->frame, mavlink::kMavFrameLocalNed);
+  EXPECT_FLOAT_EQ(lt->x_m, 5.3f);
+  // WHEN an ArduPilot THEN BODY_FRD with the angles and distance = |(x, y, z)|
+  FcLink ardupilot(MavlinkOptions{});
+  ardupilot.on_frame(from_fc(heartbeat(mavlink::kMavAutopilotArdupilotmega)), 0);
+  lt = sent_target(ardupilot, 0);
+  ASSERT_TRUE(lt);
+  EXPECT_EQ(lt->frame, mavlink::kMavFrameBodyFrd);
+  EXPECT_FLOAT_EQ(lt->x_m, 0.3f);
+  EXPECT_NEAR(lt->distance_m, std::sqrt(0.09 + 0.04 + 4.0), 1e-6);
+  EXPECT_NEAR(lt->angle_x_rad, std::atan2(-0.2, 2.0), 1e-6);
+}
+
+TEST(FcLinkLandingTarget, AnExplicitFormWinsOverTheHeartbeat) {
+  // GIVEN the px4 form chosen WHEN the FC is an ArduPilot THEN still LOCAL_NED
+  MavlinkOptions options;
+  options.landing_target = "px4";
+  FcLink link(options);
+  link.on_frame(from_fc(heartbeat(mavlink::kMavAutopilotArdupilotmega)), 0);
+  const auto lt = sent_target(link, 0);
+  ASSERT_TRUE(lt);
+  EXPECT_EQ(lt->frame, mavlink::kMavFrameLocalNed);
 }
 
 }  // namespace

@@ -3,9 +3,11 @@
 // rules and tracking, setpoint loss, arming, landing, take-off, TIMESYNC and the ArduPilot modes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <map>
+#include <string>
 #include <vector>
 
 #include "vtolpilot/link/autopilot_modes.hpp"
@@ -32,12 +34,13 @@ class Loop {
     const std::vector<std::uint8_t> bytes = companion.encode(m);
     fc.receive(t_us, bytes.data(), bytes.size());
   }
-  void send_command(std::uint16_t command, float p1 = 0, float p2 = 0, float p3 = 0) {
+  void send_command(std::uint16_t command, float p1 = 0, float p2 = 0, float p3 = 0, float p7 = 0) {
     mavlink::CommandLong c;
     c.command = command;
     c.param1 = p1;
     c.param2 = p2;
     c.param3 = p3;
+    c.param7 = p7;
     c.target_system = 1;
     c.target_component = 1;
     send(c);
@@ -66,7 +69,12 @@ class Loop {
       for (auto& f : parsed) {
         ++count[f.message_id];
         if (auto hb = mavlink::unpack_heartbeat(f)) last_heartbeat = hb;
-        if (auto ack = mavlink::unpack_command_ack(f)) acks.push_back(*ack);
+        if (auto ack = mavlink::unpack_command_ack(f)) {
+          all_acks.push_back(*ack);
+          // Ours (the companion, 1/191); PX4 also sends the ground station's on this link.
+          if (ack->target_system == 1 && ack->target_component == 191) acks.push_back(*ack);
+        }
+        if (auto st = mavlink::unpack_statustext(f)) texts.push_back(st->text);
         if (auto ess = mavlink::unpack_extended_sys_state(f))
           landed_states.push_back(ess->landed_state);
         frames.push_back(std::move(f));
@@ -103,7 +111,8 @@ class Loop {
   std::vector<mavlink::Frame> parsed, frames;
   std::map<std::uint32_t, int> count;
   std::optional<mavlink::Heartbeat> last_heartbeat;
-  std::vector<mavlink::CommandAck> acks;
+  std::vector<mavlink::CommandAck> acks, all_acks;
+  std::vector<std::string> texts;  // the FC's STATUSTEXTs
   std::vector<std::uint8_t> landed_states;
   double max_tilt_rad = 0.0;
 };
@@ -525,6 +534,198 @@ TEST(FcSim, RejectsModesItDoesNotFlyAndIgnoresOther) {
   EXPECT_EQ(loop.reported_mode(), mavlink::FlightMode::kHold);
   EXPECT_LT((loop.fc.target_ned_m() - hold).norm(), 1e-9);
   EXPECT_LT((loop.fc.estimate().p_ned_m - hold).norm(), 0.3);
+}
+
+VehicleState hover1() {
+  return hover_state(AirframeOptions{}, Eigen::Vector3d(0, 0, -1));
+}
+
+// The PX4 (hovering at 1 m) switched to OFFBOARD with its setpoint 0.3 m below the ground, as
+// the daemon's touchdown pushes; returns that setpoint, to be streamed on.
+Eigen::Vector3d px4_pushed_into_the_ground(Loop& loop) {
+  Eigen::Vector3d below = loop.fc.target_ned_m();
+  below.z() = 0.3;
+  loop.run(0.5, stream(loop, below));
+  set_mode_px4(loop, 6);
+  return below;
+}
+
+TEST(FcSim, Px4RefusesDisarmUntilItsLandDetectorDecidesThenDisarmsItself) {
+  // GIVEN a PX4 in OFFBOARD pushed 0.3 m into the ground from 1 m (as the daemon's touchdown)
+  Loop loop(FcSimOptions{}, hover1(), mavlink::FlightMode::kHold, true);
+  const Eigen::Vector3d below = px4_pushed_into_the_ground(loop);
+  // WHEN DISARM is asked each 0.25 s from the moment it touches
+  std::optional<TimeUs> touched_us, landed_us, accepted_us, disarmed_us;
+  int refused = 0;
+  loop.run(8.0, [&] {
+    stream(loop, below)();
+    const TimeUs t = loop.t_us;
+    if (!touched_us && loop.vehicle.state().on_ground) touched_us = t;
+    if (!landed_us && loop.fc.landed()) landed_us = t;
+    if (!disarmed_us && !loop.fc.armed()) disarmed_us = t;
+    if (touched_us && !disarmed_us && (t - *touched_us) % 250'000 == 0)
+      loop.send_command(mavlink::kMavCmdComponentArmDisarm, 0);
+  });
+  for (const FcCommandRecord& r : loop.fc.commands()) {
+    if (r.command.command != mavlink::kMavCmdComponentArmDisarm) continue;
+    if (r.result == mavlink::kMavResultTemporarilyRejected) {
+      ++refused;
+      EXPECT_FALSE(landed_us && r.t_us >= *landed_us);
+    } else if (!accepted_us) {
+      accepted_us = r.t_us;
+    }
+  }
+  // THEN refused "temporarily rejected" (with PX4's text) until the detector decided, about
+  // land_detect_time (1 s) after touching, then accepted
+  ASSERT_TRUE(touched_us && landed_us && accepted_us);
+  EXPECT_GE(refused, 3);
+  EXPECT_NEAR(us_to_s(*landed_us - *touched_us), 1.0, 0.5);
+  EXPECT_GE(*accepted_us, *landed_us);
+  EXPECT_NE(std::find(loop.fc.sent_statustexts().begin(), loop.fc.sent_statustexts().end(),
+                      "Disarming denied: not landed"),
+            loop.fc.sent_statustexts().end());
+}
+
+TEST(FcSim, Px4AutoDisarmsComDisarmLandAfterLanding) {
+  // GIVEN the same touchdown, nobody asking to disarm
+  Loop loop(FcSimOptions{}, hover1(), mavlink::FlightMode::kHold, true);
+  const Eigen::Vector3d below = px4_pushed_into_the_ground(loop);
+  std::optional<TimeUs> landed_us, disarmed_us;
+  loop.run(8.0, [&] {
+    stream(loop, below)();
+    if (!landed_us && loop.fc.landed() && loop.fc.armed()) landed_us = loop.t_us;
+    if (landed_us && !disarmed_us && !loop.fc.armed()) disarmed_us = loop.t_us;
+  });
+  // THEN it disarmed itself 2 s (COM_DISARM_LAND) after its detector decided
+  ASSERT_TRUE(landed_us && disarmed_us);
+  EXPECT_NEAR(us_to_s(*disarmed_us - *landed_us), 2.0, 0.01);
+}
+
+TEST(FcSim, Px4AnswersAModeChangeTwiceAndSendsTheGroundStationsAcksToo) {
+  Loop loop(FcSimOptions{}, hover5(), mavlink::FlightMode::kHold, true);
+  loop.run(0.5);
+  const std::size_t before = loop.acks.size();
+  // WHEN a mode change is asked
+  set_mode_px4(loop, 3);
+  loop.run(4.0);
+  // THEN two ACKs to us for it, the same result
+  ASSERT_EQ(loop.acks.size(), before + 2);
+  EXPECT_EQ(loop.acks[before].command, mavlink::kMavCmdDoSetMode);
+  EXPECT_EQ(loop.acks[before + 1].command, mavlink::kMavCmdDoSetMode);
+  EXPECT_EQ(loop.acks[before].result, loop.acks[before + 1].result);
+  // AND ACKs to the ground station (255/190) arrive on the same link, refusals among them
+  int to_gcs = 0, gcs_refusals_of_ours = 0;
+  for (const auto& a : loop.all_acks) {
+    if (a.target_system != 255 || a.target_component != 190) continue;
+    ++to_gcs;
+    if ((a.command == mavlink::kMavCmdDoSetMode ||
+         a.command == mavlink::kMavCmdComponentArmDisarm) &&
+        a.result != mavlink::kMavResultAccepted)
+      ++gcs_refusals_of_ours;
+  }
+  EXPECT_EQ(to_gcs, 3);  // 0.5 Hz over 4.5 s, from t0
+  EXPECT_GE(gcs_refusals_of_ours, 2);
+}
+
+FcSimOptions ardupilot() {
+  FcSimOptions o;
+  o.flavour = "ardupilot";
+  return o;
+}
+
+TEST(FcSim, ArduPilotIgnoresPositionTargetsWhileLandedAndTakesOffOnNavTakeoff) {
+  // GIVEN an ArduPilot on the ground in GUIDED, armed
+  Loop loop(ardupilot(), resting_state(AirframeOptions{}, Eigen::Vector2d(0, 0)),
+            mavlink::FlightMode::kGuided, false);
+  loop.run(0.5);
+  loop.send_command(mavlink::kMavCmdComponentArmDisarm, 1);
+  loop.run(0.1);
+  ASSERT_TRUE(loop.fc.armed());
+  const double home_z = loop.fc.estimate().p_ned_m.z();
+  Eigen::Vector3d goal = loop.fc.estimate().p_ned_m;
+  goal.z() = -5.0;
+  // WHEN position targets 5 m up stream for 3 s
+  loop.run(3.0, stream(loop, goal));
+  // THEN it stays on the ground, the targets ignored
+  EXPECT_TRUE(loop.vehicle.state().on_ground);
+  EXPECT_GT(loop.fc.counters().setpoints_ignored, 50u);
+  // WHEN NAV_TAKEOFF to 4 m
+  loop.send_command(mavlink::kMavCmdNavTakeoff, 0, 0, 0, 4.0f);
+  bool reported_takeoff = false;
+  loop.run(6.0, [&] {
+    reported_takeoff =
+        reported_takeoff || (!loop.landed_states.empty() &&
+                             loop.landed_states.back() == mavlink::kMavLandedStateTakeoff);
+  });
+  // THEN accepted, it climbs to 4 m above home, reporting TAKEOFF on the way
+  EXPECT_EQ(loop.last_ack(mavlink::kMavCmdNavTakeoff), mavlink::kMavResultAccepted);
+  EXPECT_NEAR(loop.fc.estimate().p_ned_m.z(), home_z - 4.0, 0.2);
+  EXPECT_TRUE(reported_takeoff);
+  EXPECT_FALSE(loop.fc.taking_off());
+  // AND targets are flown once airborne
+  goal.z() = -5.0;
+  loop.run(5.0, stream(loop, goal));
+  EXPECT_NEAR(loop.fc.estimate().p_ned_m.z(), -5.0, 0.2);
+}
+
+TEST(FcSim, ArduPilotDisarmsTenSecondsAfterArmingWithoutATakeoff) {
+  Loop loop(ardupilot(), resting_state(AirframeOptions{}, Eigen::Vector2d(0, 0)),
+            mavlink::FlightMode::kGuided, false);
+  loop.send_command(mavlink::kMavCmdComponentArmDisarm, 1);
+  loop.run(9.5);
+  EXPECT_TRUE(loop.fc.armed());
+  loop.run(1.0);
+  EXPECT_FALSE(loop.fc.armed());  // DISARM_DELAY
+  // AND NAV_TAKEOFF disarmed fails
+  loop.send_command(mavlink::kMavCmdNavTakeoff, 0, 0, 0, 4.0f);
+  loop.run(0.1);
+  EXPECT_EQ(loop.last_ack(mavlink::kMavCmdNavTakeoff), mavlink::kMavResultFailed);
+}
+
+TEST(FcSim, ArduPilotGuidedNeverDetectsALandingWithTheTargetBelowGroundLandDoes) {
+  // GIVEN an ArduPilot in GUIDED at 1 m, the target 0.3 m below the ground
+  Loop loop(ardupilot(), hover1(), mavlink::FlightMode::kGuided, true);
+  Eigen::Vector3d below = loop.fc.target_ned_m();
+  below.z() = 0.3;
+  loop.send_setpoint(below);
+  // WHEN it has sat on the ground for 15 s
+  loop.run(15.0);
+  // THEN still "in air", still armed, and DISARM fails (result 4)
+  EXPECT_TRUE(loop.vehicle.state().on_ground);
+  EXPECT_EQ(loop.landed_states.back(), mavlink::kMavLandedStateInAir);
+  loop.send_command(mavlink::kMavCmdComponentArmDisarm, 0);
+  loop.run(0.1);
+  EXPECT_EQ(loop.last_ack(mavlink::kMavCmdComponentArmDisarm), mavlink::kMavResultFailed);
+  EXPECT_TRUE(loop.fc.armed());
+  // WHEN LAND (9) THEN it lands and disarms itself within a couple of seconds
+  loop.send_command(mavlink::kMavCmdDoSetMode, 1, 9);
+  loop.run(2.5);
+  EXPECT_FALSE(loop.fc.armed());
+  EXPECT_EQ(loop.landed_states.back(), mavlink::kMavLandedStateOnGround);
+}
+
+TEST(FcSim, LandingTargetFramesEachStackTakes) {
+  mavlink::LandingTarget local_ned;
+  local_ned.frame = mavlink::kMavFrameLocalNed;
+  local_ned.position_valid = 1;
+  mavlink::LandingTarget body_frd = local_ned;
+  body_frd.frame = mavlink::kMavFrameBodyFrd;
+  body_frd.distance_m = 2.0f;
+  // GIVEN ArduPilot WHEN LOCAL_NED twice THEN rejected, "Plnd: Frame not supported" once
+  Loop ap(ardupilot(), hover5(), mavlink::FlightMode::kGuided, true);
+  ap.send(local_ned);
+  ap.send(local_ned);
+  ap.send(body_frd);
+  ap.run(0.1);
+  EXPECT_EQ(ap.fc.counters().landing_targets_rejected, 2u);
+  EXPECT_EQ(std::count(ap.texts.begin(), ap.texts.end(), "Plnd: Frame not supported"), 1);
+  // GIVEN PX4 WHEN BODY_FRD THEN rejected silently, LOCAL_NED taken
+  Loop px4(FcSimOptions{}, hover5(), mavlink::FlightMode::kHold, true);
+  px4.send(body_frd);
+  px4.send(local_ned);
+  px4.run(0.1);
+  EXPECT_EQ(px4.fc.counters().landing_targets_rejected, 1u);
+  EXPECT_TRUE(px4.texts.empty());
 }
 
 }  // namespace

@@ -5,6 +5,23 @@
 //
 // Landing:   standby → search → align → descend → touchdown → landed → disarm → standby
 // Take-off:  standby → arm → ascend → hover → hand-back → standby
+//
+// Where the flight stacks differ (FcState::stack; unknown is treated as PX4):
+// - Finishing a landing (disarm): PX4 refuses DISARM (temporarily rejected) until its land
+//   detector decides and then disarms itself after COM_DISARM_LAND, so we send DISARM only
+//   while it reports on-ground and take a refusal as "not yet"; ArduPilot's GUIDED never detects
+//   a landing with the setpoint below the ground, so we switch it to LAND for the final
+//   centimetres, which lands and disarms by itself. PX4 still armed after land_mode_delay gets
+//   AUTO.LAND too. Never a hand-back (hold/BRAKE) while armed on the ground: after
+//   disarm_timeout still armed, we leave the FC in its land mode and warn (critical).
+//   No force-disarm (21196) on the ground: it cuts the motors of a vehicle that may not be down.
+// - Take-off: PX4 OFFBOARD climbs from our position setpoints; ArduPilot ignores position
+//   targets while landed, so after arming in GUIDED we send NAV_TAKEOFF to h1 above home and
+//   withhold the setpoints until it is airborne. On every stack ascend and hover check that
+//   the FC is armed and the vehicle climbs (climb_min within climb_timeout), else abort; a
+//   take-off is reported complete only armed and in the air at h1.
+// An abort or hand-back while armed on the ground asks for the land mode instead of the
+// pilot's mode, on every stack.
 // Failsafes: align/descend/ascend → lost → (pad back) resume | (timeout) return → search/hover;
 //            after max_retries, or on a stalled camera, a refused command, no local position,
 //            no control or no valid height at h2: abort → standby; pilot mode change or link
@@ -57,8 +74,10 @@ const char* to_string(FlightRequest request);
 // MAV_LANDED_STATE (EXTENDED_SYS_STATE), when the flight controller reports it.
 // Abstract commands; the loop maps them: kArm/kDisarm → COMMAND_LONG 400 (param1 1/0);
 // kRequestControl → 176 to the mode that takes our setpoints (PX4 OFFBOARD, ArduPilot GUIDED);
-// kHandBack → 176 back to the mode the pilot had before.
-enum class FlightCommand { kRequestControl, kArm, kDisarm, kHandBack };
+// kHandBack → 176 back to the mode the pilot had before; kLandMode → 176 to the FC's land mode
+// (PX4 AUTO.LAND, ArduPilot LAND 9); kTakeoff → NAV_TAKEOFF 22 with param7 =
+// FlightOutput::takeoff_altitude_m (ArduPilot).
+enum class FlightCommand { kRequestControl, kArm, kDisarm, kHandBack, kLandMode, kTakeoff };
 const char* to_string(FlightCommand command);
 
 // Where to land (or the pad to take off from) in local NED, and the heights above the ground.
@@ -99,6 +118,7 @@ struct FlightOutput {
   bool engaged = false;
   std::optional<Setpoint> setpoint;  // the desired position to send, while engaged
   std::vector<FlightCommand> commands;
+  double takeoff_altitude_m = 0.0;  // with kTakeoff: above home (the pad), metres
   std::vector<FlightEvent> events;  // to log and send as STATUSTEXT
   // For the decisions log.
   PadEstimate pad;
@@ -137,6 +157,15 @@ class FlightLogic {
   bool pad_found(const Tick& k) const;
   bool camera_stalled(const Tick& k) const;
   bool blind_touchdown(const Tick& k) const;
+  // Armed with the vehicle on the ground (the FC's land detector, or our own height).
+  bool armed_on_ground(const Tick& k) const;
+  // The hand-back, or the land mode when armed on the ground (never hold there).
+  void hand_back(Tick& k);
+  void land_mode(Tick& k);
+  // ArduPilot before it is airborne: no position targets (they would cancel NAV_TAKEOFF).
+  bool withhold_setpoints(const Tick& k) const;
+  void disarm(Tick& k);        // landing.cpp: the disarm state's ladder
+  bool climb_failed(Tick& k);  // takeoff.cpp: not armed or not climbing → abort
 
   FlightOptions options_;
   PadFilter pad_filter_;
@@ -161,6 +190,10 @@ class FlightLogic {
   bool control_requested_ = false;
   TimeUs control_request_us_ = 0;
   bool guided_seen_ = false;
+  bool land_mode_requested_ = false;       // we asked for the land mode: leaving guided is expected
+  double climb_start_z_ned_m_ = 0.0;       // the local z at the start of the ascent
+  bool climbed_ = false;                   // risen climb_min since
+  bool withheld_ = false;                  // no setpoint sent last tick (ArduPilot before airborne)
   std::optional<TimeUs> last_command_us_;  // of the state's repeated command
 };
 

@@ -31,7 +31,11 @@ struct LandingOptions {
   double touchdown_push_m = 0.3;  // the final height target is this far below landed_height
   TimeUs landed_dwell_us = 1 * kUsPerSecond;  // touchdown conditions held this long
   TimeUs disarm_delay_us = 500'000;           // after touchdown, before disarming
-  TimeUs disarm_timeout_us = 5 * kUsPerSecond;
+  // Still armed this long into the disarm: the FC's land mode (at once on ArduPilot, whose
+  // GUIDED never decides with the setpoint below the ground).
+  TimeUs land_mode_delay_us = 4 * kUsPerSecond;
+  // Still armed this long into the disarm: left in the land mode, with a critical warning.
+  TimeUs disarm_timeout_us = 12 * kUsPerSecond;
 };
 void describe(config::Schema& s, LandingOptions& o);
 
@@ -42,6 +46,9 @@ struct TakeoffOptions {
   double track_height_m = 1.5;
   TimeUs hover_dwell_us = 2 * kUsPerSecond;  // hold over the pad at h1 before handing back
   TimeUs arm_timeout_us = 5 * kUsPerSecond;
+  // The vehicle must rise climb_min (local position) within climb_timeout of the ascent's start.
+  double climb_min_m = 0.3;
+  TimeUs climb_timeout_us = 5 * kUsPerSecond;
 };
 void describe(config::Schema& s, TakeoffOptions& o);
 

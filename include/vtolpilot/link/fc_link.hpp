@@ -15,8 +15,17 @@
 // DISTANCE_SENSOR and SET_POSITION_TARGET_LOCAL_NED time_boot_ms are on the FC's clock.
 //
 // Sending: our HEARTBEAT, STATUSTEXTs, TIMESYNC, and — each selectable in <mavlink> —
-// LANDING_TARGET (PX4 or ArduPilot form), DISTANCE_SENSOR, SET_POSITION_TARGET_LOCAL_NED and
-// COMMAND_LONG, queued by the loop and encoded at the next poll.
+// LANDING_TARGET (PX4 or ArduPilot form, or `auto`: the form of the stack the FC's HEARTBEAT
+// names), DISTANCE_SENSOR, SET_POSITION_TARGET_LOCAL_NED and COMMAND_LONG, queued by the loop
+// and encoded at the next poll.
+//
+// COMMAND_ACK rule: an ACK is ours only when it comes from the FC, its target_system and
+// target_component (MAVLink 2 extensions) are exactly our ids, and its command is one we sent
+// and still await. 0 / absent targets count as "not addressed", not as ours: PX4 sends every
+// ACK on every link (those to the ground station too), so an unaddressed ACK could be anyone's;
+// a stack that never fills the targets loses only the early refusal, the flight logic's
+// timeouts still end the manoeuvre. A final answer (anything but IN_PROGRESS) ends the wait, so
+// PX4's second ACK of a mode change, or a late duplicate, is ignored and counts once.
 #pragma once
 
 #include <array>
@@ -54,6 +63,7 @@ struct FcLinkCounters {
   std::uint64_t landing_targets = 0;
   std::uint64_t landing_targets_unsent = 0;  // PX4 form without a local position to put it in
   std::uint64_t command_acks = 0;            // the FC's answers to our commands
+  std::uint64_t command_acks_ignored = 0;    // addressed to someone else, or not awaited
   std::uint64_t companion_commands = 0;      // COMMAND_LONGs addressed to us
 };
 
@@ -120,6 +130,7 @@ class FcLink {
   std::optional<LocalPositionSample> local_position_at(TimeUs t_us) const;
   FcTiming timing_at(TimeUs t_us) const;
   const std::optional<FcAltitude>& altitude() const { return altitude_; }
+  // The last ACK taken as ours (see the rule above).
   const std::optional<mavlink::CommandAck>& last_command_ack() const { return command_ack_; }
   mavlink::Autopilot autopilot() const {
     return fc_heartbeat_ ? mavlink::autopilot_of(*fc_heartbeat_) : mavlink::Autopilot::kUnknown;
@@ -134,8 +145,9 @@ class FcLink {
   void queue_command_ack(const CompanionCommand& to, std::uint8_t result);
 
   // ---- Typed: what the flight logic reads and asks, with no MAVLink in the caller ----
-  // What the FC says of itself now; command_denied when it refused the arm, disarm or mode
-  // command we sent (its COMMAND_ACK since the last call).
+  // What the FC says of itself now; command_denied when it refused an arm, disarm, mode or
+  // take-off command we sent, by an ACK of ours since the last call (the first refusal when
+  // there were several).
   FcState fc_state(TimeUs now_us);
   // Its land detector says on the ground, or it is disarmed.
   bool on_ground_or_disarmed(TimeUs now_us) const;
@@ -147,9 +159,14 @@ class FcLink {
   // Asks for the mode that takes our setpoints (PX4 OFFBOARD, ArduPilot GUIDED), remembering
   // the pilot's mode; arms or disarms; hands back to the remembered mode, or to the FC's
   // position hold when there was none.
+  // The take-off ArduPilot needs in GUIDED before it flies position targets: NAV_TAKEOFF with
+  // param7 the altitude above home (metres). The FC's land mode (PX4 AUTO.LAND, ArduPilot LAND),
+  // which lands and disarms by itself.
   void request_control();
   void arm(bool on);
   void hand_back();
+  void takeoff(double altitude_above_home_m);
+  void land_mode();
   const ClockSync& clock_sync() const { return clock_; }
   const FcLinkCounters& counters() const { return counters_; }
 
@@ -221,7 +238,15 @@ class FcLink {
   FcLinkCounters counters_;
   mavlink::Parser parser_;
   std::vector<mavlink::Frame> rx_frames_;
-  std::uint64_t acks_seen_ = 0;
+  // The commands sent and not finally answered yet, by command id (one wait per id: a repeated
+  // command restarts it), and the first refusal not yet read by fc_state().
+  struct AwaitedCommand {
+    std::uint16_t command = 0;
+    FcCommand kind = FcCommand::kNone;
+  };
+  std::vector<AwaitedCommand> awaited_;
+  std::optional<std::pair<FcCommand, std::uint8_t>> refusal_;
+  void on_command_ack(const mavlink::CommandAck& ack);
   // The FC's mode when we asked for control: where a hand-back returns it to.
   std::optional<std::uint32_t> hand_back_mode_;
 };

@@ -26,10 +26,12 @@ struct MavlinkOptions {
   TimeUs assumed_latency_us = 0;
   ClockSyncOptions clock_sync;
   // What we send (each selectable): LANDING_TARGET in the form PX4 takes (local NED x, y, z),
-  // the one ArduPilot takes (body FRD x, y, z + angle_x/angle_y + distance), or none;
+  // the one ArduPilot takes (body FRD x, y, z + angle_x/angle_y + distance), the one of the
+  // stack the FC's HEARTBEAT.autopilot names (auto: PX4 and any other → px4, ArduPilot →
+  // ardupilot), or none;
   // DISTANCE_SENSOR with the fused height; SET_POSITION_TARGET_LOCAL_NED setpoints and
   // COMMAND_LONG arm/disarm/mode requests when the flight logic asks for them.
-  std::string landing_target = "px4";  // none | px4 | ardupilot
+  std::string landing_target = "auto";  // auto | none | px4 | ardupilot
   bool distance_sensor = true;
   bool setpoints = true;
   bool commands = true;

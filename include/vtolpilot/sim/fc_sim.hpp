@@ -18,18 +18,45 @@
 // where it was entered while none has arrived). Land descends at land_speed over the entry point
 // and disarms when the land detector says landed.
 //
+// Land detector (both): true ground contact, |vz| < land_max_vz and collective below
+// land_thrust_ratio of hover, all held for land_detect_time (1 s: PX4's LNDMC_TRIG_TIME, its
+// three stages of a third each; ArduPilot's LAND_DETECTOR_TRIGGER_SEC). ArduPilot in GUIDED
+// with the position target below the vehicle (> 0.1 m) never decides: its position controller
+// keeps the throttle above the detector's limit (as seen against the real one).
+//
+// Take-off. PX4: an armed, landed vehicle in OFFBOARD takes off towards a setpoint above.
+// ArduPilot: position targets are ignored while landed (and one arriving during a NAV_TAKEOFF
+// still on the ground cancels it, as the real one's switch to position control does); NAV_TAKEOFF
+// in GUIDED, armed and landed, climbs at max_speed_up to param7 above home (where it armed),
+// landed_state TAKEOFF, until within 0.1 m or a position target arrives in the air.
+//
+// Auto-disarm. PX4: disarm_after_landing (COM_DISARM_LAND, 2 s) after a landing,
+// disarm_preflight (COM_DISARM_PRFLT, 10 s) armed without taking off. ArduPilot: disarm_preflight
+// (DISARM_DELAY, 10 s) landed and armed, whether it flew or not. Land mode (both): at once when
+// the detector decides.
+//
 // Offboard loss: PX4 switches to AUTO_LOITER when no setpoint arrived for setpoint_timeout;
 // ArduPilot's GUIDED keeps flying to the last position target (as the real one does).
 //
-// Commands (COMMAND_LONG to this system, component or broadcast), each answered by COMMAND_ACK:
+// LANDING_TARGET: PX4 takes only MAV_FRAME_LOCAL_NED with position_valid; ArduPilot only
+// BODY_FRD (12) or LOCAL_FRD (20), any other frame answered once with STATUSTEXT
+// "Plnd: Frame not supported". Neither is used for flying (counted, kept as the last one).
+//
+// Commands (COMMAND_LONG to this system, component or broadcast), each answered by COMMAND_ACK to
+// the sender (PX4: DO_SET_MODE answered twice, the same result, as the real one does):
 //   400 ARM_DISARM  arm: accepted on the ground in any mode but land (already armed: accepted),
-//                   else 1; disarm: accepted when landed or with param2 = 21196, else 1.
+//                   else 1; disarm: accepted when the land detector says landed or with
+//                   param2 = 21196; else PX4 1 with STATUSTEXT "Disarming denied: not landed",
+//                   ArduPilot 4.
 //   176 DO_SET_MODE param1 bit 0 set, param2 = PX4 main mode (param3 sub mode) or ArduPilot
 //                   mode number; a mode FlightMode does not name 4. PX4 OFFBOARD needs
 //                   setpoints at > 2 Hz over the last 0.5 s (else 1); ArduPilot GUIDED is
 //                   always accepted.
-//   anything else   3 (unsupported). ArduPilot's GUIDED take-off (NAV_TAKEOFF) is not modelled:
-//                   in both flavours an armed, landed vehicle takes off towards a setpoint above.
+//   22 NAV_TAKEOFF  ArduPilot: in GUIDED, armed and landed, param7 > 0 (else 4). PX4: 3.
+//   anything else   3 (unsupported).
+// PX4 also sends on this link the ACKs it gives the ground station (gcs_system_id/component),
+// at gcs_ack_rate, for commands the companion uses too (176 denied, 400 temporarily rejected,
+// 512 unsupported in turn): the companion must not take them as its own.
 #pragma once
 
 #include <array>
@@ -107,9 +134,13 @@ struct FcSimOptions {
   // of the hover thrust, all for land_detect_time.
   double land_max_vz_m_s = 0.3;
   double land_thrust_ratio = 0.85;
-  TimeUs land_detect_time_us = 500'000;
+  TimeUs land_detect_time_us = 1 * kUsPerSecond;
   TimeUs disarm_after_landing_us = 2 * kUsPerSecond;  // PX4 COM_DISARM_LAND; 0 never
   TimeUs disarm_preflight_us = 10 * kUsPerSecond;     // armed without take-off; 0 never
+  // PX4: ACKs to the ground station seen on the companion's link.
+  double gcs_ack_rate_hz = 0.5;
+  int gcs_system_id = 255;
+  int gcs_component_id = 190;
 };
 void describe(config::Schema& s, FcSimOptions& o);
 
@@ -123,7 +154,9 @@ struct FcSimCounters {
   std::uint64_t acks_sent = 0;
   std::uint64_t timesync_answered = 0;
   std::uint64_t landing_targets = 0;
+  std::uint64_t landing_targets_rejected = 0;  // a frame this stack does not take
   std::uint64_t distance_sensors = 0;
+  std::uint64_t gcs_acks_sent = 0;
   std::uint64_t frames_sent = 0;
 };
 
@@ -190,6 +223,9 @@ class FcSim {
   const std::vector<FcCommandRecord>& commands() const { return commands_; }
   const std::vector<mavlink::CommandAck>& companion_acks() const { return companion_acks_; }
   const std::vector<std::string>& statustexts() const { return statustexts_; }
+  // The STATUSTEXTs this FC sent.
+  const std::vector<std::string>& sent_statustexts() const { return sent_statustexts_; }
+  bool taking_off() const { return takeoff_active_; }
   const std::optional<mavlink::LandingTarget>& last_landing_target() const {
     return landing_target_;
   }
@@ -207,6 +243,12 @@ class FcSim {
   void handle_command(const mavlink::CommandLong& c, const mavlink::Frame& frame, TimeUs t_us);
   std::uint8_t command_arm(const mavlink::CommandLong& c, TimeUs t_us);
   std::uint8_t command_set_mode(const mavlink::CommandLong& c, TimeUs t_us);
+  std::uint8_t command_takeoff(const mavlink::CommandLong& c);
+  void handle_landing_target(const mavlink::Frame& frame);
+  void handle_setpoint(const mavlink::SetPositionTargetLocalNed& sp, TimeUs t_us);
+  void send_statustext(std::uint8_t severity, const std::string& text);
+  bool land_detector_blocked() const;
+  bool px4() const { return autopilot_ == mavlink::Autopilot::kPx4; }
   bool offboard_stream_ok(TimeUs t_us) const;
   void enter_mode(mavlink::FlightMode mode, TimeUs t_us);
   void arm(TimeUs t_us);
@@ -229,7 +271,8 @@ class FcSim {
   mavlink::Encoder encoder_;
   std::vector<mavlink::Frame> frames_;
   std::vector<std::uint8_t> pending_;  // encoded answers, sent at the next step
-  Stream heartbeat_, attitude_, local_position_, altitude_, extended_sys_state_;
+  Stream heartbeat_, attitude_, local_position_, altitude_, extended_sys_state_, gcs_ack_;
+  std::uint64_t gcs_acks_cycle_ = 0;
 
   // Estimator.
   Eigen::Vector3d bias_ned_m_ = Eigen::Vector3d::Zero();
@@ -258,6 +301,12 @@ class FcSim {
   std::deque<TimeUs> setpoint_times_us_;  // the last second of setpoint arrivals
   double setpoint_yaw_rad_ = 0.0;
   TimeUs now_us_ = 0;
+  // ArduPilot's NAV_TAKEOFF: climbing to takeoff_ned_m_; home is where it armed.
+  bool takeoff_active_ = false;
+  Eigen::Vector3d takeoff_ned_m_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d home_ned_m_ = Eigen::Vector3d::Zero();
+  bool plnd_frame_warned_ = false;
+  std::vector<std::string> sent_statustexts_;
 
   // Controller.
   Eigen::Vector3d target_ned_m_ = Eigen::Vector3d::Zero();
