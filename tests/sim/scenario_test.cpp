@@ -80,6 +80,64 @@ TEST(Scenario, TakeOffInASideWindReachesH1OverThePadAndHandsBack) {
   EXPECT_LE(r.max_tilt_deg, 10.0);
 }
 
+SimConfig on_ardupilot(SimConfig config) {
+  config.sim.fc.flavour = "ardupilot";
+  return config;
+}
+
+TEST(Scenario, OnArduPilotTheLandingEndsInLandModeDisarmedOnThePad) {
+  // GIVEN the landing scenario against the ArduPilot flavour (GUIDED never detects a landing
+  // with the target below the ground)
+  const SimConfig config = on_ardupilot(sim_config("landing"));
+  // WHEN the ground station asks us to land THEN on the pad, disarmed, standing by (the judge
+  // calls a touchdown still armed unsafe)
+  for (std::uint64_t seed : {11, 12}) expect_landed_on_the_pad(run(config, "landing", seed));
+}
+
+TEST(Scenario, OnArduPilotTheTakeOffGoesThroughNavTakeoffToH1) {
+  // GIVEN the side-wind take-off against ArduPilot (position targets ignored while landed)
+  const SimConfig config = on_ardupilot(sim_config("takeoff-wind"));
+  const RunResult r = run(config, "takeoff-wind", 41);
+  // THEN it reaches h1 over the pad and hands back
+  EXPECT_EQ(r.outcome, RunOutcome::kReached) << r.reason;
+  ASSERT_TRUE(r.final_drift_m) << r.reason;
+  EXPECT_LE(*r.final_drift_m, 0.5);
+}
+
+// The run's loop log, and the run.
+std::vector<std::string> logged_run(const SimConfig& config, const std::string& scenario,
+                                    std::uint64_t seed) {
+  std::vector<std::string> lines;
+  RunOutputs outputs;
+  outputs.keep_trajectory = false;
+  (void)run_simulation(config, scenario, 0, seed, outputs, JudgeOptions{},
+                       [&lines](const std::string& line) { lines.push_back(line); });
+  return lines;
+}
+
+bool logged(const std::vector<std::string>& lines, const std::string& text) {
+  for (const std::string& l : lines)
+    if (l.find(text) != std::string::npos) return true;
+  return false;
+}
+
+TEST(Scenario, ATakeOffThatDoesNotHappenIsNeverReportedDoneOnEitherStack) {
+  // GIVEN a vehicle too heavy to lift (6 kg on 4 × 1.3 kgf), on PX4 and on ArduPilot (which
+  // accepts NAV_TAKEOFF and then cannot climb)
+  SimConfig px4 = sim_config("takeoff-wind");
+  px4.sim.airframe.mass_kg = 6.0;
+  SimConfig ardupilot = on_ardupilot(px4);
+  // WHEN take-offs are asked THEN aborted with the reason, never "take-off complete"
+  const std::vector<std::string> p = logged_run(px4, "takeoff-wind", 41);
+  EXPECT_FALSE(logged(p, "take-off complete"));
+  EXPECT_TRUE(logged(p, "flight abort: no climb within 5 s"));
+  const std::vector<std::string> a = logged_run(ardupilot, "takeoff-wind", 41);
+  EXPECT_FALSE(logged(a, "take-off complete"));
+  EXPECT_TRUE(logged(a, "flight abort: no climb within 5 s"));
+  // AND, armed on the ground, the land mode (not a hold) was asked and taken
+  for (const auto* lines : {&p, &a}) EXPECT_TRUE(logged(*lines, "control handed back"));
+}
+
 // The faults: landed accurately or aborted safely, never unsafe.
 void expect_safe(const RunResult& r) {
   EXPECT_NE(r.outcome, RunOutcome::kUnsafe) << r.reason;
