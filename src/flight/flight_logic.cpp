@@ -191,9 +191,10 @@ bool FlightLogic::blind_touchdown(const Tick& k) const {
   if (state_ == FlightState::kLanded || state_ == FlightState::kDisarm) return true;
   // The sonars went blind near the ground (their minimum range), not dead higher up: the last
   // valid height was at most a tick's descent (height_tolerance) above blind_height.
-  return state_ == FlightState::kTouchdown && !k.h_valid && last_valid_height_m_ &&
-         *last_valid_height_m_ <=
-             options_.landing.blind_height_m + options_.landing.height_tolerance_m;
+  return state_ == FlightState::kTouchdown && !k.h_valid &&
+         (contact_us_ || (last_valid_height_m_ &&
+                          *last_valid_height_m_ <= options_.landing.blind_height_m +
+                                                       options_.landing.height_tolerance_m));
 }
 
 bool FlightLogic::armed_on_ground(const Tick& k) const {
@@ -332,8 +333,14 @@ Demand FlightLogic::demand(Tick& k) {
       height(height_target_m_);
       break;
     case FlightState::kTouchdown:
-      // The pad fills the view close to the ground: its prediction (drift from flow) carries on.
-      if (k.pad.initialised) pad();
+      if (contact_us_ && k.in.local) {
+        // On the ground: nowhere to go sideways (a horizontal setpoint there tilts the vehicle
+        // against its legs), keep pushing down.
+        point(k.p_xy());
+      } else if (k.pad.initialised) {
+        // The pad fills the view close to the ground: its prediction (drift from flow) carries on.
+        pad();
+      }
       height(height_target_m_);
       break;
     case FlightState::kAscend:
@@ -360,9 +367,11 @@ Demand FlightLogic::demand(Tick& k) {
       point(start_xy_);
       height(height_target_m_);
       break;
-    case FlightState::kStandby:
     case FlightState::kLanded:
     case FlightState::kDisarm:
+      if (k.in.local) point(k.p_xy());  // standing: nothing to reach sideways
+      break;
+    case FlightState::kStandby:
     case FlightState::kArm:
     case FlightState::kHandBack:
     case FlightState::kAbort:

@@ -80,6 +80,8 @@ void FlightLogic::landing(Tick& k) {
         height_target_m_ = std::max(start_.h2_m, height_target_m_ - lo.descent_rate_m_s * k.dt_s);
       }
       if (k.h_valid && k.h && *k.h <= start_.h2_m + lo.height_tolerance_m) {
+        contact_us_.reset();
+        v_down_lp_m_s_ = 0.0;
         enter(FlightState::kTouchdown, k, "below h2");
       } else if (!k.h_valid && height_target_m_ <= start_.h2_m) {
         if (!since_us_) since_us_ = in.t_us;
@@ -97,11 +99,13 @@ void FlightLogic::landing(Tick& k) {
         enter(FlightState::kDescend, k, "height lost below h2, back to h2", kSeverityWarning);
         break;
       }
-      if (!paused_ && k.pad.valid && k.error_m && *k.error_m > lo.pause_error_m) {
+      // On the ground (contact) there is no correcting sideways any more: no pause.
+      if (!contact_us_ && !paused_ && k.pad.valid && k.error_m && *k.error_m > lo.pause_error_m) {
         paused_ = true;
         k.out.events.push_back(
             {kSeverityInfo, "flight touchdown paused: error " + metres(*k.error_m)});
-      } else if (paused_ && (!k.pad.valid || (k.error_m && *k.error_m <= lo.align_tolerance_m))) {
+      } else if (paused_ && (contact_us_ || !k.pad.valid ||
+                             (k.error_m && *k.error_m <= lo.align_tolerance_m))) {
         paused_ = false;
         k.out.events.push_back({kSeverityInfo, "flight touchdown resumed"});
       }
@@ -110,12 +114,22 @@ void FlightLogic::landing(Tick& k) {
         height_target_m_ = std::max(floor_m, height_target_m_ - lo.touchdown_rate_m_s * k.dt_s);
       }
       const double v_down = in.local->v_ned_m_s.z();
-      const bool still = std::abs(v_down) <= lo.landed_speed_m_s;
+      // τ = 0.3 s: the FC's vertical speed at rest is noisy; a descent is not.
+      v_down_lp_m_s_ += std::min(1.0, k.dt_s / 0.3) * (v_down - v_down_lp_m_s_);
+      const bool still = std::abs(v_down_lp_m_s_) <= lo.landed_speed_m_s;
       const bool pushed =
           controller_.hold().p_ned_m.z() - in.local->p_ned_m.z() >= 0.5 * lo.touchdown_push_m;
-      const bool touching =
-          in.fc.landed == LandedState::kOnGround ||
-          (k.h && still && (*k.h <= lo.landed_height_m || (*k.h <= lo.blind_height_m && pushed)));
+      // Contact: stopped at the landed height, or stopped with the setpoint below while the
+      // sonars are blind (closer than their minimum). Not the FC's local z: it drifts by tens of
+      // centimetres on the ground (PX4 SITL), which read as a climb would abort the landing.
+      const bool blind = !k.h_valid && blind_touchdown(k);
+      if (!contact_us_ && still &&
+          ((k.h_valid && k.h && *k.h <= lo.landed_height_m) || (blind && pushed))) {
+        contact_us_ = in.t_us;
+      }
+      if (k.h_valid && k.h && *k.h > lo.blind_height_m) contact_us_.reset();  // bounced up
+      const bool touching = in.fc.landed == LandedState::kOnGround || (contact_us_ && still) ||
+                            (k.h_valid && k.h && still && *k.h <= lo.landed_height_m);
       if (!touching) {
         since_us_.reset();
       } else {
@@ -160,14 +174,17 @@ void FlightLogic::disarm(Tick& k) {
   }
   const bool stack_lands_itself = in.fc.stack == FcStack::kArduPilot;
   const bool on_ground = in.fc.landed == LandedState::kOnGround;
-  if (!land_mode_requested_ && (stack_lands_itself || k.in_state_us >= lo.land_mode_delay_us)) {
+  // PX4 decided on the ground: our DISARM (or its COM_DISARM_LAND) ends it; undecided after
+  // land_mode_delay (in OFFBOARD its detector can take 10 s and more): its own land mode.
+  if (!land_mode_requested_ &&
+      (stack_lands_itself || (!on_ground && k.in_state_us >= lo.land_mode_delay_us))) {
     land_mode(k);
   } else if (k.retry_due) {
-    if (land_mode_requested_ && !in.fc.land_mode) {
-      land_mode(k);
-    } else if (on_ground && !in.fc.land_mode) {
+    if (on_ground && !in.fc.land_mode) {
       // PX4: accepted once its land detector decided (a refusal before is "not yet").
       command(k, FlightCommand::kDisarm);
+    } else if (land_mode_requested_ && !in.fc.land_mode) {
+      land_mode(k);
     }
   }
 }

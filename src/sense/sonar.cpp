@@ -103,11 +103,15 @@ std::vector<SonarRange> sonar_ranges(const SonarOptions& options, const AdcSampl
     if (sample.valid(leg.channel)) {
       r.range_m = sample.counts[static_cast<std::size_t>(leg.channel)] * options.m_per_count;
       // The MB1210 reports its minimum for anything closer: a reading at the minimum (to half a
-      // count) is the ground at or below it, not a range.
+      // count) is the ground at or below it, not a range. It reports its maximum when no echo
+      // came back (nothing in range, the beam tilted off the ground, the transducer against
+      // it): a reading at the maximum is no range either — as a height it would be 7 m while
+      // standing on the ground (seen against PX4 SITL).
       r.status = r.range_m <= options.min_range_m + 0.5 * options.m_per_count
                      ? SonarStatus::kBelowRange
-                 : r.range_m > options.max_range_m ? SonarStatus::kAboveRange
-                                                   : SonarStatus::kOk;
+                 : r.range_m >= options.max_range_m - 0.5 * options.m_per_count
+                     ? SonarStatus::kAboveRange
+                     : SonarStatus::kOk;
     }
     ranges.push_back(r);
   }

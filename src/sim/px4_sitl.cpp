@@ -25,8 +25,9 @@ namespace vtol {
 namespace fs = std::filesystem;
 
 void describe(config::Schema& s, Px4SitlOptions& o) {
-  s.path("dir", o.dir,
-         "The PX4 SITL package (bin/px4 and etc/ with the SIH airframe), as in ../shared/px4-sitl");
+  s.text("dir", o.dir,
+         "The PX4 SITL package (bin/px4 and etc/ with the SIH airframe), as in "
+         "../shared/px4-sitl; relative to the working directory");
   s.duration("boot_timeout", o.boot_timeout_us, kUsPerSecond, 600 * kUsPerSecond,
              "PX4 must say \"Ready for takeoff\" within this long of its start");
   s.duration("setup_timeout", o.setup_timeout_us, kUsPerSecond, 600 * kUsPerSecond,
@@ -358,11 +359,14 @@ void Px4Relay::from_px4(const std::uint8_t* data, std::size_t n, TimeUs t_rx_us)
     ++status_.frames_from_px4;
     if (auto t = mavlink::unpack<mavlink::HilStateQuaternion>(f)) {
       truth_.push_back(Px4Truth{t_rx_us, *t});
+      status_.last_truth = truth_.back();
       while (!truth_.empty() && truth_.front().t_rx_us < t_rx_us - 4 * kUsPerSecond) {
         truth_.pop_front();
       }
     } else if (auto hb = mavlink::unpack<mavlink::Heartbeat>(f)) {
       if (f.component_id == 1) status_.heartbeat = *hb;
+    } else if (auto lp = mavlink::unpack<mavlink::LocalPositionNed>(f)) {
+      status_.local_position = *lp;
     } else if (auto e = mavlink::unpack<mavlink::ExtendedSysState>(f)) {
       status_.landed_state = e->landed_state;
     } else if (auto ack = mavlink::unpack<mavlink::CommandAck>(f)) {

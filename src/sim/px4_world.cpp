@@ -41,6 +41,7 @@ Px4World::Px4World(const SimConfig& config, std::uint64_t seed)
 }
 
 Px4World::~Px4World() {
+  if (relay_ && sensors_) log_(ekf_error_summary());
   relay_.reset();
   process_.reset();
 }
@@ -119,7 +120,8 @@ Status Px4World::take_off_to_start(const std::function<void(const std::string&)>
   const TimeUs start_us = clock_.now_us();
   const TimeUs deadline_us = start_us + options_.px4.setup_timeout_us;
   TimeUs next_try_us = start_us;
-  TimeUs settled_since_us = -1;                                       // -1: not settled
+  TimeUs settled_since_us = -1;  // -1: not settled
+  TimeUs next_report_us = start_us;
   const std::uint32_t takeoff_mode = mavlink::px4_custom_mode(4, 2);  // AUTO.TAKEOFF
   while (true) {
     const TimeUs now_us = clock_.now_us();
@@ -151,8 +153,8 @@ Status Px4World::take_off_to_start(const std::function<void(const std::string&)>
     const bool holding = st.heartbeat && mavlink::flight_mode_of(mavlink::Autopilot::kPx4,
                                                                  st.heartbeat->custom_mode) ==
                                              mavlink::FlightMode::kHold;
-    const bool there = v && std::abs(-v->p_ned_m.z() - options_.start_height_m) < 0.3 &&
-                       v->v_ned_m_s.norm() < 0.15;
+    const bool there =
+        v && std::abs(-v->p_ned_m.z() - options_.start_height_m) < 0.3 && v->v_ned_m_s.norm() < 0.3;
     if (v && now_us >= next_report_us) {
       char line[120];
       std::snprintf(line, sizeof line, "PX4 set-up: %s, mode 0x%08x, height %.2f m, speed %.2f m/s",
@@ -163,7 +165,7 @@ Status Px4World::take_off_to_start(const std::function<void(const std::string&)>
     }
     if (armed && holding && there) {
       if (settled_since_us < 0) settled_since_us = now_us;
-      if (now_us - settled_since_us >= 2 * kUsPerSecond) break;
+      if (now_us - settled_since_us >= 1 * kUsPerSecond) break;
     } else {
       settled_since_us = -1;
     }
@@ -221,6 +223,18 @@ std::optional<VehicleState> Px4World::truth_at(TimeUs t_us) const {
 
 void Px4World::service(TimeUs now_us) {
   if (std::optional<VehicleState> v = truth_at(now_us)) vehicle_ = *v;
+  const Px4Status st = relay_->status();
+  if (st.local_position && st.last_truth) {
+    // Both at about the same instant (50 Hz each); their difference is PX4's estimation error.
+    const std::optional<VehicleState> t = truth_at(st.last_truth->t_rx_us);
+    const Eigen::Vector2d d =
+        Eigen::Vector2d(st.local_position->x_m, st.local_position->y_m) - t->p_ned_m.head<2>();
+    if (!ekf_offset0_m_) ekf_offset0_m_ = d;
+    const double e = (d - *ekf_offset0_m_).norm();
+    ekf_error_sum_sq_ += e * e;
+    ekf_error_max_m_ = std::max(ekf_error_max_m_, e);
+    ++ekf_samples_;
+  }
   const bool requested = now_us >= t0_us_ + options_.request_delay_us;
   sensors_->update_triggers(now_us, requested, -vehicle_.p_ned_m.z());
   relay_->set_link_down(sensors_->fault_active(SimFault::kLink, now_us));
@@ -245,6 +259,18 @@ void Px4World::service(TimeUs now_us) {
   }
   for (const std::string& text : relay_->take_statustexts()) log_("PX4: " + text);
   (void)relay_->take_gcs_acks();
+}
+
+std::string Px4World::ekf_error_summary() const {
+  if (ekf_samples_ == 0) return "PX4 estimation error: no samples";
+  char text[160];
+  std::snprintf(text, sizeof text,
+                "PX4 horizontal estimation error (local position - truth, less the start offset "
+                "%.2f, %.2f m): rms %.3f m, max %.3f m over %llu samples",
+                ekf_offset0_m_->x(), ekf_offset0_m_->y(),
+                std::sqrt(ekf_error_sum_sq_ / static_cast<double>(ekf_samples_)), ekf_error_max_m_,
+                static_cast<unsigned long long>(ekf_samples_));
+  return text;
 }
 
 void Px4World::sleep_until(TimeUs t_us) {

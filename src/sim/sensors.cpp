@@ -55,7 +55,9 @@ void SimSensors::range_sonars(TimeUs t_us, const VehicleState& v, SimRandom& ran
   for (const SonarLegOptions& leg : so.legs) {
     const Eigen::Vector3d p_leg = v.p_ned_m + R * Eigen::Vector3d(leg.x_m, leg.y_m, leg.z_m);
     double range_m = so.max_range_m;  // no echo: the MB1210 reports its maximum
-    if (beam.z() > std::cos(options_.sonar.beam_half_angle_rad) && p_leg.z() < 0.0) {
+    if (p_leg.z() >= 0.0) {
+      range_m = so.min_range_m;  // the transducer at or in the ground: closer than its minimum
+    } else if (beam.z() > std::cos(options_.sonar.beam_half_angle_rad)) {
       range_m = -p_leg.z() / beam.z() + options_.sonar.noise_sigma_m * random.normal(random.rng);
     }
     if (random.uniform(random.rng) < options_.sonar.spike_probability)

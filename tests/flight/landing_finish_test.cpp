@@ -54,7 +54,7 @@ TEST_F(LandingFinish, Px4WaitsForItsLandDetectorAndTakesTemporarilyRejectedAsNot
 
 TEST_F(LandingFinish, Px4StillArmedAfterLandModeDelayGetsAutoLand) {
   land_on(FcStack::kPx4);
-  // WHEN its detector stays undecided for land_mode_delay (4 s)
+  // WHEN its detector stays undecided for land_mode_delay (1 s)
   int ticks = 0;
   const FlightOutput out = test::run_until(
       logic, w,
@@ -62,7 +62,7 @@ TEST_F(LandingFinish, Px4StillArmedAfterLandModeDelayGetsAutoLand) {
       &ticks);
   // THEN its land mode is asked for
   EXPECT_TRUE(test::has_command(out, FlightCommand::kLandMode));
-  EXPECT_EQ(ticks, 40);
+  EXPECT_EQ(ticks, 10);
 }
 
 TEST_F(LandingFinish, ArduPilotIsSwitchedToLandAndDisarmsItself) {

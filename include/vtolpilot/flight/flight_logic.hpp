@@ -187,6 +187,11 @@ class FlightLogic {
   double search_s_m_ = 0.0;
   std::optional<TimeUs> since_us_;  // align dwell, landed dwell, invalid height at h2
   bool paused_ = false;
+  // Touchdown: the sonars saw the ground within landed_height (they go blind below their
+  // minimum range, and the FC's local z drifts on the ground by tens of cm: PX4 SITL), and the
+  // FC's vertical speed low-passed (its estimate is noisy at rest). Reset on entering touchdown.
+  std::optional<TimeUs> contact_us_;
+  double v_down_lp_m_s_ = 0.0;
   bool control_requested_ = false;
   TimeUs control_request_us_ = 0;
   bool guided_seen_ = false;

@@ -33,7 +33,7 @@ struct LandingOptions {
   TimeUs disarm_delay_us = 500'000;           // after touchdown, before disarming
   // Still armed this long into the disarm: the FC's land mode (at once on ArduPilot, whose
   // GUIDED never decides with the setpoint below the ground).
-  TimeUs land_mode_delay_us = 4 * kUsPerSecond;
+  TimeUs land_mode_delay_us = 1 * kUsPerSecond;
   // Still armed this long into the disarm: left in the land mode, with a critical warning.
   TimeUs disarm_timeout_us = 12 * kUsPerSecond;
 };

@@ -82,6 +82,8 @@ struct Px4Truth {
 };
 struct Px4Status {
   std::optional<mavlink::Heartbeat> heartbeat;
+  std::optional<Px4Truth> last_truth;
+  std::optional<mavlink::LocalPositionNed> local_position;  // PX4's estimate (EKF2), the newest
   std::optional<std::uint8_t> landed_state;
   std::uint64_t frames_from_px4 = 0, frames_from_daemon = 0;
   std::uint64_t datagrams_dropped = 0;  // link loss

@@ -56,6 +56,9 @@ class Px4World final : public FlownWorld {
 
   const Px4Process& px4() const { return *process_; }
   Px4Status px4_status() const { return relay_->status(); }
+  // PX4's horizontal estimation error over the run (its local position minus the truth, less
+  // the offset of the two frames at the start): rms and max, metres; a line for the log.
+  std::string ekf_error_summary() const;
   // The true state at t_us (nullopt before any truth arrived).
   std::optional<VehicleState> truth_at(TimeUs t_us) const;
 
@@ -85,6 +88,10 @@ class Px4World final : public FlownWorld {
   TimeUs next_sonar_us_ = 0;
   TimeUs sonar_period_us_ = 100'000;
   std::function<void(const std::string&)> log_;
+  // PX4's estimation error (LOCAL_POSITION_NED − truth, horizontal), sampled at each service.
+  std::optional<Eigen::Vector2d> ekf_offset0_m_;  // its value at the start: the frames' offset
+  double ekf_error_sum_sq_ = 0.0, ekf_error_max_m_ = 0.0;
+  std::uint64_t ekf_samples_ = 0;
 };
 
 }  // namespace vtol

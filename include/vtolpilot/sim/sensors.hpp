@@ -7,7 +7,8 @@
 // same moment whatever the search took.
 //
 // Sonar: a beam along body +z from each configured leg to the ground at z = 0; past the beam's
-// half angle, or with the leg below the ground, no echo (the MB1210 then reads its maximum);
+// half angle no echo (the MB1210 then reads its maximum); a leg at or below the ground reads
+// the minimum (closer than it can range);
 // Gaussian noise, rare spikes, clamped to the sensor's range, quantised by the ADC.
 #pragma once
 
