@@ -19,7 +19,7 @@ target_compile_definitions(vtolpilot_test_support PRIVATE
   VTOL_BINARY="$<TARGET_FILE:vtolpilot>")
 
 # tests/px4 flies against the real PX4 SITL: registered only when the package is there (it is in
-# CI), one PX4 at a time (each run is real time and wants a core).
+# CI), alone (each run is real time: PX4 and the daemon want the cores).
 set(VTOL_PX4_SITL_DIR "${CMAKE_SOURCE_DIR}/../shared/px4-sitl" CACHE PATH "PX4 SITL package")
 get_filename_component(VTOL_PX4_SITL_DIR "${VTOL_PX4_SITL_DIR}" ABSOLUTE)
 set(VTOL_WITH_PX4_SITL OFF)
@@ -43,7 +43,7 @@ foreach(dir ${VTOL_TEST_MODULES})
       if(module STREQUAL "px4")
         target_compile_definitions(test_px4 PRIVATE VTOL_PX4_SITL_DIR="${VTOL_PX4_SITL_DIR}")
         gtest_discover_tests(test_${module} TEST_PREFIX "${module}." DISCOVERY_TIMEOUT 60
-          NO_PRETTY_VALUES PROPERTIES LABELS ${module} RESOURCE_LOCK px4_sitl TIMEOUT 400)
+          NO_PRETTY_VALUES PROPERTIES LABELS ${module} RUN_SERIAL TRUE TIMEOUT 400)
       else()
         gtest_discover_tests(test_${module} TEST_PREFIX "${module}." DISCOVERY_TIMEOUT 60
           NO_PRETTY_VALUES PROPERTIES LABELS ${module})

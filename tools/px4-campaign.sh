@@ -5,13 +5,16 @@
 #
 #   tools/px4-campaign.sh [--runs N] [--seed K] [--px4-dir DIR] [--build DIR] [--out DIR]
 #
-# Writes OUT/{px4,model}-{landing,takeoff}.json (the `vtolpilot sim --json` summaries) and
-# OUT/table.md, and prints the table. Default: 20 runs from seed 3000, ../shared/px4-sitl,
-# build/, out/px4-campaign.
+# Writes OUT/<stack>-<scenario>.json (the `vtolpilot sim --json` summaries) and OUT/table.md,
+# and prints the table. Stacks: px4 (PX4 SITL, two at a time: --jobs), model (our FC model,
+# config/sim.xml) and model-sih (the model with PX4 SIH's measured estimator noise,
+# config/sim-px4-sih.xml). precland (PX4 lands itself on our LANDING_TARGET) is PX4 only.
+# Default: 20 runs from seed 3000, scenarios landing takeoff precland, --jobs 2,
+# ../shared/px4-sitl, build/, out/px4-campaign.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-runs=20 seed=3000 px4_dir=../shared/px4-sitl build=build out=out/px4-campaign
-scenarios="landing takeoff"
+runs=20 seed=3000 px4_dir=../shared/px4-sitl build=build out=out/px4-campaign jobs=2
+scenarios="landing takeoff precland"
 while [ $# -gt 0 ]; do
   case "$1" in
     --runs) runs=$2; shift 2 ;;
@@ -20,17 +23,23 @@ while [ $# -gt 0 ]; do
     --build) build=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
     --scenarios) scenarios=$2; shift 2 ;;
+    --jobs) jobs=$2; shift 2 ;;
     *) sed -n '2,10p' "$0"; exit 2 ;;
   esac
 done
 mkdir -p "$out"
 for scenario in $scenarios; do
-  for stack in px4-sitl model; do
-    name=${stack%-sitl}-$scenario
+  for stack in px4 model model-sih; do
+    [ "$scenario" = precland ] && [ "$stack" != px4 ] && continue  # the model has no precland
+    case $stack in
+      px4) args=(--config config/sim.xml --fc px4-sitl --px4-dir "$px4_dir" --jobs "$jobs") ;;
+      model) args=(--config config/sim.xml --jobs 2) ;;
+      model-sih) args=(--config config/sim-px4-sih.xml --jobs 2) ;;
+    esac
+    name=$stack-$scenario
     echo "== $name: $runs runs from seed $seed" >&2
-    "$build/vtolpilot" sim --config config/sim.xml --scenario "$scenario" --fc "$stack" \
-      --px4-dir "$px4_dir" --runs "$runs" --seed "$seed" --json --out "$out/$name" \
-      >"$out/$name.json" || true  # an unsafe run exits 1: the table shows it
+    "$build/vtolpilot" sim "${args[@]}" --scenario "$scenario" --runs "$runs" --seed "$seed" \
+      --json --out "$out/$name" >"$out/$name.json" || true  # an unsafe run exits 1: the table shows it
   done
 done
 /usr/bin/python3 - "$out" "$runs" "$seed" $scenarios <<'PY' | tee "$out/table.md"
@@ -45,9 +54,12 @@ print("| scenario | flight stack | runs | landed / reached | aborted safely | un
       "error mean / p95 / max (m) | max tilt (°) | time mean (s) |")
 print("|---|---|---|---|---|---|---|---|---|")
 for scenario in scenarios:
-    for stack in ("px4", "model"):
+    for stack in ("px4", "model", "model-sih"):
+        path = "%s/%s-%s.json" % (out, stack, scenario)
+        if scenario == "precland" and stack != "px4":
+            continue
         try:
-            d = json.load(open("%s/%s-%s.json" % (out, stack, scenario)))
+            d = json.load(open(path))
         except Exception as e:
             print("| %s | %s | – | (no summary: %s) | | | | | |" % (scenario, stack, e))
             continue
@@ -56,7 +68,9 @@ for scenario in scenarios:
         tilt = d.get("max_tilt_deg")
         t = d.get("time_to_land_s") or {}
         print("| %s | %s | %d | %d | %d | %d | %s | %s | %s |" % (
-            scenario, "PX4 SITL" if stack == "px4" else "our FC model", d["runs"], ok,
+            scenario, {"px4": "PX4 SITL (SIH)", "model": "our FC model",
+                       "model-sih": "our FC model, PX4 SIH's estimator noise"}[stack],
+            d["runs"], ok,
             d["aborted_safely"], d["unsafe"], fmt(d, key),
             "%.1f" % tilt if tilt is not None else "–",
             "%.1f" % t["mean"] if t.get("mean") is not None else "–"))

@@ -26,8 +26,8 @@ echo "== ctest (sanitizers)"
 # scenarios (thousands of rendered frames each) run in the Release pass above; under the
 # sanitizers they would take many minutes and exercise no code path that the other vision tests
 # and the one scenario kept here (a camera stall: the whole loop over the simulated world, every
-# device, a failsafe) do not.
+# device, a failsafe) do not. The PX4 SITL flights (label px4) are real time: Release only.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --test-dir build-asan --output-on-failure -j"$jobs" \
+  ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE '^px4$' \
   -E '^(vision\.(PadDetector\.QualityOnGeneratedFramesMeetsTheTargets|PadOffAxis\..*|FlowTracker\.DescentsFocusOfExpansionAndTimeToContact|OpencvDocAerialPhotos/PhotoGround\.PadIsDetectedAndNothingElseIs/.*)|sim\.(Scenario\.(Landing.*|RedDistractors.*|TakeOff.*|PadOccluded.*|SonarFailure.*|SerialLink.*|NoPad.*)|SimReplay\..*))$'
 

@@ -258,7 +258,10 @@ void Px4World::service(TimeUs now_us) {
     request_sent_ = true;
   }
   for (const std::string& text : relay_->take_statustexts()) log_("PX4: " + text);
-  (void)relay_->take_gcs_acks();
+  for (const mavlink::CommandAck& ack : relay_->take_gcs_acks()) {
+    log_("PX4 answered the ground station's command " + std::to_string(ack.command) +
+         " with result " + std::to_string(ack.result));
+  }
 }
 
 std::string Px4World::ekf_error_summary() const {

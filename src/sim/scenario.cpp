@@ -217,7 +217,9 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
     const VehicleState& v = world.vehicle();
     const double t_s = us_to_s(world.now_us() - t0_us);
     engaged_once = engaged_once || f.engaged;
-    if (f.engaged) {
+    // The tilt bound holds while we fly the vehicle, or — the FC landing on our target —
+    // from the request on.
+    if (f.engaged || (report_only && world.now_us() - t0_us >= so.request_delay_us)) {
       r.max_roll_deg = std::max(r.max_roll_deg, std::abs(v.roll_rad()) * kRadToDeg);
       r.max_pitch_deg = std::max(r.max_pitch_deg, std::abs(v.pitch_rad()) * kRadToDeg);
     }

@@ -47,7 +47,7 @@ struct SimOptions {
   // Who flies the vehicle: "model" (our vehicle and FC models, simulated time) or "px4-sitl"
   // (PX4 SITL with SIH as vehicle and flight controller, real time).
   std::string flight_stack = "model";
-  std::string mission = "land";     // land | takeoff
+  std::string mission = "land";  // land | takeoff
   // steer: the ground station asks the daemon, which flies the FC; report: the daemon only
   // reports the pad (LANDING_TARGET) and the ground station puts the FC in its own precision
   // landing (PX4 AUTO.PRECLAND; px4-sitl only).
