@@ -304,6 +304,10 @@ void FlightLogic::transition(Tick& k) {
   }
 }
 
+namespace {
+constexpr TimeUs kBlindHoldAfterUs = 300'000;  // no fix for this long: hold, not extrapolate
+}  // namespace
+
 Demand FlightLogic::demand(Tick& k) {
   Demand d;
   const TakeoffOptions& to = options_.takeoff;
@@ -337,11 +341,26 @@ Demand FlightLogic::demand(Tick& k) {
         // On the ground: nowhere to go sideways (a horizontal setpoint there tilts the vehicle
         // against its legs), keep pushing down.
         point(k.p_xy());
+      } else if (k.pad.initialised && k.pad.fix_age_us && *k.pad.fix_age_us > kBlindHoldAfterUs &&
+                 !k.in.flow) {
+        // Blind in the last half metre (the pad overfills the view) with no flow to measure the
+        // drift: where the pad was last seen. Extrapolating the drift rate the filter last had
+        // walked the setpoint 0.3-0.5 m in the 2-5 s to contact against PX4 SITL, whose
+        // estimate's rate changes within seconds.
+        point(k.pad.p_ned_m - k.pad.v_ned_m_s * us_to_s(*k.pad.fix_age_us));
       } else if (k.pad.initialised) {
         // The pad fills the view close to the ground: its prediction (drift from flow) carries on.
         pad();
       }
-      height(height_target_m_);
+      if ((contact_us_ || (!k.h_valid && blind_touchdown(k))) && k.in.local) {
+        // Blind or down: the height from the FC's local z is not to be trusted there (it drifts
+        // by tens of centimetres standing still, PX4 SITL); push touchdown_push below where the
+        // vehicle is, whatever that estimate says, never towards a z it may think is below it.
+        d.vertical = Demand::Vertical::kZ;
+        d.z_ned_m = k.in.local->p_ned_m.z() + options_.landing.touchdown_push_m;
+      } else {
+        height(height_target_m_);
+      }
       break;
     case FlightState::kAscend:
       if (k.pad.valid || (k.pad.initialised && k.h && *k.h < to.track_height_m)) {
