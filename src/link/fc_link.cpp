@@ -436,18 +436,9 @@ void FcLink::queue_command(std::uint16_t command, const std::array<float, 7>& pa
   } else {
     awaited_.push_back(AwaitedCommand{command, kind});
   }
-  mavlink::CommandLong m;
-  m.command = command;
-  m.target_system = static_cast<std::uint8_t>(options_.fc_system_id);
-  m.target_component = static_cast<std::uint8_t>(options_.fc_component_id);
-  m.param1 = params[0];
-  m.param2 = params[1];
-  m.param3 = params[2];
-  m.param4 = params[3];
-  m.param5 = params[4];
-  m.param6 = params[5];
-  m.param7 = params[6];
-  queue(m);
+  queue(mavlink::command_long(static_cast<std::uint8_t>(options_.fc_system_id),
+                              static_cast<std::uint8_t>(options_.fc_component_id), command,
+                              params));
 }
 
 std::vector<std::vector<std::uint8_t>> FcLink::poll(TimeUs now_us, std::uint8_t mav_state,

@@ -431,18 +431,10 @@ void FcSim::set_mode(mavlink::FlightMode mode, TimeUs t_us) {
 }
 
 void FcSim::send_companion_command(std::uint16_t command, const std::array<float, 7>& params) {
-  mavlink::CommandLong c;
-  c.command = command;
-  c.param1 = params[0];
-  c.param2 = params[1];
-  c.param3 = params[2];
-  c.param4 = params[3];
-  c.param5 = params[4];
-  c.param6 = params[5];
-  c.param7 = params[6];
-  c.target_system = static_cast<std::uint8_t>(options_.companion_system_id);
-  c.target_component = static_cast<std::uint8_t>(options_.companion_component_id);
-  send(c, pending_);
+  send(mavlink::command_long(static_cast<std::uint8_t>(options_.companion_system_id),
+                             static_cast<std::uint8_t>(options_.companion_component_id), command,
+                             params),
+       pending_);
 }
 
 // ---- Modes -----------------------------------------------------------------------------------

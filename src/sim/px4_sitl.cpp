@@ -397,30 +397,12 @@ std::vector<std::string> Px4Relay::take_statustexts() {
   return std::exchange(texts_, {});
 }
 
-namespace {
-mavlink::CommandLong command_long(std::uint8_t system_id, std::uint8_t component_id,
-                                  std::uint16_t command, const std::array<float, 7>& p) {
-  mavlink::CommandLong c;
-  c.target_system = system_id;
-  c.target_component = component_id;
-  c.command = command;
-  c.param1 = p[0];
-  c.param2 = p[1];
-  c.param3 = p[2];
-  c.param4 = p[3];
-  c.param5 = p[4];
-  c.param6 = p[5];
-  c.param7 = p[6];
-  return c;
-}
-}  // namespace
-
 void Px4Relay::command_px4(std::uint16_t command, const std::array<float, 7>& params) {
   std::vector<std::uint8_t> frame;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    frame =
-        gcs_.encode(command_long(static_cast<std::uint8_t>(px4_system_id_), 1, command, params));
+    frame = gcs_.encode(
+        mavlink::command_long(static_cast<std::uint8_t>(px4_system_id_), 1, command, params));
   }
   send_to_px4(frame);
 }
@@ -430,7 +412,7 @@ void Px4Relay::command_daemon(std::uint8_t system_id, std::uint8_t component_id,
   std::vector<std::uint8_t> frame;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    frame = gcs_.encode(command_long(system_id, component_id, command, params));
+    frame = gcs_.encode(mavlink::command_long(system_id, component_id, command, params));
   }
   send_to_daemon(frame);
 }

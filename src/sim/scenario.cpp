@@ -315,6 +315,10 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
   } else if (takeoff && reached && final_state == FlightState::kStandby && fc_has_control) {
     std::snprintf(text, sizeof text, "handed back at h1, %.2f m from the pad", *r.final_drift_m);
     r.outcome = RunOutcome::kReached;
+  } else if (takeoff && !loop.last_flight_output().engaged && v.on_ground && !world.fc_armed()) {
+    std::snprintf(text, sizeof text, "take-off aborted (%s), standing disarmed on the ground",
+                  to_string(final_state));
+    r.outcome = RunOutcome::kAbortedSafely;
   } else if (!loop.last_flight_output().engaged && fc_has_control && !v.on_ground &&
              v.v_ned_m_s.norm() < 1.0) {
     std::snprintf(text, sizeof text, "aborted (%s), the FC holding at %.1f m",

@@ -258,6 +258,24 @@ inline NamedValues fields_of(const Altitude& m) {
           {"altitude_terrain", canon_f(m.altitude_terrain_m)},
           {"bottom_clearance", canon_f(m.bottom_clearance_m)}};
 }
+inline NamedValues fields_of(const HilStateQuaternion& m) {
+  return {{"time_usec", canon_u(m.time_usec)},
+          {"attitude_quaternion", canon_f4(m.attitude_quaternion)},
+          {"rollspeed", canon_f(m.rollspeed_rad_s)},
+          {"pitchspeed", canon_f(m.pitchspeed_rad_s)},
+          {"yawspeed", canon_f(m.yawspeed_rad_s)},
+          {"lat", canon_i(m.lat_1e7deg)},
+          {"lon", canon_i(m.lon_1e7deg)},
+          {"alt", canon_i(m.alt_mm)},
+          {"vx", canon_i(m.vx_cm_s)},
+          {"vy", canon_i(m.vy_cm_s)},
+          {"vz", canon_i(m.vz_cm_s)},
+          {"ind_airspeed", canon_u(m.ind_airspeed_cm_s)},
+          {"true_airspeed", canon_u(m.true_airspeed_cm_s)},
+          {"xacc", canon_i(m.xacc_mg)},
+          {"yacc", canon_i(m.yacc_mg)},
+          {"zacc", canon_i(m.zacc_mg)}};
+}
 inline NamedValues fields_of(const ExtendedSysState& m) {
   return {{"vtol_state", canon_u(m.vtol_state)}, {"landed_state", canon_u(m.landed_state)}};
 }
@@ -300,6 +318,7 @@ inline NamedValues fields_of_frame(const Frame& f) {
   if (auto m = unpack_distance_sensor(f)) return fields_of(*m);
   if (auto m = unpack_altitude(f)) return fields_of(*m);
   if (auto m = unpack_extended_sys_state(f)) return fields_of(*m);
+  if (auto m = unpack<HilStateQuaternion>(f)) return fields_of(*m);
   if (auto m = unpack_landing_target(f)) return fields_of(*m);
   if (auto m = unpack_statustext(f)) return fields_of(*m);
   return {};
@@ -548,6 +567,25 @@ inline std::vector<Sample> sample_messages() {
   es.vtol_state = 4;
   es.landed_state = kMavLandedStateLanding;
   s.push_back(make_sample(es));
+
+  HilStateQuaternion hs;                 // extremes of each integer, a negative zero, 64-bit time
+  hs.time_usec = 0x0123456789ABCDEFULL;  // (no magic byte in a sample: see the CRC test)
+  hs.attitude_quaternion = {-0.0f, 1.0f, -1.0f, 0.70710677f};
+  hs.rollspeed_rad_s = -3.5f;
+  hs.pitchspeed_rad_s = 1e-7f;
+  hs.yawspeed_rad_s = 6.25f;
+  hs.lat_1e7deg = -900000000;
+  hs.lon_1e7deg = 1800000000;
+  hs.alt_mm = -2147483647 - 1;
+  hs.vx_cm_s = -32768;
+  hs.vy_cm_s = 32767;
+  hs.vz_cm_s = -1;
+  hs.ind_airspeed_cm_s = 65535;
+  hs.true_airspeed_cm_s = 1;
+  hs.xacc_mg = -32768;
+  hs.yacc_mg = 32767;
+  hs.zacc_mg = -981;
+  s.push_back(make_sample(hs));
 
   LandingTarget lt;  // PX4's form: local NED position
   lt.time_usec = 1700000000000001;

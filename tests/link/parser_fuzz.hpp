@@ -37,6 +37,7 @@ inline std::optional<Bytes> repack(const Frame& f) {
   if (auto m = unpack_distance_sensor(f)) return pack(*m);
   if (auto m = unpack_altitude(f)) return pack(*m);
   if (auto m = unpack_extended_sys_state(f)) return pack(*m);
+  if (auto m = unpack<HilStateQuaternion>(f)) return pack(*m);
   if (auto m = unpack_landing_target(f)) return pack(*m);
   if (auto m = unpack_statustext(f)) return pack(*m);
   return std::nullopt;

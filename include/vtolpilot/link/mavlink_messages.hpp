@@ -524,6 +524,23 @@ inline std::optional<CommandLong> unpack_command_long(const Frame& f) {
   return unpack<CommandLong>(f);
 }
 
+// A COMMAND_LONG to target_system/target_component with params 1-7 in order.
+inline CommandLong command_long(std::uint8_t target_system, std::uint8_t target_component,
+                                std::uint16_t command, const std::array<float, 7>& params) {
+  CommandLong c;
+  c.command = command;
+  c.target_system = target_system;
+  c.target_component = target_component;
+  c.param1 = params[0];
+  c.param2 = params[1];
+  c.param3 = params[2];
+  c.param4 = params[3];
+  c.param5 = params[4];
+  c.param6 = params[5];
+  c.param7 = params[6];
+  return c;
+}
+
 struct CommandAck {
   static constexpr std::uint32_t kId = kMsgIdCommandAck;
   static constexpr const char* kName = "COMMAND_ACK";
