@@ -85,7 +85,8 @@ Status Px4World::boot(SimConfig& config, const std::function<void(const std::str
     }
     ::poll(nullptr, 0, 20);
   }
-  const mavlink::HilStateQuaternion& t0 = relay_->truth().back().state;
+  // A copy: truth() returns its deque by value.
+  const mavlink::HilStateQuaternion t0 = relay_->truth().back().state;
   lat0_deg_ = t0.lat_1e7deg * 1e-7;
   lon0_deg_ = t0.lon_1e7deg * 1e-7;
   alt0_m_ = t0.alt_mm * 1e-3;
