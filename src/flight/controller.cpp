@@ -21,6 +21,13 @@ void describe(config::Schema& s, ControllerOptions& o) {
              "flight controller's position drift) by this time. Set it to the lag of the flight "
              "controller's position loop behind a moving setpoint (2*zeta/omega for a PD loop); "
              "0 (off) for one with integral action, which a lead would overshoot");
+  s.duration("bias_lead", o.bias_lead_us, 0, 5 * kUsPerSecond,
+             "The desired position leads the flight controller's velocity bias (its velocity "
+             "minus optical flow's, <fc_bias>) by this time, so that a position loop holding a "
+             "biased velocity stands on its setpoint: 1/K_p of its horizontal position loop "
+             "(PX4 MPC_XY_P, ArduPilot PSC_POSXY_P). 0: off");
+  s.number("max_bias_correction", o.max_bias_correction_m, Dimension::kLength, 0, 5,
+           "Largest bias correction (bias_lead times the bias)");
   s.number("max_tilt", o.max_tilt_rad, Dimension::kAngle, 1 * M_PI / 180, 45 * M_PI / 180,
            "Tilt limit: desired positions never imply more (acceleration g*tan(max_tilt)), and "
            "correction stops while the measured tilt exceeds it");
@@ -111,13 +118,18 @@ Setpoint Controller::step(TimeUs t_us, const LocalPositionSample& now,
   const double dt_s = us_to_s(t_us - t_us_);
   const Eigen::Vector2d p_xy = now.p_ned_m.head<2>();
 
+  if (demand.fc_velocity_bias_m_s && demand.correct_bias) {
+    r.bias_correction_m = clamp_norm(us_to_s(options_.bias_lead_us) * *demand.fc_velocity_bias_m_s,
+                                     options_.max_bias_correction_m, nullptr);
+  }
+
   // The unbounded demand.
   Eigen::Vector2d d_xy = sp_.head<2>();
   switch (demand.horizontal) {
     case Demand::Horizontal::kFreeze:
       break;
     case Demand::Horizontal::kPoint:
-      d_xy = demand.xy_ned_m;
+      d_xy = demand.xy_ned_m + r.bias_correction_m;
       break;
     case Demand::Horizontal::kPad: {
       const double yaw = attitude ? attitude->yaw_rad : yaw_rad_;
@@ -127,7 +139,7 @@ Setpoint Controller::step(TimeUs t_us, const LocalPositionSample& now,
       const double right = -s * offset.x() + c * offset.y();
       const double kf = options_.gain_forward * fwd, kr = options_.gain_right * right;
       d_xy = p_xy + Eigen::Vector2d(c * kf - s * kr, s * kf + c * kr) +
-             us_to_s(options_.feedforward_us) * demand.pad_velocity_ned_m_s;
+             us_to_s(options_.feedforward_us) * demand.pad_velocity_ned_m_s + r.bias_correction_m;
       break;
     }
   }

@@ -103,7 +103,10 @@ std::string retry_text(int retries, int max_retries) {
 }  // namespace flight_text
 
 FlightLogic::FlightLogic(const FlightOptions& options)
-    : options_(options), pad_filter_(options.pad_filter), controller_(options.controller) {}
+    : options_(options),
+      pad_filter_(options.pad_filter),
+      fc_bias_(options.fc_bias),
+      controller_(options.controller) {}
 
 void FlightLogic::command(Tick& k, FlightCommand c) {
   k.out.commands.push_back(c);
@@ -316,6 +319,11 @@ Demand FlightLogic::demand(Tick& k) {
     d.xy_ned_m = k.pad.p_ned_m;
     d.pad_velocity_ned_m_s = k.pad.v_ned_m_s;
   };
+  auto stand = [&d, &k] {  // on the ground: the vehicle's own position, nothing to correct
+    d.horizontal = Demand::Horizontal::kPoint;
+    d.xy_ned_m = k.p_xy();
+    d.correct_bias = false;
+  };
   auto point = [&d](const Eigen::Vector2d& xy) {
     d.horizontal = Demand::Horizontal::kPoint;
     d.xy_ned_m = xy;
@@ -340,7 +348,7 @@ Demand FlightLogic::demand(Tick& k) {
       if (contact_us_ && k.in.local) {
         // On the ground: nowhere to go sideways (a horizontal setpoint there tilts the vehicle
         // against its legs), keep pushing down.
-        point(k.p_xy());
+        stand();
       } else if (k.pad.initialised && k.pad.fix_age_us && *k.pad.fix_age_us > kBlindHoldAfterUs &&
                  !k.in.flow) {
         // Blind in the last half metre (the pad overfills the view) with no flow to measure the
@@ -388,7 +396,7 @@ Demand FlightLogic::demand(Tick& k) {
       break;
     case FlightState::kLanded:
     case FlightState::kDisarm:
-      if (k.in.local) point(k.p_xy());  // standing: nothing to reach sideways
+      if (k.in.local) stand();
       break;
     case FlightState::kStandby:
     case FlightState::kArm:
@@ -400,6 +408,7 @@ Demand FlightLogic::demand(Tick& k) {
   if (!k.h_valid && ground_z_ned_m_ && !blind_touchdown(k)) {
     d.max_z_ned_m = *ground_z_ned_m_ - start_.h2_m;
   }
+  d.fc_velocity_bias_m_s = k.fc_bias;
   return d;
 }
 
@@ -408,6 +417,7 @@ FlightOutput FlightLogic::step(const FlightInput& in) {
   Tick k(in, out);
   k.dt_s = prev_t_us_ && in.t_us > *prev_t_us_ ? us_to_s(in.t_us - *prev_t_us_) : 0.0;
   k.pad = pad_filter_.step(in.t_us, in.pad, in.flow);
+  k.fc_bias = fc_bias_.step(in.t_us, in.flow);
   k.h_valid = in.height.valid;
   if (in.height.valid && in.local) {
     ground_z_ned_m_ = in.local->p_ned_m.z() + in.height.height_m;
@@ -460,6 +470,7 @@ FlightOutput FlightLogic::step(const FlightInput& in) {
   out.state = state_;
   out.engaged = engaged;
   out.pad = k.pad;
+  out.fc_bias_m_s = k.fc_bias;
   out.height_m = k.h;
   out.height_valid = k.h_valid;
   out.ground_z_ned_m = ground_z_ned_m_;

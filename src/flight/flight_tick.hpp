@@ -18,6 +18,7 @@ struct FlightLogic::Tick {
   FlightOutput& out;
   double dt_s = 0.0;
   PadEstimate pad;
+  std::optional<Eigen::Vector2d> fc_bias;  // the FC's velocity bias, when known
   bool h_valid = false;
   std::optional<double> h;
   std::optional<double> error_m;

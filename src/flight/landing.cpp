@@ -81,6 +81,7 @@ void FlightLogic::landing(Tick& k) {
       }
       if (k.h_valid && k.h && *k.h <= start_.h2_m + lo.height_tolerance_m) {
         contact_us_.reset();
+        land_mode_wait_since_us_.reset();
         v_down_lp_m_s_ = 0.0;
         enter(FlightState::kTouchdown, k, "below h2");
       } else if (!k.h_valid && height_target_m_ <= start_.h2_m) {
@@ -109,8 +110,29 @@ void FlightLogic::landing(Tick& k) {
         paused_ = false;
         k.out.events.push_back({kSeverityInfo, "flight touchdown resumed"});
       }
+      // The land mode takes over centred (within land_mode_error), or when the pad is not
+      // measured or land_mode_wait ran out: a vehicle wandering around its setpoint (PX4 SITL's
+      // position hold) is handed over as it passes over the pad, not wherever it is.
+      bool wait_centring = false;
+      if (!land_mode_requested_ && lo.land_mode_height_m > 0 && k.h &&
+          *k.h <= lo.land_mode_height_m) {
+        if (!land_mode_wait_since_us_) land_mode_wait_since_us_ = in.t_us;
+        const bool centred = k.error_m && *k.error_m <= lo.land_mode_error_m;
+        const bool waited = in.t_us - *land_mode_wait_since_us_ >= lo.land_mode_wait_us;
+        if (centred || !k.pad.valid || waited) {
+          land_mode(k);
+          k.out.events.push_back(
+              {kSeverityInfo, "flight touchdown: the last " + metres(*k.h) +
+                                  " in the FC's land mode, " +
+                                  (k.error_m ? "error " + metres(*k.error_m) : "pad not seen")});
+        } else {
+          wait_centring = true;
+        }
+      }
       const double floor_m = lo.landed_height_m - lo.touchdown_push_m;
-      if (!paused_) {
+      if (wait_centring) {
+        height_target_m_ = std::max(height_target_m_, lo.land_mode_height_m);
+      } else if (!paused_) {
         height_target_m_ = std::max(floor_m, height_target_m_ - lo.touchdown_rate_m_s * k.dt_s);
       }
       const double v_down = in.local->v_ned_m_s.z();

@@ -44,6 +44,17 @@ void describe(config::Schema& s, LandingOptions& o) {
   s.duration("land_mode_delay", o.land_mode_delay_us, 0, 60 * kUsPerSecond,
              "Still armed this long into the disarm: switch the flight controller to its land "
              "mode (ArduPilot: at once)");
+  s.number("land_mode_height", o.land_mode_height_m, Dimension::kLength, 0, 5,
+           "In the touchdown, at or below this height the flight controller's own land mode "
+           "takes the last centimetres (PX4 decides it is landed only in a commanded descent, "
+           "and then stops its horizontal loop). 0: never, the setpoints push to the ground");
+  s.number("land_mode_error", o.land_mode_error_m, Dimension::kLength, 0.01, 5,
+           "At land_mode_height the descent waits until the horizontal error is within this "
+           "before the land mode takes over (a hold wandering around its setpoint is handed "
+           "over as it passes over the pad)");
+  s.duration("land_mode_wait", o.land_mode_wait_us, 0, 120 * kUsPerSecond,
+             "Waiting longer than this for land_mode_error (or the pad not measured) hands "
+             "over anyway");
   s.duration("disarm_timeout", o.disarm_timeout_us, 100'000, 120 * kUsPerSecond,
              "Still armed this long into the disarm: stop, leaving the flight controller in its "
              "land mode, with a critical warning (never a hand-back armed on the ground)");
@@ -54,6 +65,7 @@ void describe(config::Schema& s, LandingOptions& o) {
   s.require(o.land_mode_delay_us < o.disarm_timeout_us,
             "land_mode_delay must be shorter than disarm_timeout");
   s.require(o.blind_height_m < o.h2_m, "blind_height must be below h2");
+  s.require(o.land_mode_height_m < o.h2_m, "land_mode_height must be below h2");
 }
 
 void describe(config::Schema& s, TakeoffOptions& o) {
@@ -97,6 +109,8 @@ void describe(config::Schema& s, FailsafeOptions& o) {
 void describe(config::Schema& s, FlightOptions& o) {
   s.child("pad_filter", "Kalman filter of the pad's position in local NED",
           [&o](config::Schema& c) { describe(c, o.pad_filter); });
+  s.child("fc_bias", "The flight controller's velocity bias against optical flow",
+          [&o](config::Schema& c) { describe(c, o.fc_bias); });
   s.child("controller", "Proportional controller and the bounds of the desired position",
           [&o](config::Schema& c) { describe(c, o.controller); });
   s.child("landing", "The landing state machine",

@@ -27,6 +27,11 @@ void describe(config::Schema& s, PadFilterOptions& o) {
            "Uncertainty (1 sigma) of that drift at the first fix");
   s.number("flow_velocity_sigma", o.flow_velocity_sigma_m_s, Dimension::kSpeed, 0.001, 10,
            "Noise (1 sigma per axis) of the optical-flow ground velocity");
+  s.duration("fc_velocity_window", o.fc_velocity_window_us, 0, 2 * kUsPerSecond,
+             "The flow measurement takes the flight controller's velocity as its position follows "
+             "it over this window (reported velocity + position rate − mean reported velocity): "
+             "an estimate pinned to GPS can report a velocity bias its position never integrates. "
+             "0: the reported velocity. At most the link's history_span");
   s.number("gate", o.gate_chi2, Dimension::kRatio, 1, 1000,
            "Innovation gate: a fix whose squared Mahalanobis distance exceeds this is rejected "
            "(chi-square, 2 degrees of freedom: 9.2 = 99 %, 13.8 = 99.9 %)");

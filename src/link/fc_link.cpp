@@ -65,6 +65,12 @@ std::optional<LocalPositionSample> FcLink::local_position_at(TimeUs t_us) const 
   return fc ? local_position_.at(*fc) : std::nullopt;
 }
 
+std::optional<Eigen::Vector3d> FcLink::position_following_velocity_at(TimeUs t_us,
+                                                                      TimeUs window_us) const {
+  const std::optional<TimeUs> fc = clock_.to_fc_us(t_us);
+  return fc ? position_following_velocity(local_position_, *fc, window_us) : std::nullopt;
+}
+
 FcTiming FcLink::timing_at(TimeUs t_us) const {
   FcTiming out;
   out.clock = clock_.estimate(t_us);

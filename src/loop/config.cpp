@@ -34,6 +34,9 @@ void describe(config::Schema& s, Config& c) {
   s.child("flight", "Landing and take-off logic: pad filter, controller, failsafes",
           [&c](config::Schema& f) { describe(f, c.flight); });
   // Rules across elements, reported at the root element's line.
+  s.require(c.flight.pad_filter.fc_velocity_window_us < c.mavlink.history_span_us,
+            "flight pad_filter fc_velocity_window must be shorter than mavlink history_span (the "
+            "window is looked up in that history)");
   for (const SonarLegOptions& leg : c.sonars.legs) {
     s.require((c.adc.channel_mask >> leg.channel) & 1,
               "sonar '" + leg.name + "' is on ADC channel " + std::to_string(leg.channel) +

@@ -165,6 +165,11 @@ JsonObject to_json(const FlightOutput& out) {
   }
   pad.field("update", to_string(out.pad.last_update));
   j.field("pad", pad);
+  if (out.fc_bias_m_s) {
+    j.field("fc_bias", std::vector<double>{out.fc_bias_m_s->x(), out.fc_bias_m_s->y()});
+  } else {
+    j.null_field("fc_bias");
+  }
   if (out.height_m) {
     j.field("h", *out.height_m);
   } else {

@@ -7,6 +7,7 @@
 #include <signal.h>
 #include <sys/eventfd.h>
 #include <sys/file.h>
+#include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -145,10 +146,16 @@ Expected<std::unique_ptr<Px4Process>> Px4Process::start(const Px4SitlOptions& op
   fs::create_directories(run_dir, ec);
   const std::string console = p->workdir_ + "/px4.log";
 
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) return make_error(ErrorCode::kIo, "fork: " + std::string(std::strerror(errno)));
   if (pid == 0) {
     ::setpgid(0, 0);
+    // Killed with us: a `vtolpilot sim` stopped by a signal left PX4 instances running for an
+    // hour, each taking a fifth of a core from the next campaign. (The signal comes when the
+    // forking thread ends; the run's thread stops PX4 itself before it does.)
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent) ::_exit(127);
     if (::chdir(run_dir.c_str()) != 0) ::_exit(127);
     const int out = ::open(console.c_str(), O_CREAT | O_WRONLY | O_TRUNC, 0644);
     const int in = ::open("/dev/null", O_RDONLY);

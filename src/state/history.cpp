@@ -50,4 +50,25 @@ LocalPositionSample extrapolate(const LocalPositionSample& a, double dt_s) {
   return LocalPositionSample{a.p_ned_m + a.v_ned_m_s * dt_s, a.v_ned_m_s};
 }
 
+std::optional<Eigen::Vector3d> position_following_velocity(
+    const TimeHistory<LocalPositionSample>& history, TimeUs t_us, TimeUs window_us) {
+  const std::optional<LocalPositionSample> now = history.at(t_us);
+  if (!now || window_us <= 0)
+    return now ? std::optional<Eigen::Vector3d>(now->v_ned_m_s) : std::nullopt;
+  constexpr int kIntervals = 4;
+  constexpr double kSimpson[kIntervals + 1] = {1, 4, 2, 4, 1};
+  Eigen::Vector3d v_sum = Eigen::Vector3d::Zero();
+  std::optional<LocalPositionSample> first;
+  for (int i = 0; i <= kIntervals; ++i) {
+    const TimeUs t = t_us - window_us + window_us * i / kIntervals;
+    const std::optional<LocalPositionSample> s = i == kIntervals ? now : history.at(t);
+    if (!s) return std::nullopt;
+    if (i == 0) first = s;
+    v_sum += kSimpson[i] * s->v_ned_m_s;
+  }
+  const Eigen::Vector3d v_mean = v_sum / (3.0 * kIntervals);
+  const Eigen::Vector3d p_rate = (now->p_ned_m - first->p_ned_m) / us_to_s(window_us);
+  return Eigen::Vector3d(now->v_ned_m_s + p_rate - v_mean);
+}
+
 }  // namespace vtol

@@ -25,6 +25,8 @@ struct Scenario {
   TimeUs latency_us = 30'000;  // exposure to the tick that sees the frame
   double gust_m_s2 = 0.0;      // amplitude of a gusting horizontal acceleration
   Eigen::Vector2d drift_m_s = Eigen::Vector2d::Zero();  // the FC's position estimate drifts
+  // The FC's velocity estimate is biased while its position stays pinned to the truth (GPS).
+  Eigen::Vector2d velocity_bias_m_s = Eigen::Vector2d::Zero();
   bool flow = false;
   double fc_ki = 0.3;  // the flight controller's integral gain (1/s³); 0: a PD position loop
 };
@@ -74,8 +76,9 @@ Result fly(const Scenario& sc, const FlightOptions& options, unsigned seed) {
     const double dt = us_to_s(physics_us);
     const Eigen::Vector3d drift(sc.drift_m_s.x() * us_to_s(t), sc.drift_m_s.y() * us_to_s(t), 0);
     const Eigen::Vector3d drift_v(sc.drift_m_s.x(), sc.drift_m_s.y(), 0);
+    const Eigen::Vector3d bias_v(sc.velocity_bias_m_s.x(), sc.velocity_bias_m_s.y(), 0);
     // Physics.
-    const Eigen::Vector3d p_fc = p + drift, v_fc = v + drift_v;
+    const Eigen::Vector3d p_fc = p + drift, v_fc = v + drift_v + bias_v;
     Eigen::Vector3d cmd = Eigen::Vector3d::Zero();
     const bool resting = p.z() >= ground_z - contact_m - 1e-9 && !fc.armed;
     if (sp && fc.armed) {
@@ -168,7 +171,8 @@ Result fly(const Scenario& sc, const FlightOptions& options, unsigned seed) {
       f.ground.valid = true;
       f.ground.v_body_m_s = R.transpose() * then->v +
                             Eigen::Vector3d(rng.normal(0.05), rng.normal(0.05), rng.normal(0.05));
-      f.v_fc_ned_m_s = then->v + drift_v;
+      f.v_fc_ned_m_s = then->v + drift_v;  // the velocity its position follows
+      f.v_fc_reported_ned_m_s = then->v + drift_v + bias_v;
       in.flow = f;
     }
     if (t == 0) {
@@ -271,6 +275,7 @@ TEST(ClosedLoop, FeedForwardRemovesTheLagOfAPositionLoopWithoutIntegrator) {
   FlightOptions without, with;
   without.controller.feedforward_us = 0;
   with.controller.feedforward_us = 1'200'000;
+  without.controller.bias_lead_us = with.controller.bias_lead_us = 0;  // T_ff alone
   double without_sum = 0, with_sum = 0;
   const int runs = 5;
   for (unsigned seed = 1; seed <= runs; ++seed) {
@@ -288,6 +293,44 @@ TEST(ClosedLoop, FeedForwardRemovesTheLagOfAPositionLoopWithoutIntegrator) {
       "%.3f m with 1.2 s\n",
       without_sum / runs, with_sum / runs);
   EXPECT_LT(with_sum, without_sum / 3);
+}
+
+TEST(ClosedLoop, BiasLeadPutsAFlightControllerWithABiasedVelocityOnThePad) {
+  // GIVEN a flight controller whose velocity estimate is biased by 0.4 m/s while its position
+  // stays on the truth (an EKF pinned to GPS, as PX4 SITL's), with a PD position loop (ω = 1.5
+  // rad/s, ζ = 0.9): it holds 2ζ/ω·b = 0.48 m off any setpoint
+  Scenario sc;
+  sc.fc_ki = 0;
+  sc.velocity_bias_m_s = Eigen::Vector2d(0.32, -0.24);
+  sc.flow = true;
+  FlightOptions without, with;
+  without.controller.bias_lead_us = 0;
+  with.controller.bias_lead_us = 1'200'000;
+  double without_sum = 0, with_sum = 0, with_worst = 0;
+  int without_landed = 0;
+  const int runs = 5;
+  for (unsigned seed = 11; seed < 11 + runs; ++seed) {
+    // WHEN it lands without and with the bias lead T_b = 2ζ/ω
+    const Result a = fly(sc, without, seed);
+    const Result b = fly(sc, with, seed);
+    ASSERT_TRUE(b.landed) << "seed " << seed;
+    if (a.landed) {
+      ++without_landed;
+      without_sum += a.touchdown_error_m;
+    }
+    with_sum += b.touchdown_error_m;
+    with_worst = std::max(with_worst, b.touchdown_error_m);
+    EXPECT_LE(b.max_setpoint_tilt_deg, 10.0 + 1e-6);
+  }
+  std::printf(
+      "velocity bias 0.4 m/s, PD flight controller: without the bias lead %d of %d landed "
+      "(error mean %.3f m); with 1.2 s all landed, error mean %.3f m, worst %.3f m\n",
+      without_landed, runs, without_landed ? without_sum / without_landed : 0.0, with_sum / runs,
+      with_worst);
+  // THEN the stand-off is gone: without the lead it cannot centre within the align radius (or
+  // lands three times further off), with it every landing is within 10 cm
+  EXPECT_TRUE(without_landed == 0 || without_sum / without_landed > 3 * with_sum / runs);
+  EXPECT_LT(with_worst, 0.10);
 }
 
 }  // namespace

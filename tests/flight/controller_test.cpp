@@ -78,6 +78,32 @@ TEST(Controller, FeedForwardLeadsThePadVelocity) {
   EXPECT_NEAR(r.correction_m.y(), 0.0, 1e-12);
 }
 
+TEST(Controller, BiasLeadOffsetsTheDemandUnlessStanding) {
+  // GIVEN the pad straight below, a flight controller velocity bias of 0.3 m/s north, 0.4 east,
+  // T_b = 1 s, the bias correction capped at 0.4 m
+  ControllerOptions o;
+  o.bias_lead_us = 1'000'000;
+  o.max_bias_correction_m = 0.4;
+  Controller c(o);
+  c.start(0, at(0, 0, -5), 0);
+  Demand d = pad_at(0, 0);
+  d.fc_velocity_bias_m_s = Eigen::Vector2d(0.3, 0.4);
+  ControllerReport r;
+  c.step(100'000, at(0, 0, -5), level(), d, &r);
+  // THEN the desired position leads by T_b·b cut to 0.4 m, along b
+  EXPECT_NEAR(r.correction_m.x(), 0.24, 1e-12);
+  EXPECT_NEAR(r.correction_m.y(), 0.32, 1e-12);
+  // AND a point gets it too, but not the vehicle's own position on the ground
+  Demand p = point_at(1, 0);
+  p.fc_velocity_bias_m_s = d.fc_velocity_bias_m_s;
+  c.step(200'000, at(0, 0, -5), level(), p, &r);
+  EXPECT_NEAR(r.correction_m.x(), 1.24, 1e-12);
+  p.correct_bias = false;
+  c.step(300'000, at(0, 0, -5), level(), p, &r);
+  EXPECT_NEAR(r.correction_m.x(), 1.0, 1e-12);
+  EXPECT_NEAR(r.correction_m.y(), 0.0, 1e-12);
+}
+
 TEST(Controller, CorrectionIsBoundedSoThatTheFlightControllerNeedsAtMostTheTiltLimit) {
   // GIVEN a pad 10 m away (gain 0.5 would ask for 5 m)
   Controller c{ControllerOptions{}};

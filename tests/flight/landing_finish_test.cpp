@@ -21,9 +21,75 @@ class LandingFinish : public ::testing::Test {
     const FlightOutput out = test::run_blind_to_state(logic, w, FlightState::kDisarm, 300);
     ASSERT_EQ(out.state, FlightState::kDisarm);
   }
-  FlightLogic logic{test::quick_options()};
+  static FlightOptions in_offboard() {  // the finish in our mode (land_mode_height off)
+    FlightOptions o = test::quick_options();
+    o.landing.land_mode_height_m = 0;
+    return o;
+  }
+  FlightLogic logic{in_offboard()};
   World w;
 };
+
+TEST(LandingFinishLow, LandModeWaitsAtItsHeightUntilCentredOrLandModeWait) {
+  // GIVEN PX4 in the touchdown, a vehicle that never gets within 0.4 m of the pad (the pad kept
+  // 0.4 m north of it), land_mode_error 0.15 m, land_mode_wait 10 s
+  FlightLogic logic{test::quick_options()};
+  World w;
+  w.fc.stack = FcStack::kPx4;
+  test::engage_landing(logic, w);
+  test::run_to_state(logic, w, FlightState::kTouchdown, 300);
+  std::optional<TimeUs> at_height_us, land_mode_us;
+  double lowest_waiting_m = 10;
+  FlightOutput out;
+  for (int i = 0; i < 400 && !land_mode_us; ++i) {
+    w.pad_ne = w.p_ned.head<2>() + Eigen::Vector2d(0.4, 0);
+    // WHEN it comes down to 0.6 m and waits there
+    out = logic.step(w.input());
+    w.apply(out);
+    if (!at_height_us && w.height() <= 0.6 + 1e-9) at_height_us = w.t_us;
+    if (test::has_command(out, FlightCommand::kLandMode)) land_mode_us = w.t_us;
+    if (at_height_us && !land_mode_us) lowest_waiting_m = std::min(lowest_waiting_m, w.height());
+  }
+  // THEN it holds about 0.6 m, and hands over after land_mode_wait, saying how far off it was
+  ASSERT_TRUE(at_height_us && land_mode_us);
+  EXPECT_NEAR(us_to_s(*land_mode_us - *at_height_us), 10.0, 0.25);
+  EXPECT_GE(lowest_waiting_m, 0.5);
+  EXPECT_TRUE(test::has_event(out, "in the FC's land mode, error 0.4"));
+}
+
+TEST(LandingFinishLow, Px4TakesTheLastCentimetresInItsLandModeAndItsDetectorEndsIt) {
+  // GIVEN PX4, land_mode_height 0.6 m, a landing in the touchdown
+  FlightLogic logic{test::quick_options()};
+  World w;
+  w.fc.stack = FcStack::kPx4;
+  test::engage_landing(logic, w);
+  test::run_to_state(logic, w, FlightState::kTouchdown, 300);
+  // WHEN it comes down to 0.6 m
+  const FlightOutput out = test::run_until(
+      logic, w,
+      [](const FlightOutput& o) { return test::has_command(o, FlightCommand::kLandMode); }, 300);
+  // THEN its land mode is asked for there, still in the touchdown
+  ASSERT_TRUE(test::has_command(out, FlightCommand::kLandMode));
+  EXPECT_EQ(out.state, FlightState::kTouchdown);
+  EXPECT_LE(w.height(), 0.6 + 0.05);
+  EXPECT_GT(w.height(), 0.4);
+  EXPECT_TRUE(test::has_event(out, "in the FC's land mode"));
+  // WHEN PX4 is in AUTO.LAND (out of OFFBOARD), then decides it is on the ground
+  w.fc.guided = false;
+  w.fc.land_mode = true;
+  FlightOutput later = test::run_ticks(logic, w, 5);
+  EXPECT_EQ(later.state, FlightState::kTouchdown);  // no pilot takeover
+  w.fc.landed = LandedState::kOnGround;
+  later = test::run_until(
+      logic, w, [](const FlightOutput& o) { return o.state == FlightState::kDisarm; }, 100);
+  ASSERT_EQ(later.state, FlightState::kDisarm);
+  // THEN no DISARM in its land mode (COM_DISARM_LAND disarms), and its disarm ends the landing
+  later = test::run_ticks(logic, w, 20);
+  EXPECT_FALSE(test::has_command(later, FlightCommand::kDisarm));
+  w.fc.armed = false;
+  later = test::run_ticks(logic, w, 1);
+  EXPECT_EQ(later.state, FlightState::kStandby);
+}
 
 TEST_F(LandingFinish, Px4WaitsForItsLandDetectorAndTakesTemporarilyRejectedAsNotYet) {
   // GIVEN PX4 down, its land detector undecided

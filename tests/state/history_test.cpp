@@ -92,5 +92,49 @@ TEST(TimeHistory, DropsOldSamplesAndOutOfOrderOnes) {
   EXPECT_EQ(h.out_of_order(), 1u);
 }
 
+TEST(PositionFollowingVelocity, IsTheReportedVelocityWhenThePositionIntegratesIt) {
+  // GIVEN an estimate accelerating at 0.5 m/s² north whose position integrates its velocity,
+  // sampled at 50 Hz for 2 s
+  TimeHistory<LocalPositionSample> h(3 * kUsPerSecond, 60'000);
+  for (TimeUs t = 0; t <= 2'000'000; t += 20'000) {
+    const double s = us_to_s(t);
+    h.push(t, LocalPositionSample{Eigen::Vector3d(0.25 * s * s, 0, -5),
+                                  Eigen::Vector3d(0.5 * s, 0, 0)});
+  }
+  // WHEN asked at 1.9 s over a 1 s window
+  const std::optional<Eigen::Vector3d> v = position_following_velocity(h, 1'900'000, 1'000'000);
+  // THEN it is the reported 0.95 m/s (Simpson's rule is exact on a linear velocity)
+  ASSERT_TRUE(v);
+  EXPECT_NEAR(v->x(), 0.95, 1e-3);
+  EXPECT_NEAR(v->y(), 0.0, 1e-12);
+}
+
+TEST(PositionFollowingVelocity, RemovesABiasThePositionDoesNotFollow) {
+  // GIVEN an estimate pinned to GPS: its position moves east at 0.2 m/s, its velocity reports
+  // 0.2 m/s east plus a bias of 0.4 m/s north
+  TimeHistory<LocalPositionSample> h(3 * kUsPerSecond, 60'000);
+  for (TimeUs t = 0; t <= 2'000'000; t += 20'000) {
+    h.push(t, LocalPositionSample{Eigen::Vector3d(1, 0.2 * us_to_s(t), -5),
+                                  Eigen::Vector3d(0.4, 0.2, 0)});
+  }
+  // WHEN asked over a 1 s window, and with no window
+  const std::optional<Eigen::Vector3d> v = position_following_velocity(h, 1'500'000, 1'000'000);
+  const std::optional<Eigen::Vector3d> raw = position_following_velocity(h, 1'500'000, 0);
+  // THEN the bias is gone; without a window it is the report
+  ASSERT_TRUE(v && raw);
+  EXPECT_NEAR(v->x(), 0.0, 1e-9);
+  EXPECT_NEAR(v->y(), 0.2, 1e-9);
+  EXPECT_NEAR(raw->x(), 0.4, 1e-12);
+}
+
+TEST(PositionFollowingVelocity, NothingWhenTheWindowIsNotInTheHistory) {
+  // GIVEN 0.5 s of samples
+  TimeHistory<LocalPositionSample> h(3 * kUsPerSecond, 60'000);
+  for (TimeUs t = 0; t <= 500'000; t += 20'000) h.push(t, LocalPositionSample{});
+  // WHEN a 1 s window is asked for THEN there is no answer
+  EXPECT_FALSE(position_following_velocity(h, 500'000, 1'000'000));
+  EXPECT_TRUE(position_following_velocity(h, 500'000, 400'000));
+}
+
 }  // namespace
 }  // namespace vtol

@@ -3,8 +3,12 @@
 // wants in, one bounded setpoint out.
 //
 // Law, per tick (local NED; horizontal gains in the heading frame forward/right, yaw ψ):
-//   pad      d_xy = p_xy + R(ψ)·diag(k_fwd, k_right)·R(ψ)ᵀ·(pad_xy − p_xy) + T_ff·v_pad
-//   point    d_xy = the point (search pattern, return point, hold point)
+//   pad      d_xy = p_xy + R(ψ)·diag(k_fwd, k_right)·R(ψ)ᵀ·(pad_xy − p_xy) + T_ff·v_pad + T_b·b
+//   point    d_xy = the point (search pattern, return point, hold point) + T_b·b
+//            b: the FC's velocity bias (fc_bias.hpp), |T_b·b| ≤ max_bias_correction; not added
+//            to a point that is the vehicle's own position (standing on the ground). A loop
+//            holding its biased velocity at K_p·(setpoint − position) stands b/K_p off: T_b = 1/K_p
+//            puts it on the setpoint.
 //   height   d_z  = p_z + k_z·(h − h_target)          (NED z is down, h up)
 //   z        d_z  = the given z
 // Bounds, in this order:
@@ -55,6 +59,10 @@ struct ControllerOptions {
   double max_climb_rate_m_s = 1.0;
   double max_descent_rate_m_s = 1.0;
   double max_vertical_correction_m = 1.0;
+  // T_b: 1/K_p of the FC's horizontal position loop (PX4 MPC_XY_P 0.95, ArduPilot PSC_POSXY_P
+  // 1.0); 0: no bias correction.
+  TimeUs bias_lead_us = 0;
+  double max_bias_correction_m = 0.75;
 
   double max_accel_m_s2() const { return kGravity_m_s2 * std::tan(max_tilt_rad); }
   double max_correction_m() const {
@@ -74,6 +82,8 @@ struct Demand {
   double height_m = 0.0;              // kHeight: the current height above the ground
   double z_ned_m = 0.0;               // kZ
   std::optional<double> max_z_ned_m;  // floor (bound 4)
+  std::optional<Eigen::Vector2d> fc_velocity_bias_m_s;  // b, north/east, when known
+  bool correct_bias = true;  // false: the point is the vehicle itself (standing)
 };
 
 struct Setpoint {
@@ -88,9 +98,10 @@ struct ControllerReport {
   bool speed_limited = false;  // bound 3 (horizontal speed, step or braking)
   bool accel_limited = false;  // bound 3 (acceleration)
   bool vertical_limited = false;
-  bool floor_limited = false;       // bound 4
-  double implied_accel_m_s2 = 0.0;  // |Δv|/dt of the emitted setpoint
-  double tilt_rad = 0.0;            // measured
+  bool floor_limited = false;                                   // bound 4
+  double implied_accel_m_s2 = 0.0;                              // |Δv|/dt of the emitted setpoint
+  double tilt_rad = 0.0;                                        // measured
+  Eigen::Vector2d bias_correction_m = Eigen::Vector2d::Zero();  // T_b·b as added
 };
 
 class Controller {

@@ -122,6 +122,7 @@ struct FlightOutput {
   std::vector<FlightEvent> events;  // to log and send as STATUSTEXT
   // For the decisions log.
   PadEstimate pad;
+  std::optional<Eigen::Vector2d> fc_bias_m_s;
   std::optional<double> height_m;  // the height used (sonar when valid, else from ground_z)
   bool height_valid = false;
   std::optional<double> ground_z_ned_m;  // the ground's z in local NED (last valid height)
@@ -169,6 +170,7 @@ class FlightLogic {
 
   FlightOptions options_;
   PadFilter pad_filter_;
+  FcBiasFilter fc_bias_;
   Controller controller_;
   FlightState state_ = FlightState::kStandby;
   Mission mission_ = Mission::kNone;
@@ -191,6 +193,7 @@ class FlightLogic {
   // minimum range, and the FC's local z drifts on the ground by tens of cm: PX4 SITL), and the
   // FC's vertical speed low-passed (its estimate is noisy at rest). Reset on entering touchdown.
   std::optional<TimeUs> contact_us_;
+  std::optional<TimeUs> land_mode_wait_since_us_;  // at land_mode_height, waiting to be centred
   double v_down_lp_m_s_ = 0.0;
   bool control_requested_ = false;
   TimeUs control_request_us_ = 0;

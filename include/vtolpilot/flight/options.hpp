@@ -5,6 +5,7 @@
 #include "vtolpilot/config/schema.hpp"
 #include "vtolpilot/core/time.hpp"
 #include "vtolpilot/flight/controller.hpp"
+#include "vtolpilot/flight/fc_bias.hpp"
 #include "vtolpilot/flight/pad_filter.hpp"
 #include "vtolpilot/flight/search.hpp"
 
@@ -34,6 +35,13 @@ struct LandingOptions {
   // Still armed this long into the disarm: the FC's land mode (at once on ArduPilot, whose
   // GUIDED never decides with the setpoint below the ground).
   TimeUs land_mode_delay_us = 1 * kUsPerSecond;
+  // In the touchdown, at or below this height (valid or from the FC's altitude) the FC's land
+  // mode takes the last centimetres: PX4's land detector only decides in a commanded descent,
+  // which OFFBOARD position setpoints are not (there it took 10 s and more, its horizontal loop
+  // tilting the vehicle on its legs against a biased velocity estimate). 0: never.
+  double land_mode_height_m = 0.6;
+  double land_mode_error_m = 0.15;               // ... handed over only this well centred
+  TimeUs land_mode_wait_us = 10 * kUsPerSecond;  // ... or after waiting this long for it
   // Still armed this long into the disarm: left in the land mode, with a critical warning.
   TimeUs disarm_timeout_us = 12 * kUsPerSecond;
 };
@@ -68,6 +76,7 @@ void describe(config::Schema& s, FailsafeOptions& o);
 
 struct FlightOptions {
   PadFilterOptions pad_filter;
+  FcBiasOptions fc_bias;
   ControllerOptions controller;
   LandingOptions landing;
   TakeoffOptions takeoff;

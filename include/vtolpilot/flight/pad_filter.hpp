@@ -19,7 +19,10 @@
 //   flow        z = v_fc − v_ground: the flight controller's velocity minus the camera's velocity
 //               over the ground measured by optical flow (rotated into NED) is the local frame's
 //               drift, i.e. the pad's apparent velocity; H = [0 I], R = σ_flow²·I. This carries the
-//               horizontal correction when the pad fills the view near the ground.
+//               horizontal correction when the pad fills the view near the ground. v_fc is the
+//               velocity the FC's position follows (fc_velocity_window): an estimate pinned to
+//               GPS can report a biased velocity its position never integrates (PX4 SITL, 0.5
+//               m/s for seconds), which read as drift walked the pad 1 m in 7 s on the ground.
 // Pad fix noise (plus min_fix_sigma² on each axis): a line of sight with angular noise σ_θ (pixel
 // noise, attitude error) hitting flat ground d below the camera at θ off the vertical (ρ = d·tan θ
 // from the point below) moves the ground point by d/cos²θ·σ_θ radially and d/cosθ·σ_θ across; a
@@ -58,8 +61,11 @@ struct PadFilterOptions {
   double drift_accel_sigma_m_s2 = 0.05;     // q: how fast the frame's drift may change
   double initial_velocity_sigma_m_s = 0.2;  // drift uncertainty at the first fix
   double flow_velocity_sigma_m_s = 0.15;    // flow ground velocity noise, 1σ per axis
-  double gate_chi2 = 13.8;                  // χ² with 2 degrees of freedom: 99.9 %
-  int reset_after = 5;                      // rejected fixes in a row that restart the filter
+  // The FC's velocity in the flow measurement is the one its position follows over this window
+  // (state/history.hpp: position_following_velocity); 0: its velocity as reported.
+  TimeUs fc_velocity_window_us = 1 * kUsPerSecond;
+  double gate_chi2 = 13.8;  // χ² with 2 degrees of freedom: 99.9 %
+  int reset_after = 5;      // rejected fixes in a row that restart the filter
   TimeUs max_delay_us = 300'000;
   TimeUs coast_timeout_us = 1 * kUsPerSecond;  // valid this long after the last fused fix
   double max_sigma_m = 1.0;
@@ -82,6 +88,8 @@ struct FlowMeasurement {
   GroundVelocity ground;                                   // body FRD
   AttitudeSample attitude;                                 // at t_us
   Eigen::Vector3d v_fc_ned_m_s = Eigen::Vector3d::Zero();  // the FC's velocity at t_us
+  // As the FC reported it, when v_fc_ned_m_s is the one its position follows (FcBiasFilter).
+  std::optional<Eigen::Vector3d> v_fc_reported_ned_m_s;
 };
 
 // Measurement noise of a fix, in local NED north/east (the model above).

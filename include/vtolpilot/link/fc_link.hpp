@@ -128,6 +128,9 @@ class FcLink {
   // known.
   std::optional<AttitudeSample> attitude_at(TimeUs t_us) const;
   std::optional<LocalPositionSample> local_position_at(TimeUs t_us) const;
+  // Its velocity at t_us as its position follows it over the window before (state/history.hpp).
+  std::optional<Eigen::Vector3d> position_following_velocity_at(TimeUs t_us,
+                                                                TimeUs window_us) const;
   FcTiming timing_at(TimeUs t_us) const;
   const std::optional<FcAltitude>& altitude() const { return altitude_; }
   // The last ACK taken as ours (see the rule above).

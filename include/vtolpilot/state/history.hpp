@@ -88,4 +88,15 @@ class TimeHistory {
   std::uint64_t out_of_order_ = 0;
 };
 
+// The flight controller's velocity at t as its own position follows it:
+//   v*(t) = v(t) + (p(t) − p(t−W))/W − (1/W)·∫ v dt over [t−W, t]
+// (the integral by Simpson's rule on four intervals of interpolated samples). For an estimate
+// whose position integrates its velocity (dead reckoning, optical flow, VIO) the correction is
+// zero. One pinned to GPS may report a velocity its position does not follow (PX4 SITL: biased
+// by up to 0.5 m/s for seconds while the position stays within the GPS noise): the correction
+// removes that bias, so v* minus the velocity over the ground is how fast the local frame
+// itself moves. W = 0: v(t). nullopt when [t−W, t] is not in the history.
+std::optional<Eigen::Vector3d> position_following_velocity(
+    const TimeHistory<LocalPositionSample>& history, TimeUs t_us, TimeUs window_us);
+
 }  // namespace vtol
