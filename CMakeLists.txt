@@ -61,6 +61,7 @@ set(VTOL_MODULE_LIBS_config PkgConfig::TINYXML2)
 set(VTOL_MODULE_LIBS_hal opencv_core opencv_imgcodecs opencv_videoio PkgConfig::LIBSERIAL
   ${I2C_LIBRARY} Threads::Threads)
 set(VTOL_MODULE_LIBS_vision opencv_core opencv_imgproc opencv_video opencv_calib3d)
+set(VTOL_MODULE_LIBS_evaluate opencv_core opencv_imgcodecs opencv_imgproc)
 set(VTOL_MODULE_LIBS_record opencv_imgcodecs)
 set(VTOL_MODULE_LIBS_loop opencv_core PkgConfig::SYSTEMD)
 set(VTOL_MODULE_LIBS_sim opencv_core opencv_imgcodecs opencv_imgproc opencv_videoio)

@@ -11,6 +11,7 @@
 #include "vtolpilot/app/cmd_calibrate_camera.hpp"
 #include "vtolpilot/app/cmd_calibrate_hsv.hpp"
 #include "vtolpilot/app/cmd_detect.hpp"
+#include "vtolpilot/app/cmd_evaluate.hpp"
 #include "vtolpilot/app/cmd_flow.hpp"
 #include "vtolpilot/app/cmd_mavlink.hpp"
 #include "vtolpilot/app/cmd_padsize.hpp"
@@ -18,6 +19,7 @@
 #include "vtolpilot/app/cmd_sim.hpp"
 #include "vtolpilot/app/cmd_sonar.hpp"
 #include "vtolpilot/core/build_info.hpp"
+#include "vtolpilot/core/json.hpp"
 #include "vtolpilot/loop/loop.hpp"
 #include "vtolpilot/record/flight_dir.hpp"
 
@@ -288,6 +290,10 @@ const std::vector<Command>& commands() {
       {"mavlink", "decode a telemetry log (.tlog): one line per message", kUsageMavlink,
        cmd_mavlink},
       {"sim", "closed-loop simulator and Monte-Carlo evaluation", kUsageSim, cmd_sim},
+      {"evaluate", "an estimated trajectory against a reference: APE, RPE, error maps",
+       kUsageEvaluate, cmd_evaluate},
+      {"export", "a flight directory's own estimates as a TUM trajectory", kUsageExport,
+       cmd_export},
       {"sonar", "sonar filter, ground plane and height filter, live or from a CSV", kUsageSonar,
        cmd_sonar},
       {"version", "version, git revision, build type, target architecture",
@@ -348,6 +354,20 @@ Expected<double> CommandArgs::get_seconds(const std::string& name, double fallba
                       "--" + name + " needs seconds in (0, 3600], got '" + v + "'");
   }
   return s;
+}
+
+Expected<double> CommandArgs::get_number(const std::string& name, double fallback, double lo,
+                                         double hi) const {
+  if (!has(name)) return fallback;
+  const std::string v = get(name);
+  char* end = nullptr;
+  const double x = std::strtod(v.c_str(), &end);
+  if (v.empty() || *end != '\0' || !(x >= lo && x <= hi)) {
+    return make_error(ErrorCode::kInvalidArgument, "--" + name + " needs a number in [" +
+                                                       json_number(lo) + ", " + json_number(hi) +
+                                                       "], got '" + v + "'");
+  }
+  return x;
 }
 
 Expected<SimConfig> replay_config(const SimConfig& base, const std::string& flight_dir) {

@@ -469,6 +469,8 @@ FlightOutput FlightLogic::step(const FlightInput& in) {
 
   out.state = state_;
   out.engaged = engaged;
+  out.local = in.local;
+  out.attitude = in.attitude;
   out.pad = k.pad;
   out.fc_bias_m_s = k.fc_bias;
   out.height_m = k.h;

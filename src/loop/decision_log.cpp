@@ -157,6 +157,19 @@ JsonObject to_json(const FlightOutput& out) {
   std::vector<std::string> commands;
   for (FlightCommand c : out.commands) commands.emplace_back(to_string(c));
   j.field("cmd", commands);
+  if (out.local) {
+    const Eigen::Vector3d& p = out.local->p_ned_m;
+    j.field("pos", std::vector<double>{p.x(), p.y(), p.z()});
+  } else {
+    j.null_field("pos");
+  }
+  if (out.attitude) {
+    const AttitudeSample& a = *out.attitude;
+    j.field("att_deg", std::vector<double>{a.roll_rad * kDegPerRad, a.pitch_rad * kDegPerRad,
+                                           a.yaw_rad * kDegPerRad});
+  } else {
+    j.null_field("att_deg");
+  }
   JsonObject pad;
   pad.field("valid", out.pad.valid);
   if (out.pad.initialised) {

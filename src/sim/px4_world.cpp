@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include "vtolpilot/core/geodetic.hpp"
 #include "vtolpilot/link/autopilot_modes.hpp"
 #include "vtolpilot/link/mavlink_messages.hpp"
 
@@ -13,8 +14,6 @@ namespace vtol {
 
 namespace {
 
-constexpr double kEarthRadius_m = 6378137.0;
-constexpr double kDegToRad = M_PI / 180.0;
 constexpr TimeUs kMaxExtrapolationUs = 100'000;
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
@@ -87,9 +86,7 @@ Status Px4World::boot(SimConfig& config, const std::function<void(const std::str
   }
   // A copy: truth() returns its deque by value.
   const mavlink::HilStateQuaternion t0 = relay_->truth().back().state;
-  lat0_deg_ = t0.lat_1e7deg * 1e-7;
-  lon0_deg_ = t0.lon_1e7deg * 1e-7;
-  alt0_m_ = t0.alt_mm * 1e-3;
+  origin_ = {t0.lat_1e7deg * 1e-7, t0.lon_1e7deg * 1e-7, t0.alt_mm * 1e-3};
 
   if (takeoff) {
     pad_ne_m_ = -random_in_disc(random_.rng, options_.takeoff_offset_m);
@@ -180,21 +177,18 @@ Status Px4World::take_off_to_start(const std::function<void(const std::string&)>
 std::optional<VehicleState> Px4World::truth_at(TimeUs t_us) const {
   const std::deque<Px4Truth> truth = relay_->truth();
   if (truth.empty()) return std::nullopt;
-  const double cos_lat0 = std::cos(lat0_deg_ * kDegToRad);
   const double contact_m = options_.airframe.contact_height_m;
   auto state_of = [&](const Px4Truth& s) {
     VehicleState v;
     const mavlink::HilStateQuaternion& h = s.state;
-    v.p_ned_m =
-        Eigen::Vector3d((h.lat_1e7deg * 1e-7 - lat0_deg_) * kDegToRad * kEarthRadius_m,
-                        (h.lon_1e7deg * 1e-7 - lon0_deg_) * kDegToRad * kEarthRadius_m * cos_lat0,
-                        -(h.alt_mm * 1e-3 - alt0_m_) - contact_m);
+    v.p_ned_m = local_ned_m(origin_, h.lat_1e7deg * 1e-7, h.lon_1e7deg * 1e-7, h.alt_mm * 1e-3) -
+                Eigen::Vector3d(0.0, 0.0, contact_m);
     v.v_ned_m_s = Eigen::Vector3d(h.vx_cm_s, h.vy_cm_s, h.vz_cm_s) * 0.01;
     v.q_ned_body = Eigen::Quaterniond(h.attitude_quaternion[0], h.attitude_quaternion[1],
                                       h.attitude_quaternion[2], h.attitude_quaternion[3])
                        .normalized();
     v.omega_body_rad_s = Eigen::Vector3d(h.rollspeed_rad_s, h.pitchspeed_rad_s, h.yawspeed_rad_s);
-    v.on_ground = h.alt_mm * 1e-3 - alt0_m_ < 0.05;  // SIH's ground is where it stood at boot
+    v.on_ground = h.alt_mm * 1e-3 - origin_.alt_m < 0.05;  // SIH's ground is where it stood at boot
     return v;
   };
   std::size_t i = truth.size() - 1;

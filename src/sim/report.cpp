@@ -240,6 +240,11 @@ Status write_trajectory_csv(const std::string& path, const RunResult& run) {
       add(s.setpoint_ned_m ? csv_number((*s.setpoint_ned_m)[i]) : std::string());
     }
     for (int i = 0; i < 3; ++i) add(csv_number(s.wind_ned_m_s[i]));
+    add(std::to_string(s.t_loop_us));
+    for (int i = 0; i < 2; ++i) add(csv_number(run.pad_ne_m[i]));
+    for (int i = 0; i < 2; ++i) {
+      add(s.rel_est_ne_m ? csv_number((*s.rel_est_ne_m)[i]) : std::string());
+    }
     out << row << '\n';
   }
   out.close();

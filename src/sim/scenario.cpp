@@ -252,6 +252,8 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
     ts.pad_seen = loop.last_pad().has_value();
     if (f.setpoint) ts.setpoint_ned_m = f.setpoint->p_ned_m;
     ts.wind_ned_m_s = world.wind_ned_m_s();
+    ts.t_loop_us = world.now_us();
+    if (f.local && f.pad.initialised) ts.rel_est_ne_m = f.local->p_ned_m.head<2>() - f.pad.p_ned_m;
     if (with_video && !world.last_image().empty()) {
       AnnotatedVideo::Overlay o;
       o.t_s = ts.t_s;

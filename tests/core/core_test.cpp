@@ -113,3 +113,46 @@ TEST(Expected, HoldsValueOrError) {
 
 }  // namespace
 }  // namespace vtol
+
+namespace vtol {
+namespace {
+
+TEST(JsonReader, ReadsBackWhatTheWriterWrites) {
+  // GIVEN an object from the writer with nesting, arrays, escapes and a null
+  JsonObject inner;
+  inner.field("ne", std::vector<double>{1.25, -1e-7}).null_field("none");
+  JsonObject o;
+  o.field("t_us", static_cast<std::int64_t>(10033333)).field("text", "a \"quoted\"\n\tline");
+  o.field("ok", true).field("inner", inner).field("list", std::vector<JsonObject>{inner});
+  // WHEN parsed
+  const Expected<JsonValue> v = parse_json(o.str());
+  // THEN every value is there with its type
+  ASSERT_TRUE(v) << v.error().message;
+  EXPECT_EQ(v->get("t_us")->as_number(), 10033333.0);
+  EXPECT_EQ(v->get("text")->as_string(), "a \"quoted\"\n\tline");
+  EXPECT_EQ(v->get("ok")->as_bool(), true);
+  EXPECT_EQ(v->path({"inner", "ne"})->as_numbers(2), (std::vector<double>{1.25, -1e-7}));
+  EXPECT_TRUE(v->path({"inner", "none"})->is_null());
+  EXPECT_EQ(v->get("list")->items().size(), 1u);
+  EXPECT_EQ(v->path({"inner", "missing"}), nullptr);
+}
+
+TEST(JsonReader, DecodesUnicodeEscapesAndRejectsBadTextWithItsPlace) {
+  // GIVEN \u escapes (one a surrogate pair) WHEN parsed THEN UTF-8
+  const Expected<JsonValue> v = parse_json(R"(["\u00e9\ud83d\ude00"])");
+  ASSERT_TRUE(v);
+  EXPECT_EQ(v->items()[0].as_string(), "\xC3\xA9\xF0\x9F\x98\x80");
+  // AND broken texts fail with the byte where
+  for (const char* bad : {"{", "[1,]", "{\"a\" 1}", "01x", "\"unterminated", "[1] 2", "nul"}) {
+    const Expected<JsonValue> e = parse_json(bad);
+    EXPECT_FALSE(e) << bad;
+    if (!e) {
+      EXPECT_NE(e.error().message.find("at byte"), std::string::npos) << bad;
+    }
+  }
+  // AND nesting is bounded
+  EXPECT_FALSE(parse_json(std::string(100, '[') + std::string(100, ']')));
+}
+
+}  // namespace
+}  // namespace vtol

@@ -207,11 +207,15 @@ TEST(NodeMavlink, FramesItEncodesDecodeHereToTheValuesItWasGiven) {
   const NodeSetup node = find_node_mavlink();
   REQUIRE_NODE_MAVLINK(node);
   // GIVEN node-mavlink encoding every sample message from its field values, as MAVLink 2 and
-  // as MAVLink 1 frames
+  // (those with an 8-bit id) as MAVLink 1 frames
   vtol::test::TempDir dir;
   const std::vector<Sample> samples = test::sample_messages();
+  std::vector<Sample> v1_samples;
+  for (const Sample& s : samples) {
+    if (s.id <= 255) v1_samples.push_back(s);
+  }
   Bytes stream = node_encode(node, dir, "v2", spec_json(samples, 2, 1, 1, false));
-  const Bytes v1 = node_encode(node, dir, "v1", spec_json(samples, 1, 1, 1, false));
+  const Bytes v1 = node_encode(node, dir, "v1", spec_json(v1_samples, 1, 1, 1, false));
   ASSERT_FALSE(stream.empty() || v1.empty());
   // WHEN our parser reads its frames, v2 then v1, in uneven chunks
   stream.insert(stream.end(), v1.begin(), v1.end());
@@ -222,20 +226,22 @@ TEST(NodeMavlink, FramesItEncodesDecodeHereToTheValuesItWasGiven) {
   }
   // THEN every frame is found with no error, with node-mavlink's header and every field equal
   // to the value it was given; its v2 frames are byte for byte what our encoder sends
-  ASSERT_EQ(frames.size(), 2 * samples.size());
+  ASSERT_EQ(frames.size(), samples.size() + v1_samples.size());
   EXPECT_EQ(parser.stats().crc_errors, 0u);
   EXPECT_EQ(parser.stats().garbage_bytes, 0u);
   Encoder ours(1, 1);
   for (std::size_t i = 0; i < frames.size(); ++i) {
-    const Sample& s = samples[i % samples.size()];
-    SCOPED_TRACE(message_name(s.id) + (i < samples.size() ? " v2" : " v1"));
+    const bool v2 = i < samples.size();
+    const std::size_t k = v2 ? i : i - samples.size();
+    const Sample& s = v2 ? samples[k] : v1_samples[k];
+    SCOPED_TRACE(message_name(s.id) + (v2 ? " v2" : " v1"));
     EXPECT_EQ(frames[i].message_id, s.id);
-    EXPECT_EQ(frames[i].v2, i < samples.size());
-    EXPECT_EQ(frames[i].seq, i % samples.size());
+    EXPECT_EQ(frames[i].v2, v2);
+    EXPECT_EQ(frames[i].seq, k);
     EXPECT_EQ(frames[i].system_id, 1);
     EXPECT_EQ(frames[i].component_id, 1);
     EXPECT_EQ(test::fields_of_frame(frames[i]), s.fields);
-    if (i < samples.size()) {
+    if (v2) {
       EXPECT_EQ(frames[i].raw, ours.encode(s.id, s.payload));
     }
   }

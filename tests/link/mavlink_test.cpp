@@ -62,7 +62,9 @@ TEST(MavlinkTable, HoldsTheFieldNotesValues) {
   EXPECT_EQ(find_message(kMsgIdLandingTarget)->crc_extra, 200);
   EXPECT_EQ(find_message(kMsgIdLandingTarget)->payload_len, 60);
   EXPECT_EQ(find_message(kMsgIdHilStateQuaternion)->payload_len, 64);
-  EXPECT_EQ(known_messages().size(), 17u);
+  EXPECT_EQ(find_message(kMsgIdOdometry)->payload_len, 233);
+  EXPECT_EQ(find_message(kMsgIdVisionPositionEstimate)->base_len, 32);
+  EXPECT_EQ(known_messages().size(), 20u);
   EXPECT_EQ(find_message(24), nullptr);  // GPS_RAW_INT: not used, not known
 }
 

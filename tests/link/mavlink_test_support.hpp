@@ -111,6 +111,13 @@ inline std::string canon_f4(const std::array<float, 4>& v) {
   return canon_f(v[0]) + "," + canon_f(v[1]) + "," + canon_f(v[2]) + "," + canon_f(v[3]);
 }
 
+template <std::size_t N>
+std::string canon_floats(const std::array<float, N>& v) {
+  std::string out;
+  for (std::size_t i = 0; i < N; ++i) out += (i ? "," : "") + canon_f(v[i]);
+  return out;
+}
+
 // ---- From the typed structs -------------------------------------------------------------------
 
 inline NamedValues fields_of(const Heartbeat& m) {
@@ -295,6 +302,45 @@ inline NamedValues fields_of(const LandingTarget& m) {
           {"type", canon_u(m.type)},
           {"position_valid", canon_u(m.position_valid)}};
 }
+inline NamedValues fields_of(const VisionPositionEstimate& m) {
+  return {{"usec", canon_u(m.usec)},
+          {"x", canon_f(m.x_m)},
+          {"y", canon_f(m.y_m)},
+          {"z", canon_f(m.z_m)},
+          {"roll", canon_f(m.roll_rad)},
+          {"pitch", canon_f(m.pitch_rad)},
+          {"yaw", canon_f(m.yaw_rad)},
+          {"covariance", canon_floats(m.covariance)},
+          {"reset_counter", canon_u(m.reset_counter)}};
+}
+inline NamedValues fields_of(const AttPosMocap& m) {
+  return {{"time_usec", canon_u(m.time_usec)},
+          {"q", canon_f4(m.q)},
+          {"x", canon_f(m.x_m)},
+          {"y", canon_f(m.y_m)},
+          {"z", canon_f(m.z_m)},
+          {"covariance", canon_floats(m.covariance)}};
+}
+inline NamedValues fields_of(const Odometry& m) {
+  return {{"time_usec", canon_u(m.time_usec)},
+          {"x", canon_f(m.x_m)},
+          {"y", canon_f(m.y_m)},
+          {"z", canon_f(m.z_m)},
+          {"q", canon_f4(m.q)},
+          {"vx", canon_f(m.vx_m_s)},
+          {"vy", canon_f(m.vy_m_s)},
+          {"vz", canon_f(m.vz_m_s)},
+          {"rollspeed", canon_f(m.rollspeed_rad_s)},
+          {"pitchspeed", canon_f(m.pitchspeed_rad_s)},
+          {"yawspeed", canon_f(m.yawspeed_rad_s)},
+          {"pose_covariance", canon_floats(m.pose_covariance)},
+          {"velocity_covariance", canon_floats(m.velocity_covariance)},
+          {"frame_id", canon_u(m.frame_id)},
+          {"child_frame_id", canon_u(m.child_frame_id)},
+          {"reset_counter", canon_u(m.reset_counter)},
+          {"estimator_type", canon_u(m.estimator_type)},
+          {"quality", canon_i(m.quality_pct)}};
+}
 inline NamedValues fields_of(const Statustext& m) {
   return {{"severity", canon_u(m.severity)},
           {"text", canon_text(m.text.substr(0, kStatustextLen))},
@@ -321,6 +367,9 @@ inline NamedValues fields_of_frame(const Frame& f) {
   if (auto m = unpack<HilStateQuaternion>(f)) return fields_of(*m);
   if (auto m = unpack_landing_target(f)) return fields_of(*m);
   if (auto m = unpack_statustext(f)) return fields_of(*m);
+  if (auto m = unpack<VisionPositionEstimate>(f)) return fields_of(*m);
+  if (auto m = unpack<AttPosMocap>(f)) return fields_of(*m);
+  if (auto m = unpack<Odometry>(f)) return fields_of(*m);
   return {};
 }
 
@@ -625,6 +674,50 @@ inline std::vector<Sample> sample_messages() {
   chunk.id = 0xBEEF;
   chunk.chunk_seq = 1;
   s.push_back(make_sample(chunk));
+
+  VisionPositionEstimate vpe;  // covariance unknown (NaN first), as PX4's docs describe
+  vpe.usec = 1700000000123456;
+  vpe.x_m = 1.25f;
+  vpe.y_m = -0.5f;
+  vpe.z_m = -3.0f;
+  vpe.roll_rad = 0.015625f;
+  vpe.pitch_rad = -0.03125f;
+  vpe.yaw_rad = 1.5f;
+  vpe.covariance[0] = std::numeric_limits<float>::quiet_NaN();
+  vpe.covariance[20] = 0.25f;
+  vpe.reset_counter = 3;
+  s.push_back(make_sample(vpe));
+
+  AttPosMocap mocap;
+  mocap.time_usec = 0xFEDCBA9876543210ULL;
+  mocap.q = {0.70710677f, 0.0f, 0.0f, -0.70710677f};
+  mocap.x_m = -4.5f;
+  mocap.y_m = 2.75f;
+  mocap.z_m = -1.125f;
+  mocap.covariance[6] = 1e-6f;
+  s.push_back(make_sample(mocap));
+
+  Odometry odo;  // PX4's EKF form: pose in LOCAL_NED, velocity in LOCAL_NED
+  odo.time_usec = 26385610932;
+  odo.x_m = 0.34375f;
+  odo.y_m = 0.28125f;
+  odo.z_m = -5.0f;
+  odo.q = {0.99f, 0.01f, -0.02f, 0.14f};
+  odo.vx_m_s = -0.05f;
+  odo.vy_m_s = -0.1875f;
+  odo.vz_m_s = 0.0625f;
+  odo.rollspeed_rad_s = -0.0f;
+  odo.pitchspeed_rad_s = std::numeric_limits<float>::infinity();
+  odo.yawspeed_rad_s = 0.001f;
+  odo.pose_covariance[0] = 0.01f;
+  odo.pose_covariance[20] = std::numeric_limits<float>::quiet_NaN();
+  odo.velocity_covariance[11] = 0.5f;
+  odo.frame_id = 1;
+  odo.child_frame_id = 1;
+  odo.reset_counter = 255;
+  odo.estimator_type = 6;
+  odo.quality_pct = -1;
+  s.push_back(make_sample(odo));
   return s;
 }
 

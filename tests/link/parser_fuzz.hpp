@@ -40,6 +40,9 @@ inline std::optional<Bytes> repack(const Frame& f) {
   if (auto m = unpack<HilStateQuaternion>(f)) return pack(*m);
   if (auto m = unpack_landing_target(f)) return pack(*m);
   if (auto m = unpack_statustext(f)) return pack(*m);
+  if (auto m = unpack<VisionPositionEstimate>(f)) return pack(*m);
+  if (auto m = unpack<AttPosMocap>(f)) return pack(*m);
+  if (auto m = unpack<Odometry>(f)) return pack(*m);
   return std::nullopt;
 }
 

@@ -300,6 +300,9 @@ TEST(TrajectoryCsv, RoundTripsThroughTheCsvReader) {
   r.trajectory[10].height_est_m = 3.25;
   r.trajectory[10].setpoint_ned_m = Eigen::Vector3d(0.5, -0.5, -3);
   r.trajectory[11].state = "odd,name";
+  r.trajectory[10].t_loop_us = 10'333'333;
+  r.trajectory[10].rel_est_ne_m = Eigen::Vector2d(0.25, -0.5);
+  r.pad_ne_m = Eigen::Vector2d(1.5, -2.0);
   // WHEN written and read back
   const std::string path = dir.file("run_000.csv");
   ASSERT_TRUE(write_trajectory_csv(path, r));
@@ -315,12 +318,16 @@ TEST(TrajectoryCsv, RoundTripsThroughTheCsvReader) {
   }
   // THEN there is one row per sample with every column, the values in their units
   ASSERT_EQ(rows.size(), 31u);
-  EXPECT_EQ(rows[0].size(), 20u);
+  EXPECT_EQ(rows[0].size(), 25u);
   EXPECT_EQ(rows[30][0], "1");                                 // t_s
   EXPECT_DOUBLE_EQ(std::stod(rows[10][7]), 0.1 * 180 / M_PI);  // roll_deg
   EXPECT_EQ(rows[10][11], "3.25");                             // height_est_m
   EXPECT_EQ(rows[9][11], "");                                  // no estimate
   EXPECT_EQ(rows[10][16], "-3");                               // sp_down_m
+  EXPECT_EQ(rows[10][20], "10333333");                         // t_loop_us
+  EXPECT_EQ(rows[0][21], "1.5");                               // pad_north_m
+  EXPECT_EQ(rows[10][24], "-0.5");                             // rel_est_east_m
+  EXPECT_EQ(rows[9][23], "");                                  // no pad estimate
   EXPECT_EQ(rows[10][12], "search");
   EXPECT_EQ(rows[20][12], "descend");
   EXPECT_NE(text->find(",\"odd,name\",0,"), std::string::npos);  // quoted, then pad_seen

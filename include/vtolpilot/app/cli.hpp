@@ -38,6 +38,8 @@ class CommandArgs {
   std::string get(const std::string& name, const std::string& fallback = "") const;
   Expected<std::uint64_t> get_count(const std::string& name, std::uint64_t fallback) const;
   Expected<double> get_seconds(const std::string& name, double fallback) const;
+  // A decimal number in [lo, hi].
+  Expected<double> get_number(const std::string& name, double fallback, double lo, double hi) const;
 
  private:
   std::map<std::string, std::string> values_;

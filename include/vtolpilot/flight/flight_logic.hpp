@@ -121,6 +121,8 @@ struct FlightOutput {
   double takeoff_altitude_m = 0.0;  // with kTakeoff: above home (the pad), metres
   std::vector<FlightEvent> events;  // to log and send as STATUSTEXT
   // For the decisions log.
+  std::optional<LocalPositionSample> local;  // the vehicle's state as this step saw it
+  std::optional<AttitudeSample> attitude;
   PadEstimate pad;
   std::optional<Eigen::Vector2d> fc_bias_m_s;
   std::optional<double> height_m;  // the height used (sonar when valid, else from ground_z)

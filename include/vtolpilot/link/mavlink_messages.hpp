@@ -43,14 +43,17 @@ constexpr std::uint32_t kMsgIdCommandLong = 76;
 constexpr std::uint32_t kMsgIdCommandAck = 77;
 constexpr std::uint32_t kMsgIdSetPositionTargetLocalNed = 84;
 constexpr std::uint32_t kMsgIdPositionTargetLocalNed = 85;
+constexpr std::uint32_t kMsgIdVisionPositionEstimate = 102;
 constexpr std::uint32_t kMsgIdOpticalFlowRad = 106;
 constexpr std::uint32_t kMsgIdTimesync = 111;
 constexpr std::uint32_t kMsgIdHilStateQuaternion = 115;
 constexpr std::uint32_t kMsgIdDistanceSensor = 132;
+constexpr std::uint32_t kMsgIdAttPosMocap = 138;
 constexpr std::uint32_t kMsgIdAltitude = 141;
 constexpr std::uint32_t kMsgIdLandingTarget = 149;
 constexpr std::uint32_t kMsgIdExtendedSysState = 245;
 constexpr std::uint32_t kMsgIdStatustext = 253;
+constexpr std::uint32_t kMsgIdOdometry = 331;
 
 // MAV_TYPE
 constexpr std::uint8_t kMavTypeGeneric = 0;
@@ -899,6 +902,114 @@ inline std::optional<Statustext> unpack_statustext(const Frame& f) {
   return unpack<Statustext>(f);
 }
 
+// ---- Estimates and ground truth from other sources (read by `vtolpilot evaluate`) ---------------
+
+// A vision estimator's pose (the FC's external-vision input), in its own local frame.
+struct VisionPositionEstimate {
+  static constexpr std::uint32_t kId = kMsgIdVisionPositionEstimate;
+  static constexpr const char* kName = "VISION_POSITION_ESTIMATE";
+  static constexpr std::uint8_t kCrcExtra = 158;
+  std::uint64_t usec = 0;  // UNIX or since boot
+  float x_m = 0.0f;
+  float y_m = 0.0f;
+  float z_m = 0.0f;
+  float roll_rad = 0.0f;
+  float pitch_rad = 0.0f;
+  float yaw_rad = 0.0f;
+  // Extensions.
+  std::array<float, 21> covariance = {};  // upper right triangle of the 6×6; NaN first: unknown
+  std::uint8_t reset_counter = 0;
+
+  template <typename M, typename V>
+  static void visit_fields(M& m, V& v) {
+    v("usec", m.usec);
+    v("x", m.x_m);
+    v("y", m.y_m);
+    v("z", m.z_m);
+    v("roll", m.roll_rad);
+    v("pitch", m.pitch_rad);
+    v("yaw", m.yaw_rad);
+    v.extensions();
+    v("covariance", m.covariance);
+    v("reset_counter", m.reset_counter);
+  }
+};
+
+// A motion-capture system's pose of the vehicle (the source design's ground truth).
+struct AttPosMocap {
+  static constexpr std::uint32_t kId = kMsgIdAttPosMocap;
+  static constexpr const char* kName = "ATT_POS_MOCAP";
+  static constexpr std::uint8_t kCrcExtra = 109;
+  std::uint64_t time_usec = 0;
+  std::array<float, 4> q = {1.0f, 0.0f, 0.0f, 0.0f};  // w x y z
+  float x_m = 0.0f;
+  float y_m = 0.0f;
+  float z_m = 0.0f;
+  // Extensions.
+  std::array<float, 21> covariance = {};
+
+  template <typename M, typename V>
+  static void visit_fields(M& m, V& v) {
+    v("time_usec", m.time_usec);
+    v("q", m.q);
+    v("x", m.x_m);
+    v("y", m.y_m);
+    v("z", m.z_m);
+    v.extensions();
+    v("covariance", m.covariance);
+  }
+};
+
+// An estimator's odometry (PX4 streams its EKF's as ODOMETRY): pose in frame_id, velocity in
+// child_frame_id.
+struct Odometry {
+  static constexpr std::uint32_t kId = kMsgIdOdometry;
+  static constexpr const char* kName = "ODOMETRY";
+  static constexpr std::uint8_t kCrcExtra = 91;
+  std::uint64_t time_usec = 0;
+  float x_m = 0.0f;
+  float y_m = 0.0f;
+  float z_m = 0.0f;
+  std::array<float, 4> q = {1.0f, 0.0f, 0.0f, 0.0f};  // w x y z, frame_id ← body
+  float vx_m_s = 0.0f;
+  float vy_m_s = 0.0f;
+  float vz_m_s = 0.0f;
+  float rollspeed_rad_s = 0.0f;
+  float pitchspeed_rad_s = 0.0f;
+  float yawspeed_rad_s = 0.0f;
+  std::array<float, 21> pose_covariance = {};
+  std::array<float, 21> velocity_covariance = {};
+  std::uint8_t frame_id = 0;        // MAV_FRAME (1 LOCAL_NED, 20 LOCAL_FRD, ...)
+  std::uint8_t child_frame_id = 0;  // MAV_FRAME of the velocity
+  // Extensions.
+  std::uint8_t reset_counter = 0;
+  std::uint8_t estimator_type = 0;  // MAV_ESTIMATOR_TYPE
+  std::int8_t quality_pct = 0;      // -1 failed, 0 unknown, 1..100
+
+  template <typename M, typename V>
+  static void visit_fields(M& m, V& v) {
+    v("time_usec", m.time_usec);
+    v("x", m.x_m);
+    v("y", m.y_m);
+    v("z", m.z_m);
+    v("q", m.q);
+    v("vx", m.vx_m_s);
+    v("vy", m.vy_m_s);
+    v("vz", m.vz_m_s);
+    v("rollspeed", m.rollspeed_rad_s);
+    v("pitchspeed", m.pitchspeed_rad_s);
+    v("yawspeed", m.yawspeed_rad_s);
+    v("pose_covariance", m.pose_covariance);
+    v("velocity_covariance", m.velocity_covariance);
+    v("frame_id", m.frame_id);
+    v("child_frame_id", m.child_frame_id);
+    v.extensions();
+    v("reset_counter", m.reset_counter);
+    v("estimator_type", m.estimator_type);
+    v("quality", m.quality_pct);
+  }
+};
+
 // ---- The messages this codec knows -----------------------------------------------------------
 
 template <typename... Messages>
@@ -908,6 +1019,6 @@ using KnownMessages =
     MessageList<Heartbeat, SysStatus, Attitude, LocalPositionNed, GlobalPositionInt, CommandLong,
                 CommandAck, SetPositionTargetLocalNed, PositionTargetLocalNed, OpticalFlowRad,
                 Timesync, HilStateQuaternion, DistanceSensor, Altitude, LandingTarget,
-                ExtendedSysState, Statustext>;
+                ExtendedSysState, Statustext, VisionPositionEstimate, AttPosMocap, Odometry>;
 
 }  // namespace vtol::mavlink

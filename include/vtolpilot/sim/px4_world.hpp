@@ -26,6 +26,7 @@
 #include <optional>
 #include <string>
 
+#include "vtolpilot/core/geodetic.hpp"
 #include "vtolpilot/sim/flown_world.hpp"
 #include "vtolpilot/sim/px4_sitl.hpp"
 #include "vtolpilot/sim/sensors.hpp"
@@ -78,7 +79,7 @@ class Px4World final : public FlownWorld {
   std::unique_ptr<Px4Process> process_;
   std::unique_ptr<Px4Relay> relay_;
   std::unique_ptr<SimSensors> sensors_;
-  double lat0_deg_ = 0.0, lon0_deg_ = 0.0, alt0_m_ = 0.0;
+  GeodeticOrigin origin_;  // SIH's position at boot: the truth's local NED origin
   Eigen::Vector2d pad_ne_m_ = Eigen::Vector2d::Zero();
   VehicleState vehicle_;
   TimeUs t0_us_ = 0;

@@ -17,6 +17,7 @@
 
 #include "vtolpilot/core/expected.hpp"
 #include "vtolpilot/core/json.hpp"
+#include "vtolpilot/core/time.hpp"
 
 namespace vtol {
 
@@ -41,6 +42,10 @@ struct TrajectorySample {
   bool pad_seen = false;                          // the pad was detected in this tick's frame
   std::optional<Eigen::Vector3d> setpoint_ned_m;  // in the FC's frame (may be offset by GPS bias)
   Eigen::Vector3d wind_ned_m_s = Eigen::Vector3d::Zero();
+  TimeUs t_loop_us = 0;  // the loop's clock at this sample (decisions.jsonl's t_us)
+  // The autopilot's estimate of the vehicle relative to the pad (its local position minus its
+  // pad estimate), when it has both; the truth is p_ned_m − RunResult::pad_ne_m.
+  std::optional<Eigen::Vector2d> rel_est_ne_m;
 };
 
 struct RunResult {
@@ -113,7 +118,8 @@ std::string summary_text(const SimSummary& summary);
 // Numbers in their shortest round-trip form; a state with a comma or quote is CSV-quoted.
 inline constexpr const char* kTrajectoryCsvHeader =
     "t_s,north_m,east_m,down_m,vn_m_s,ve_m_s,vd_m_s,roll_deg,pitch_deg,yaw_deg,height_m,"
-    "height_est_m,state,pad_seen,sp_north_m,sp_east_m,sp_down_m,wind_n_m_s,wind_e_m_s,wind_d_m_s";
+    "height_est_m,state,pad_seen,sp_north_m,sp_east_m,sp_down_m,wind_n_m_s,wind_e_m_s,wind_d_m_s,"
+    "t_loop_us,pad_north_m,pad_east_m,rel_est_north_m,rel_est_east_m";
 Status write_trajectory_csv(const std::string& path, const RunResult& run);
 
 }  // namespace vtol
