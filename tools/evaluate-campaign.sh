@@ -5,6 +5,7 @@
 #
 #   tools/evaluate-campaign.sh [--scenarios "landing landing-gusts"] [--runs N] [--seed K]
 #                              [--fc model|px4-sitl] [--jobs J] [--build DIR] [--out DIR]
+#                              [--config FILE] (default config/sim.xml)
 #                              [--no-fly]   (evaluate OUT's runs again without flying them)
 #
 # Writes OUT/<scenario>/ (the `vtolpilot sim --out` directory, its runs evaluated into
@@ -13,7 +14,7 @@
 # Default: landing, 20 runs from seed 4000, the model, --jobs 2, build/, out/evaluate-campaign.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-runs=20 seed=4000 fc=model build=build out=out/evaluate-campaign jobs=2 fly=1
+runs=20 seed=4000 fc=model build=build out=out/evaluate-campaign jobs=2 fly=1 config=config/sim.xml
 scenarios="landing"
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -25,7 +26,8 @@ while [ $# -gt 0 ]; do
     --scenarios) scenarios=$2; shift 2 ;;
     --jobs) jobs=$2; shift 2 ;;
     --no-fly) fly=0; shift ;;
-    *) sed -n '2,13p' "$0"; exit 2 ;;
+    --config) config=$2; shift 2 ;;
+    *) sed -n '2,14p' "$0"; exit 2 ;;
   esac
 done
 bin="$build/vtolpilot"
@@ -35,7 +37,7 @@ for s in $scenarios; do
   if [ "$fly" = 1 ]; then
     rm -rf "$dir"
     echo "== $s: $runs runs from seed $seed on $fc" >&2
-    "$bin" sim --config config/sim.xml --scenario "$s" --runs "$runs" --seed "$seed" --fc "$fc" \
+    "$bin" sim --config "$config" --scenario "$s" --runs "$runs" --seed "$seed" --fc "$fc" \
       --jobs "$jobs" --json --out "$dir" --record-runs 0 >"$dir.summary.json" 2>"$dir.log" || true
   fi
   rm -rf "$dir/eval"

@@ -110,21 +110,27 @@ void FlightLogic::landing(Tick& k) {
         paused_ = false;
         k.out.events.push_back({kSeverityInfo, "flight touchdown resumed"});
       }
-      // The land mode takes over centred (within land_mode_error), or when the pad is not
-      // measured or land_mode_wait ran out: a vehicle wandering around its setpoint (PX4 SITL's
-      // position hold) is handed over as it passes over the pad, not wherever it is.
+      // The land mode takes over centred (within land_mode_error) on a measured pad, or when
+      // land_mode_wait ran out: a vehicle wandering around its setpoint (PX4 SITL's position
+      // hold) is handed over as it passes over the pad, not wherever it is — and not while the
+      // pad is unseen (PX4 SITL slid 1 m in 3 s with the pad out of sight: it waits to see it).
       bool wait_centring = false;
       if (!land_mode_requested_ && lo.land_mode_height_m > 0 && k.h &&
           *k.h <= lo.land_mode_height_m) {
         if (!land_mode_wait_since_us_) land_mode_wait_since_us_ = in.t_us;
-        const bool centred = k.error_m && *k.error_m <= lo.land_mode_error_m;
+        // Centred on a fix of this tick, not on an estimate coasting through a dropout.
+        const bool measured = k.pad.valid && (k.pad.last_update == PadUpdate::kFused ||
+                                              k.pad.last_update == PadUpdate::kInitialised);
+        const bool centred = measured && k.error_m && *k.error_m <= lo.land_mode_error_m;
         const bool waited = in.t_us - *land_mode_wait_since_us_ >= lo.land_mode_wait_us;
-        if (centred || !k.pad.valid || waited) {
+        if (centred || waited) {
           land_mode(k);
+          const std::string error = k.error_m ? "error " + metres(*k.error_m) : "";
           k.out.events.push_back(
-              {kSeverityInfo, "flight touchdown: the last " + metres(*k.h) +
-                                  " in the FC's land mode, " +
-                                  (k.error_m ? "error " + metres(*k.error_m) : "pad not seen")});
+              {kSeverityInfo,
+               "flight touchdown: the last " + metres(*k.h) + " in the FC's land mode, " +
+                   (k.pad.valid ? error
+                                : "pad not seen" + (error.empty() ? "" : ", last " + error))});
         } else {
           wait_centring = true;
         }

@@ -49,11 +49,11 @@ void describe(config::Schema& s, LandingOptions& o) {
            "takes the last centimetres (PX4 decides it is landed only in a commanded descent, "
            "and then stops its horizontal loop). 0: never, the setpoints push to the ground");
   s.number("land_mode_error", o.land_mode_error_m, Dimension::kLength, 0.01, 5,
-           "At land_mode_height the descent waits until the horizontal error is within this "
-           "before the land mode takes over (a hold wandering around its setpoint is handed "
-           "over as it passes over the pad)");
+           "At land_mode_height the descent waits until the horizontal error, on a pad fix of "
+           "that tick, is within this before the land mode takes over (a hold wandering around "
+           "its setpoint is handed over as it passes over the pad; an unseen pad is waited for)");
   s.duration("land_mode_wait", o.land_mode_wait_us, 0, 120 * kUsPerSecond,
-             "Waiting longer than this for land_mode_error (or the pad not measured) hands "
+             "Waiting longer than this for land_mode_error (the pad off-centre or unseen) hands "
              "over anyway");
   s.duration("disarm_timeout", o.disarm_timeout_us, 100'000, 120 * kUsPerSecond,
              "Still armed this long into the disarm: stop, leaving the flight controller in its "

@@ -142,9 +142,24 @@ Expected<std::unique_ptr<Px4Process>> Px4Process::start(const Px4SitlOptions& op
     }
   }
   fs::create_directory_symlink(pkg / "etc", fs::path(p->workdir_) / "pkg" / "etc", ec);
-  const std::string run_dir = p->workdir_ + "/run";
+  std::string attempts;
+  for (int attempt = 1; attempt <= 2; ++attempt) {
+    const Status booted = p->boot(options, params);
+    if (booted) return p;
+    attempts += "attempt " + std::to_string(attempt) + ": " + booted.error().message;
+    if (booted.error().code != ErrorCode::kEndOfStream) break;  // only an early exit is retried
+    p->stop_process();
+  }
+  return make_error(ErrorCode::kIo, attempts);
+}
+
+Status Px4Process::boot(const Px4SitlOptions& options, const std::vector<std::string>& params) {
+  const int n = instance_;
+  std::error_code ec;
+  const fs::path bin = fs::path(workdir_) / "pkg" / "bin";
+  const std::string run_dir = workdir_ + "/run";
   fs::create_directories(run_dir, ec);
-  const std::string console = p->workdir_ + "/px4.log";
+  const std::string console = workdir_ + "/px4.log";
 
   const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
@@ -155,11 +170,11 @@ Expected<std::unique_ptr<Px4Process>> Px4Process::start(const Px4SitlOptions& op
     // hour, each taking a fifth of a core from the next campaign. (The signal comes when the
     // forking thread ends; the run's thread stops PX4 itself before it does.)
     ::prctl(PR_SET_PDEATHSIG, SIGKILL);
-    if (::getppid() != parent) ::_exit(127);
-    if (::chdir(run_dir.c_str()) != 0) ::_exit(127);
+    if (::getppid() != parent) ::_exit(125);
+    if (::chdir(run_dir.c_str()) != 0) ::_exit(126);
     const int out = ::open(console.c_str(), O_CREAT | O_WRONLY | O_TRUNC, 0644);
     const int in = ::open("/dev/null", O_RDONLY);
-    if (out < 0 || in < 0) ::_exit(127);
+    if (out < 0 || in < 0) ::_exit(126);
     ::dup2(in, 0);
     ::dup2(out, 1);
     ::dup2(out, 2);
@@ -173,37 +188,55 @@ Expected<std::unique_ptr<Px4Process>> Px4Process::start(const Px4SitlOptions& op
     }
     const std::string px4 = bin.string() + "/px4";
     const std::string inst = std::to_string(n);
-    const std::string etc = p->workdir_ + "/pkg/etc";
+    const std::string etc = workdir_ + "/pkg/etc";
     // argv[0] the full path: PX4 puts its directory on the PATH for rcS (px4-alias.sh, px4-*).
     ::execl(px4.c_str(), px4.c_str(), "-d", "-i", inst.c_str(), "-w", run_dir.c_str(), "-s",
             "etc/init.d-posix/rcS", etc.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
-  p->pid_ = pid;
+  pid_ = pid;
+  wait_status_.reset();
   ::setpgid(pid, pid);
   const TimeUs deadline_us = monotonic_us() + options.boot_timeout_us;
   while (true) {
     std::ifstream log(console);
     std::stringstream text;
     text << log.rdbuf();
-    if (text.str().find("Ready for takeoff") != std::string::npos) break;
-    if (!p->running()) {
-      return make_error(ErrorCode::kIo, "PX4 exited during boot:\n" + p->console_tail(15));
+    if (text.str().find("Ready for takeoff") != std::string::npos) return {};
+    if (!running()) {
+      return make_error(ErrorCode::kEndOfStream,
+                        "PX4 exited during boot (" + how_it_ended() + "):\n" + console_tail(15));
     }
     if (monotonic_us() > deadline_us) {
       return make_error(ErrorCode::kTimeout, "PX4 not ready for take-off within " +
                                                  std::to_string(options.boot_timeout_us / 1000000) +
-                                                 " s:\n" + p->console_tail(15));
+                                                 " s:\n" + console_tail(15));
     }
     sleep_ms(100);
   }
-  return p;
 }
 
-bool Px4Process::running() const {
-  if (pid_ <= 0) return false;
+std::string Px4Process::how_it_ended() const {
+  if (!wait_status_) return "running";
+  const int st = *wait_status_;
+  if (WIFEXITED(st)) return "exit code " + std::to_string(WEXITSTATUS(st));
+  if (WIFSIGNALED(st)) return "killed by signal " + std::to_string(WTERMSIG(st));
+  return "status " + std::to_string(st);
+}
+
+bool Px4Process::running() {
+  if (pid_ <= 0 || wait_status_) return false;
   int status = 0;
-  return ::waitpid(pid_, &status, WNOHANG) == 0;
+  pid_t r = 0;
+  do {
+    r = ::waitpid(pid_, &status, WNOHANG);
+  } while (r < 0 && errno == EINTR);
+  if (r == 0) return true;
+  if (r == pid_) {
+    wait_status_ = status;
+    return false;
+  }
+  return ::kill(pid_, 0) == 0;  // waitpid failed (not our child to reap): alive if signallable
 }
 
 std::string Px4Process::console_tail(int lines) const {
@@ -219,25 +252,29 @@ std::string Px4Process::console_tail(int lines) const {
   return out;
 }
 
-void Px4Process::stop() {
-  if (pid_ > 0) {
-    ::kill(-pid_, SIGTERM);
+void Px4Process::stop_process() {
+  if (pid_ <= 0) return;
+  ::kill(-pid_, SIGTERM);
+  bool clean = false;
+  for (int i = 0; i < 200 && running(); ++i) sleep_ms(50);  // PX4 exits within a second or two
+  if (running()) {
+    ::kill(-pid_, SIGKILL);
     int status = 0;
-    bool exited = false;
-    for (int i = 0; i < 200 && !exited; ++i) {  // PX4 exits cleanly within a second or two
-      exited = ::waitpid(pid_, &status, WNOHANG) == pid_;
-      if (!exited) sleep_ms(50);
-    }
-    if (!exited) {
-      ::kill(-pid_, SIGKILL);
-      ::waitpid(pid_, &status, 0);
-      // Stale after SIGKILL: the next PX4 on this instance would refuse to start.
-      std::error_code ec;
-      fs::remove("/tmp/px4_lock-" + std::to_string(instance_), ec);
-      fs::remove("/tmp/px4-sock-" + std::to_string(instance_), ec);
-    }
-    pid_ = -1;
+    if (::waitpid(pid_, &status, 0) == pid_) wait_status_ = status;
+  } else {
+    clean = wait_status_ && WIFEXITED(*wait_status_) && WEXITSTATUS(*wait_status_) == 0;
   }
+  if (!clean) {
+    // Stale after a kill or a crash: the next PX4 on this instance would refuse to start.
+    std::error_code ec;
+    fs::remove("/tmp/px4_lock-" + std::to_string(instance_), ec);
+    fs::remove("/tmp/px4-sock-" + std::to_string(instance_), ec);
+  }
+  pid_ = -1;
+}
+
+void Px4Process::stop() {
+  stop_process();
   if (!workdir_.empty() && !keep_workdir_) {
     std::error_code ec;
     fs::remove_all(workdir_, ec);

@@ -276,6 +276,9 @@ TEST(ClosedLoop, FeedForwardRemovesTheLagOfAPositionLoopWithoutIntegrator) {
   without.controller.feedforward_us = 0;
   with.controller.feedforward_us = 1'200'000;
   without.controller.bias_lead_us = with.controller.bias_lead_us = 0;  // T_ff alone
+  // The controller's lag alone, to the ground: the land mode's wait for a centred fix at 0.6 m
+  // would hide it.
+  without.landing.land_mode_height_m = with.landing.land_mode_height_m = 0;
   double without_sum = 0, with_sum = 0;
   const int runs = 5;
   for (unsigned seed = 1; seed <= runs; ++seed) {

@@ -3,6 +3,9 @@
 // instead of any hand-back while armed on the ground.
 #include <gtest/gtest.h>
 
+#include <functional>
+#include <optional>
+
 #include "flight_world.hpp"
 
 namespace vtol {
@@ -55,6 +58,56 @@ TEST(LandingFinishLow, LandModeWaitsAtItsHeightUntilCentredOrLandModeWait) {
   EXPECT_NEAR(us_to_s(*land_mode_us - *at_height_us), 10.0, 0.25);
   EXPECT_GE(lowest_waiting_m, 0.5);
   EXPECT_TRUE(test::has_event(out, "in the FC's land mode, error 0.4"));
+}
+
+// PX4 in the touchdown, flown down to the land mode's hand-over; `at_height` shapes the world on
+// each tick once the vehicle is at 0.6 m (given the time since). When each happened, and the
+// output that asked for the land mode.
+struct HandOver {
+  std::optional<TimeUs> at_height_us, land_mode_us;
+  FlightOutput out;
+};
+HandOver fly_to_hand_over(const std::function<void(World&, TimeUs)>& at_height) {
+  FlightLogic logic{test::quick_options()};
+  World w;
+  w.fc.stack = FcStack::kPx4;
+  test::engage_landing(logic, w);
+  test::run_to_state(logic, w, FlightState::kTouchdown, 300);
+  HandOver h;
+  for (int i = 0; i < 600 && !h.land_mode_us; ++i) {
+    if (!h.at_height_us && w.height() <= 0.6 + 1e-9) h.at_height_us = w.t_us;
+    if (h.at_height_us) at_height(w, w.t_us - *h.at_height_us);
+    h.out = logic.step(w.input());
+    w.apply(h.out);
+    if (test::has_command(h.out, FlightCommand::kLandMode)) h.land_mode_us = w.t_us;
+  }
+  return h;
+}
+
+TEST(LandingFinishLow, AnUnseenPadIsWaitedForNotHandedOver) {
+  // GIVEN PX4 in the touchdown; WHEN at 0.6 m the pad is unseen for 3 s with the vehicle kept
+  // 0.4 m off it, then seen again
+  const HandOver h = fly_to_hand_over([](World& w, TimeUs since_us) {
+    w.pad_visible = since_us >= 3 * kUsPerSecond;
+    if (!w.pad_visible) w.pad_ne = w.p_ned.head<2>() + Eigen::Vector2d(0.4, 0);
+  });
+  // THEN the land mode is asked for only once the pad is seen again and centred on
+  ASSERT_TRUE(h.at_height_us && h.land_mode_us);
+  EXPECT_GE(us_to_s(*h.land_mode_us - *h.at_height_us), 3.0);
+  EXPECT_LT(us_to_s(*h.land_mode_us - *h.at_height_us), 9.0);
+  EXPECT_TRUE(test::has_event(h.out, "in the FC's land mode, error 0."));
+}
+
+TEST(LandingFinishLow, APadNeverSeenAgainIsHandedOverAfterTheWait) {
+  // GIVEN the same, WHEN the pad is never seen again below 0.6 m
+  const HandOver h = fly_to_hand_over([](World& w, TimeUs) {
+    w.pad_visible = false;
+    w.pad_ne = w.p_ned.head<2>() + Eigen::Vector2d(0.4, 0);
+  });
+  // THEN after land_mode_wait (10 s) the land mode takes it, saying the pad was not seen
+  ASSERT_TRUE(h.at_height_us && h.land_mode_us);
+  EXPECT_NEAR(us_to_s(*h.land_mode_us - *h.at_height_us), 10.0, 0.25);
+  EXPECT_TRUE(test::has_event(h.out, "in the FC's land mode, pad not seen"));
 }
 
 TEST(LandingFinishLow, Px4TakesTheLastCentimetresInItsLandModeAndItsDetectorEndsIt) {

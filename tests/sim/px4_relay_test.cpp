@@ -3,7 +3,10 @@
 // The real PX4 is flown in tests/px4.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "support/net_test_support.hpp"
+#include "support/test_support.hpp"
 #include "vtolpilot/link/mavlink.hpp"
 #include "vtolpilot/sim/px4_sitl.hpp"
 
@@ -87,6 +90,65 @@ TEST(Px4Process, AMissingPackageIsAClearError) {
   ASSERT_FALSE(p);
   EXPECT_NE(p.error().message.find("/nonexistent/px4-sitl"), std::string::npos);
   EXPECT_NE(p.error().message.find("bin/px4"), std::string::npos);
+}
+
+// A stand-in PX4 package: bin/px4 a shell script that exits with `code` on its first
+// `failures` starts (counted in a file beside it) and then boots: "Ready for takeoff", then waits
+// to be stopped.
+std::string fake_px4_package(const test::TempDir& dir, int failures, int code) {
+  const std::string pkg = dir.file("px4-sitl");
+  std::filesystem::create_directories(pkg + "/bin");
+  std::filesystem::create_directories(pkg + "/etc/init.d-posix");
+  test::write_file(pkg + "/etc/init.d-posix/rcS", "# not run by the stand-in\n");
+  const std::string count = dir.file("starts");
+  test::write_file(pkg + "/bin/px4",
+                   "#!/bin/sh\n"
+                   "n=$(cat '" +
+                       count +
+                       "' 2>/dev/null || echo 0)\n"
+                       "n=$((n + 1)); echo $n > '" +
+                       count +
+                       "'\n"
+                       "if [ $n -le " +
+                       std::to_string(failures) + " ]; then exit " + std::to_string(code) +
+                       "; fi\n"
+                       "echo 'INFO  [commander] Ready for takeoff!'\n"
+                       "exec sleep 30\n");
+  std::filesystem::permissions(pkg + "/bin/px4", std::filesystem::perms::owner_all);
+  return pkg;
+}
+
+TEST(Px4Process, APx4ThatExitsDuringItsBootIsStartedOnceMore) {
+  // GIVEN a PX4 that exits at its first start and boots at its second
+  test::TempDir dir;
+  Px4SitlOptions options;
+  options.dir = fake_px4_package(dir, 1, 3);
+  options.boot_timeout_us = 10 * kUsPerSecond;
+  // WHEN started THEN it is running after the second start
+  Expected<std::unique_ptr<Px4Process>> p = Px4Process::start(options, {});
+  ASSERT_TRUE(p) << p.error().message;
+  EXPECT_TRUE((*p)->running());
+  EXPECT_EQ(test::read_file(dir.file("starts")), "2\n");
+  (*p)->stop();
+  EXPECT_FALSE((*p)->running());
+}
+
+TEST(Px4Process, APx4ThatKeepsExitingIsAnErrorSayingHowEachStartEnded) {
+  // GIVEN a PX4 that always exits with code 3 during its boot
+  test::TempDir dir;
+  Px4SitlOptions options;
+  options.dir = fake_px4_package(dir, 100, 3);
+  options.boot_timeout_us = 10 * kUsPerSecond;
+  // WHEN started THEN two starts, and the error has both exit codes
+  Expected<std::unique_ptr<Px4Process>> p = Px4Process::start(options, {});
+  ASSERT_FALSE(p);
+  EXPECT_EQ(test::read_file(dir.file("starts")), "2\n");
+  EXPECT_NE(p.error().message.find("attempt 1: PX4 exited during boot (exit code 3)"),
+            std::string::npos)
+      << p.error().message;
+  EXPECT_NE(p.error().message.find("attempt 2: PX4 exited during boot (exit code 3)"),
+            std::string::npos)
+      << p.error().message;
 }
 
 }  // namespace

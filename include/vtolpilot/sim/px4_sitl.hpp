@@ -50,7 +50,9 @@ void describe(config::Schema& s, Px4SitlOptions& o);
 
 class Px4Process {
  public:
-  // Starts an instance and waits until it is ready for take-off (or the boot timeout).
+  // Starts an instance and waits until it is ready for take-off (or the boot timeout). A PX4
+  // that exits during its boot is started once more (one in about 30 did on this machine, with
+  // nothing on its console); the error says how each attempt ended.
   static Expected<std::unique_ptr<Px4Process>> start(const Px4SitlOptions& options,
                                                      const std::vector<std::string>& params);
   ~Px4Process();  // stop()
@@ -61,16 +63,24 @@ class Px4Process {
   int system_id() const { return instance_ + 1; }
   int offboard_port() const { return 14580 + instance_; }
   const std::string& workdir() const { return workdir_; }
-  bool running() const;
+  // Alive: not reaped, or (not ours to wait for) still signallable. Records how it ended.
+  bool running();
   // The last lines of its console, for error messages.
   std::string console_tail(int lines) const;
   void stop();
 
  private:
+  // Ends the process (SIGTERM, then SIGKILL) and removes what a killed PX4 leaves in /tmp.
+  void stop_process();
   Px4Process() = default;
+  // Forks PX4 on this instance and waits for "Ready for takeoff".
+  Status boot(const Px4SitlOptions& options, const std::vector<std::string>& params);
+  // "exit code N" / "killed by signal N" once reaped, else "running".
+  std::string how_it_ended() const;
   int instance_ = -1;
   int lock_fd_ = -1;
   int pid_ = -1;
+  std::optional<int> wait_status_;  // waitpid's status once reaped
   std::string workdir_;
   bool keep_workdir_ = false;
 };
