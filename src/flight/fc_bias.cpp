@@ -2,8 +2,6 @@
 
 #include <cmath>
 
-#include "vtolpilot/vision/camera_model.hpp"
-
 namespace vtol {
 
 using config::Dimension;
@@ -26,10 +24,8 @@ std::optional<Eigen::Vector2d> FcBiasFilter::step(TimeUs t_us,
     last_us_.reset();
   }
   if (flow && flow->ground.valid && (!last_us_ || flow->t_us > *last_us_)) {
-    const Eigen::Matrix3d R_ned_body = CameraModel::rotation_ned_body(
-        flow->attitude.roll_rad, flow->attitude.pitch_rad, flow->attitude.yaw_rad);
     const Eigen::Vector3d& v_fc = flow->v_fc_reported_ned_m_s.value_or(flow->v_fc_ned_m_s);
-    const Eigen::Vector2d z = (v_fc - R_ned_body * flow->ground.v_body_m_s).head<2>();
+    const Eigen::Vector2d z = v_fc.head<2>() - flow->ground_velocity_ne_m_s();
     if (samples_ == 0) {
       b_ = z;
       samples_ = 1;

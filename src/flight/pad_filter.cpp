@@ -182,16 +182,19 @@ PadUpdate PadFilter::apply_fix(const PadMeasurement& fix) {
   return PadUpdate::kFused;
 }
 
+Eigen::Vector2d FlowMeasurement::ground_velocity_ne_m_s() const {
+  const Eigen::Matrix3d R_ned_body =
+      CameraModel::rotation_ned_body(attitude.roll_rad, attitude.pitch_rad, attitude.yaw_rad);
+  return (R_ned_body * ground.v_body_m_s).head<2>();
+}
+
 void PadFilter::apply_flow(const FlowMeasurement& flow) {
   if (!initialised_ || !flow.ground.valid) return;
   if (!kalman::catch_up(t_us_, flow.t_us, options_.max_delay_us,
                         [this](double dt_s) { predict(dt_s, x_, P_); })) {
     return;
   }
-  const Eigen::Matrix3d R_ned_body = CameraModel::rotation_ned_body(
-      flow.attitude.roll_rad, flow.attitude.pitch_rad, flow.attitude.yaw_rad);
-  const Eigen::Vector2d v_ground_ned = (R_ned_body * flow.ground.v_body_m_s).head<2>();
-  const Eigen::Vector2d z = flow.v_fc_ned_m_s.head<2>() - v_ground_ned;
+  const Eigen::Vector2d z = flow.v_fc_ned_m_s.head<2>() - flow.ground_velocity_ne_m_s();
   const double r = options_.flow_velocity_sigma_m_s * options_.flow_velocity_sigma_m_s;
   const Eigen::Matrix2d R = r * Eigen::Matrix2d::Identity();
   const Eigen::Vector2d nu = z - x_.tail<2>();

@@ -261,11 +261,14 @@ void Loop::perceive(Tick& k) {
       k.pad_fix->height_sigma_m = camera_height_sigma_m(heights.filtered);
     }
   }
-  const std::optional<Eigen::Vector3d> v_fc_then = fc_link_.position_following_velocity_at(
-      t_capture_us, config_.flight.pad_filter.fc_velocity_window_us);
-  if (k.seen->ground && k.seen->ground->valid && attitude && v_fc_then) {
-    k.flow_fix = FlowMeasurement{t_capture_us, *k.seen->ground, *attitude, *v_fc_then,
-                                 local_then ? std::optional(local_then->v_ned_m_s) : std::nullopt};
+  if (k.seen->ground && k.seen->ground->valid && attitude) {
+    const std::optional<Eigen::Vector3d> v_fc_then = fc_link_.position_following_velocity_at(
+        t_capture_us, config_.flight.pad_filter.fc_velocity_window_us);
+    if (v_fc_then) {
+      k.flow_fix =
+          FlowMeasurement{t_capture_us, *k.seen->ground, *attitude, *v_fc_then,
+                          local_then ? std::optional(local_then->v_ned_m_s) : std::nullopt};
+    }
   }
 }
 

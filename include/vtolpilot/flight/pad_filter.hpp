@@ -90,6 +90,8 @@ struct FlowMeasurement {
   Eigen::Vector3d v_fc_ned_m_s = Eigen::Vector3d::Zero();  // the FC's velocity at t_us
   // As the FC reported it, when v_fc_ned_m_s is the one its position follows (FcBiasFilter).
   std::optional<Eigen::Vector3d> v_fc_reported_ned_m_s;
+  // The camera's velocity over the ground, north/east: the body-frame flow turned by the attitude.
+  Eigen::Vector2d ground_velocity_ne_m_s() const;
 };
 
 // Measurement noise of a fix, in local NED north/east (the model above).
