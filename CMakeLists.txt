@@ -32,6 +32,8 @@ pkg_check_modules(LIBSERIAL REQUIRED IMPORTED_TARGET libserial)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 find_library(I2C_LIBRARY NAMES i2c REQUIRED)
 find_package(Threads REQUIRED)
+# The terrain map's k-d tree (header-only; a cross build finds it in its target tree).
+find_package(nanoflann REQUIRED)
 
 # Version facts baked into `vtolpilot version`.
 execute_process(COMMAND git describe --always --dirty --abbrev=12
@@ -61,6 +63,7 @@ set(VTOL_MODULE_LIBS_config PkgConfig::TINYXML2)
 set(VTOL_MODULE_LIBS_hal opencv_core opencv_imgcodecs opencv_videoio PkgConfig::LIBSERIAL
   ${I2C_LIBRARY} Threads::Threads)
 set(VTOL_MODULE_LIBS_vision opencv_core opencv_imgproc opencv_video opencv_calib3d)
+set(VTOL_MODULE_LIBS_terrain nanoflann::nanoflann)
 set(VTOL_MODULE_LIBS_evaluate opencv_core opencv_imgcodecs opencv_imgproc)
 set(VTOL_MODULE_LIBS_record opencv_imgcodecs)
 set(VTOL_MODULE_LIBS_loop opencv_core PkgConfig::SYSTEMD)

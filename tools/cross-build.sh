@@ -70,7 +70,7 @@ jobs="${JOBS:-$(nproc)}"
 target_packages=(
   libc6-dev
   libopencv-dev libeigen3-dev libtinyxml2-dev libserial-dev libi2c-dev libsystemd-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libnanoflann-dev libgtest-dev libgmock-dev libbenchmark-dev
 )
 host_packages=("crossbuild-essential-$deb_arch" qemu-user mmdebstrap file cmake pkg-config)
 

@@ -15,6 +15,8 @@ packages=(
   # libraries the daemon links
   libopencv-dev libeigen3-dev libtinyxml2-dev libserial-dev libi2c-dev libsystemd-dev
   # tests and benchmarks
+  # the terrain map's k-d tree (header-only)
+  libnanoflann-dev
   libgtest-dev libgmock-dev libbenchmark-dev socat
   # aerial photographs (aero1.jpg, aero3.jpg) used as ground texture by the vision tests
   opencv-doc

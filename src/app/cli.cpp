@@ -94,8 +94,8 @@ int run_loop(const SimConfig& config, const std::string& record_dir, const std::
   const bool replayed = config.loop.clock == "replay";
   const Clock& clock = replayed ? static_cast<const Clock&>(replay_clock) : monotonic;
 
-  Expected<OwnedDevices> devices =
-      make_devices({config.camera, config.adc, config.serial, config.status_light}, clock);
+  Expected<OwnedDevices> devices = make_devices(
+      {config.camera, config.adc, config.serial, config.status_light, config.rangefinder}, clock);
   if (!devices) {
     err << "vtolpilot: " << devices.error().message << "\n";
     return kExitUsage;
@@ -124,7 +124,8 @@ int run_loop(const SimConfig& config, const std::string& record_dir, const std::
 
   SystemdNotifier notifier;
   SignalStop stop;
-  LoopDevices loop_devices{*devices->camera, *devices->adc, *devices->serial, *devices->light};
+  LoopDevices loop_devices{*devices->camera, *devices->adc, *devices->serial, *devices->light,
+                           devices->rangefinder.get()};
   LoopTime time{clock, replayed ? &replay_clock : nullptr, monotonic,
                 replayed ? std::function<void(TimeUs)>() : sleep_until_monotonic};
   LoopServices services{notifier, stop, recorder.get(), [&err, &clock](const std::string& line) {

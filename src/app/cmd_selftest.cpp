@@ -46,8 +46,9 @@ int cmd_selftest(const std::vector<std::string>& argv, std::ostream& out, std::o
       sleep_until_monotonic(monotonic.now_us() + dt_us);
     }
   };
-  Expected<OwnedDevices> devices =
-      make_devices({config->camera, config->adc, config->serial, config->status_light}, clock);
+  Expected<OwnedDevices> devices = make_devices(
+      {config->camera, config->adc, config->serial, config->status_light, config->rangefinder},
+      clock);
   if (!devices) {
     err << "vtolpilot selftest: " << devices.error().message << "\n";
     return kExitUsage;

@@ -97,7 +97,10 @@ Eigen::Vector2d nearest_in_discs(const Eigen::Vector2d& target, double r0,
   const Eigen::Vector2d p1 = project(target, c1, r1);
   if (!in1 && in_disc(p1, origin, r0)) return p1;
   const double d = c1.norm();
-  if (d < 1e-15 || d > r0 + r1 || d < std::abs(r0 - r1)) return project(c1, origin, r0);
+  // Apart (the speed cap dropped below the speed the setpoint has, a faster demand ending):
+  // brake as hard as the acceleration bound allows, the tilt bound holding over the speed's.
+  if (d > r0 + r1) return project(origin, c1, r1);
+  if (d < 1e-15 || d < std::abs(r0 - r1)) return project(c1, origin, r0);
   // Where the circles cross: a along the centre line, ±h across it.
   const double a = (r0 * r0 - r1 * r1 + d * d) / (2 * d);
   const double h = std::sqrt(std::max(0.0, r0 * r0 - a * a));
@@ -180,7 +183,11 @@ Setpoint Controller::step(TimeUs t_us, const LocalPositionSample& now,
     const double a_max = options_.max_accel_m_s2();
     const Eigen::Vector2d to_go = d_xy - sp_.head<2>();
     const double distance = to_go.norm();
-    const double speed_cap = std::min(options_.max_speed_m_s, options_.max_step_m / dt_s);
+    // A demand's own speed stays within the bound that keeps the speed and acceleration discs
+    // intersecting (the configuration's rule on max_speed).
+    const double speed_cap =
+        std::min({demand.max_speed_m_s.value_or(options_.max_speed_m_s),
+                  2.0 * std::sqrt(options_.max_step_m * a_max), options_.max_step_m / dt_s});
     double speed = distance / dt_s;
     // The fastest speed from which decelerating by a_max·dt per tick stops within the distance:
     // n ticks of braking from n·a·dt cover a·dt²·n(n+1)/2.

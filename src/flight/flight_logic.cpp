@@ -38,6 +38,8 @@ const char* to_string(FlightState state) {
       return "return";
     case FlightState::kAbort:
       return "abort";
+    case FlightState::kFollow:
+      return "follow";
   }
   return "unknown";
 }
@@ -52,6 +54,8 @@ const char* to_string(FlightRequest request) {
       return "takeoff";
     case FlightRequest::kAbort:
       return "abort";
+    case FlightRequest::kFollow:
+      return "follow";
   }
   return "unknown";
 }
@@ -106,7 +110,9 @@ FlightLogic::FlightLogic(const FlightOptions& options)
     : options_(options),
       pad_filter_(options.pad_filter),
       fc_bias_(options.fc_bias),
-      controller_(options.controller) {}
+      controller_(options.controller),
+      height_switch_(options.terrain.sources),
+      terrain_pid_(options.terrain.pid) {}
 
 void FlightLogic::command(Tick& k, FlightCommand c) {
   k.out.commands.push_back(c);
@@ -178,6 +184,9 @@ void FlightLogic::enter(FlightState next, Tick& k, const std::string& reason, Se
     case FlightState::kReturn:
       height_target_m_ = start_.h1_m;
       break;
+    case FlightState::kFollow:
+      start_follow(k);
+      break;
   }
 }
 
@@ -235,7 +244,16 @@ void FlightLogic::handle_request(Tick& k) {
     return;
   }
   const bool land = in.request == FlightRequest::kLand;
-  const std::string what = land ? "land refused: " : "take-off refused: ";
+  const bool follow = in.request == FlightRequest::kFollow;
+  // Terrain following starts where the vehicle is when it flies, else with a take-off.
+  const bool airborne =
+      in.fc.armed && (in.fc.landed == LandedState::kInAir ||
+                      (in.fc.landed == LandedState::kUnknown && k.h &&
+                       *k.h > options_.landing.landed_height_m + options_.landing.blind_height_m));
+  const bool follow_in_air = follow && airborne;
+  const std::string what = land     ? "land refused: "
+                           : follow ? "terrain following refused: "
+                                    : "take-off refused: ";
   std::string why;
   if (!in.may_engage) {
     why = in.engage_blocker.empty() ? "vtolpilot not ready" : in.engage_blocker;
@@ -247,6 +265,12 @@ void FlightLogic::handle_request(Tick& k) {
     why = "no attitude";
   } else if (camera_stalled(k)) {
     why = "camera stalled";
+  } else if (follow && options_.terrain.mission.pattern == "file" && in.mission.empty()) {
+    why = "no mission waypoints";
+  } else if (follow_in_air && !(terrain_choice_ && terrain_choice_->valid)) {
+    why = "no height above the terrain";
+  } else if (follow_in_air) {
+    // flying, with a height: nothing of the take-off's to check
   } else if (land && (!in.fc.armed || in.fc.landed == LandedState::kOnGround)) {
     why = "not flying";
   } else if (!land &&
@@ -262,7 +286,8 @@ void FlightLogic::handle_request(Tick& k) {
     k.out.events.push_back({kSeverityWarning, what + why});
     return;
   }
-  mission_ = land ? Mission::kLanding : Mission::kTakeoff;
+  mission_ = land ? Mission::kLanding : follow ? Mission::kFollow : Mission::kTakeoff;
+  follow_waypoints_ = in.mission;
   start_ = in.start;
   start_xy_ = land ? Eigen::Vector2d(in.start.p_ned_m.head<2>()) : k.pad.p_ned_m;
   retries_ = 0;
@@ -274,8 +299,14 @@ void FlightLogic::handle_request(Tick& k) {
     k.h = *ground_z_ned_m_ - in.local->p_ned_m.z();
   }
   controller_.start(in.t_us, *in.local, in.attitude->yaw_rad);
-  enter(land ? FlightState::kSearch : FlightState::kArm, k,
-        land ? "landing engaged" : "take-off engaged");
+  if (follow_in_air) {
+    enter(FlightState::kFollow, k, "terrain following engaged");
+  } else if (follow) {
+    enter(FlightState::kArm, k, "terrain following engaged: take-off first");
+  } else {
+    enter(land ? FlightState::kSearch : FlightState::kArm, k,
+          land ? "landing engaged" : "take-off engaged");
+  }
 }
 
 void FlightLogic::transition(Tick& k) {
@@ -303,6 +334,9 @@ void FlightLogic::transition(Tick& k) {
     case FlightState::kLost:
     case FlightState::kReturn:
       failsafe(k);  // failsafes.cpp
+      break;
+    case FlightState::kFollow:
+      follow(k);  // follow.cpp
       break;
   }
 }
@@ -398,6 +432,9 @@ Demand FlightLogic::demand(Tick& k) {
     case FlightState::kDisarm:
       if (k.in.local) stand();
       break;
+    case FlightState::kFollow:
+      follow_demand(k, d);  // follow.cpp
+      break;
     case FlightState::kStandby:
     case FlightState::kArm:
     case FlightState::kHandBack:
@@ -405,7 +442,8 @@ Demand FlightLogic::demand(Tick& k) {
       break;  // freeze: hold the setpoint where it is
   }
   // Never below h2 without a valid height (except the final metres the sonars cannot see).
-  if (!k.h_valid && ground_z_ned_m_ && !blind_touchdown(k)) {
+  // Terrain following has its own sources (the ground's z under it changes as it flies).
+  if (!k.h_valid && ground_z_ned_m_ && !blind_touchdown(k) && state_ != FlightState::kFollow) {
     d.max_z_ned_m = *ground_z_ned_m_ - start_.h2_m;
   }
   d.fc_velocity_bias_m_s = k.fc_bias;
@@ -429,6 +467,7 @@ FlightOutput FlightLogic::step(const FlightInput& in) {
     k.h = *ground_z_ned_m_ - in.local->p_ned_m.z();
   }
   if (k.pad.initialised && in.local) k.error_m = (k.pad.p_ned_m - k.p_xy()).norm();
+  terrain_choice_ = height_switch_.step(in.t_us, in.terrain_heights);
   if (state_ != FlightState::kStandby && in.fc.guided) guided_seen_ = true;
 
   if (state_ == FlightState::kStandby) {
@@ -480,6 +519,12 @@ FlightOutput FlightLogic::step(const FlightInput& in) {
   out.horizontal_error_m = k.error_m;
   out.descent_paused = paused_;
   out.retries = std::min(retries_, options_.failsafe.max_retries);  // made, not the one refused
+  if (state_ == FlightState::kFollow) {
+    out.terrain_readings = in.terrain_heights;
+    out.terrain_height = terrain_choice_;
+    out.mission = k.mission;
+    out.terrain_pid = k.terrain_pid;
+  }
   prev_t_us_ = in.t_us;
   return out;
 }

@@ -25,6 +25,9 @@ struct FlightLogic::Tick {
   // Taken when the transitions start, before any of them enters a state or sends a command.
   TimeUs in_state_us = 0;  // time in the current state
   bool retry_due = false;  // the state's repeated command is due again
+  // Terrain following: this tick's mission progress and height loop (follow.cpp).
+  std::optional<MissionProgress> mission;
+  std::optional<TerrainPidReport> terrain_pid;
 
   Eigen::Vector2d p_xy() const { return in.local->p_ned_m.head<2>(); }
 };

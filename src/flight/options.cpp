@@ -1,5 +1,7 @@
 #include "vtolpilot/flight/options.hpp"
 
+#include <cmath>
+
 namespace vtol {
 
 using config::Dimension;
@@ -119,6 +121,9 @@ void describe(config::Schema& s, FlightOptions& o) {
           [&o](config::Schema& c) { describe(c, o.takeoff); });
   s.child("failsafe", "Target loss, retries, stalled devices, hand-back",
           [&o](config::Schema& c) { describe(c, o.failsafe); });
+  s.child("terrain_following",
+          "Terrain following: a mission flown at a height above the terrain (request follow)",
+          [&o](config::Schema& c) { describe(c, o.terrain); });
   // The phases' rates are what the controller's bounds let through; a faster phase would
   // silently run at the bound.
   const ControllerOptions& c = o.controller;
@@ -129,6 +134,15 @@ void describe(config::Schema& s, FlightOptions& o) {
             "takeoff ascent_rate must not exceed controller max_climb_rate");
   s.require(o.landing.search.speed_m_s <= c.max_speed_m_s,
             "landing search speed must not exceed controller max_speed");
+  // The climb command rides on the position setpoint, whose vertical rate the controller bounds.
+  s.require(o.terrain.pid.max_climb_rate_m_s <= c.max_climb_rate_m_s &&
+                o.terrain.pid.max_descent_rate_m_s <= c.max_descent_rate_m_s,
+            "terrain_following pid max_climb_rate and max_descent_rate must not exceed the "
+            "controller's");
+  s.require(o.terrain.mission.speed_m_s <= 2.0 * std::sqrt(c.max_step_m * c.max_accel_m_s2()),
+            "terrain_following mission speed must not exceed 2*sqrt(controller "
+            "max_step*g*tan(max_tilt)) (the controller's bound on any speed): raise max_step for "
+            "faster legs");
 }
 
 }  // namespace vtol

@@ -70,7 +70,11 @@ void FlightLogic::takeoff(Tick& k) {
     case FlightState::kHover:
       if (climb_failed(k)) break;
       if (k.in_state_us >= options_.takeoff.hover_dwell_us) {
-        enter(FlightState::kHandBack, k, "take-off complete");
+        if (mission_ == Mission::kFollow) {
+          enter(FlightState::kFollow, k, "take-off complete, following the terrain");
+        } else {
+          enter(FlightState::kHandBack, k, "take-off complete");
+        }
       }
       break;
 

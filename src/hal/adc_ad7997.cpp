@@ -2,8 +2,6 @@
 // facts it relies on).
 #include "vtolpilot/hal/ad7997.hpp"
 
-#include <cstdio>
-
 #include "vtolpilot/hal/backends.hpp"
 
 namespace vtol {
@@ -31,23 +29,6 @@ std::array<std::uint8_t, 2> encode_conversion(std::uint16_t counts, int channel,
 
 }  // namespace ad7997
 
-Status I2cTransport::write_read(const std::uint8_t* tx, std::size_t tx_size, std::uint8_t* rx,
-                                std::size_t rx_size) {
-  Status status = write(tx, tx_size);
-  if (!status) return status;
-  return read(rx, rx_size);
-}
-
-namespace {
-
-std::string hex_address(int address) {
-  char text[8];
-  std::snprintf(text, sizeof text, "0x%02x", static_cast<unsigned>(address) & 0xFFU);
-  return text;
-}
-
-}  // namespace
-
 Ad7997Adc::Ad7997Adc(std::string name, const AdcOptions& options, I2cOpener open_transport)
     : Adc(std::move(name), HealthOptions{options.timeout_us, options.max_consecutive_failures}),
       bus_(options.bus),
@@ -61,7 +42,7 @@ Status Ad7997Adc::do_open() {
                       name() + ": channel_mask must enable 1 to 8 channels (1..255)");
   }
   if (address_ < ad7997::kMinAddress || address_ > ad7997::kMaxAddress) {
-    return make_error(ErrorCode::kInvalidArgument, name() + ": address " + hex_address(address_) +
+    return make_error(ErrorCode::kInvalidArgument, name() + ": address " + hex_byte(address_) +
                                                        " is not an AD7997 address (0x20..0x24)");
   }
   auto transport = open_transport_();
@@ -71,7 +52,7 @@ Status Ad7997Adc::do_open() {
   int first = 0;
   while (((channel_mask_ >> first) & 1) == 0) ++first;
   const Conversion probe = convert(first);
-  const std::string where = name() + ": AD7997 at " + hex_address(address_) + " on " + bus_;
+  const std::string where = name() + ": AD7997 at " + hex_byte(address_) + " on " + bus_;
   if (!probe.status) {
     transport_.reset();
     return make_error(probe.status.error().code, where + ": " + probe.status.error().message);

@@ -27,6 +27,10 @@ Expected<OwnedDevices> make_devices(const DeviceOptions& options, const Clock& c
       make_one(registered.adcs, options.adc.type, [&] { return make_adc(options.adc, clock); });
   if (!adc) return adc.error();
   d.adc = std::move(adc).value();
+  auto rangefinder = make_one(registered.rangefinders, options.rangefinder.type,
+                              [&] { return make_rangefinder(options.rangefinder, clock); });
+  if (!rangefinder) return rangefinder.error();
+  d.rangefinder = std::move(rangefinder).value();
   auto serial = make_one(registered.serial_links, options.serial.type,
                          [&] { return make_serial_link(options.serial); });
   if (!serial) return serial.error();

@@ -163,6 +163,23 @@ void FcLink::on_frame(const mavlink::Frame& frame, TimeUs t_rx_us) {
         restart_histories();
       }
     }
+  } else if (auto ds = mavlink::unpack_distance_sensor(frame)) {
+    if (ds->orientation != mavlink::kMavSensorRotationPitch270) return;
+    const TimeUs fc_us = static_cast<TimeUs>(ds->time_boot_ms) * kUsPerMs;
+    FcRange r;
+    r.t_us = local_time_us(fc_us, t_rx_us);
+    // A stamp we cannot place (no FC clock yet, or not its boot clock): arrival then.
+    if (t_rx_us - r.t_us > options_.clock_sync.max_delay_us) {
+      r.t_us = t_rx_us - options_.assumed_latency_us;
+    }
+    r.distance_m = ds->current_distance_cm * 0.01;
+    r.min_m = ds->min_distance_cm * 0.01;
+    r.max_m = ds->max_distance_cm * 0.01;
+    r.type = ds->type;
+    if (ds->covariance_cm2 != 0xFF && ds->covariance_cm2 != 0) {
+      r.covariance_m2 = ds->covariance_cm2 * 1e-4;
+    }
+    downward_range_ = r;
   } else if (auto ack = mavlink::unpack_command_ack(frame)) {
     on_command_ack(*ack);
   } else if (auto ess = mavlink::unpack_extended_sys_state(frame)) {
@@ -266,13 +283,16 @@ std::vector<CompanionRequest> FcLink::take_requests(std::optional<CompanionReque
   std::vector<CompanionRequest> taken;
   for (const CompanionCommand& c : take_companion_commands()) {
     const std::uint16_t id = c.command.command;
-    if (id != mavlink::kMavCmdNavLand && id != mavlink::kMavCmdNavTakeoff) {
+    if (id != mavlink::kMavCmdNavLand && id != mavlink::kMavCmdNavTakeoff &&
+        id != mavlink::kMavCmdMissionStart) {
       queue_command_ack(c, mavlink::kMavResultUnsupported);
       continue;
     }
     if (pending) answer(*pending, RequestAnswer::kCancelled);
     CompanionRequest r;
-    r.kind = id == mavlink::kMavCmdNavLand ? RequestKind::kLand : RequestKind::kTakeoff;
+    r.kind = id == mavlink::kMavCmdNavLand      ? RequestKind::kLand
+             : id == mavlink::kMavCmdNavTakeoff ? RequestKind::kTakeoff
+                                                : RequestKind::kFollow;
     r.command = c;
     const mavlink::CommandLong& cmd = c.command;
     if (r.kind == RequestKind::kLand && std::isfinite(cmd.param5) && std::isfinite(cmd.param6) &&

@@ -12,11 +12,15 @@ void describe(config::Schema& s, Config& c) {
   });
   s.child("adc", "The ADC the sonars are read through",
           [&c](config::Schema& a) { describe(a, c.adc); });
+  s.child("rangefinder", "The downward laser rangefinder (none unless configured)",
+          [&c](config::Schema& r) { describe(r, c.rangefinder); });
   s.child("sonars", "Sonar legs and their valid range",
           [&c](config::Schema& so) { describe(so, c.sonars); });
   s.child("height_filter",
           "Kalman filter for height and vertical rate (sonars, FC altitude, time-to-contact)",
           [&c](config::Schema& h) { describe(h, c.height_filter); });
+  s.child("laser", "The height from a downward laser rangefinder (terrain following)",
+          [&c](config::Schema& l) { describe(l, c.laser); });
   s.child("serial", "Byte link to the flight controller",
           [&c](config::Schema& se) { describe(se, c.serial); });
   s.child("mavlink", "MAVLink identities and link timing",
@@ -31,9 +35,14 @@ void describe(config::Schema& s, Config& c) {
           [&c](config::Schema& d) { describe(d, c.detector); });
   s.child("flow", "Optical flow, focus of expansion and time-to-contact",
           [&c](config::Schema& f) { describe(f, c.flow); });
-  s.child("flight", "Landing and take-off logic: pad filter, controller, failsafes",
+  s.child("terrain", "The terrain map from the camera's tracks (terrain following)",
+          [&c](config::Schema& t) { describe(t, c.terrain); });
+  s.child("flight",
+          "Landing, take-off and terrain-following logic: pad filter, controller, failsafes",
           [&c](config::Schema& f) { describe(f, c.flight); });
   // Rules across elements, reported at the root element's line.
+  s.require(c.laser.source != "device" || c.rangefinder.type != "none",
+            "laser source device needs a <rangefinder> type other than none");
   s.require(c.flight.pad_filter.fc_velocity_window_us < c.mavlink.history_span_us,
             "flight pad_filter fc_velocity_window must be shorter than mavlink history_span (the "
             "window is looked up in that history)");

@@ -143,6 +143,52 @@ JsonObject target_json(const PadTarget& target) {
   return o;
 }
 
+namespace {
+
+JsonObject reading_json(const HeightReading& r) {
+  JsonObject o;
+  o.field("valid", r.valid);
+  if (r.valid) {
+    o.field("h", r.height_m).field("sigma", r.sigma_m);
+  } else {
+    o.null_field("h").null_field("sigma");
+  }
+  return o;
+}
+
+// Terrain following's tick: each source's height, the one chosen (blended with how many), the
+// mission's leg and carrot, and the height loop's terms.
+JsonObject terrain_json(const FlightOutput& out) {
+  JsonObject t;
+  const HeightChoice& c = *out.terrain_height;
+  t.field("source", to_string(c.active)).field("valid", c.valid).field("blended", c.blended_count);
+  t.field("switched", c.switched);
+  if (c.valid) {
+    t.field("h", c.height_m).field("sigma", c.sigma_m);
+  } else {
+    t.null_field("h").null_field("sigma");
+  }
+  if (out.terrain_readings) {
+    t.field("vision", reading_json(out.terrain_readings->vision));
+    t.field("sonar", reading_json(out.terrain_readings->sonar));
+    t.field("laser", reading_json(out.terrain_readings->laser));
+  }
+  if (out.mission) {
+    const MissionProgress& m = *out.mission;
+    t.field("leg", static_cast<int>(m.leg))
+        .field("carrot", std::vector<double>{m.carrot_ne_m.x(), m.carrot_ne_m.y()})
+        .field("to_wp_m", m.distance_to_waypoint_m)
+        .field("holding", m.holding);
+  }
+  if (out.terrain_pid) {
+    const TerrainPidReport& p = *out.terrain_pid;
+    t.field("pid", std::vector<double>{p.error_m, p.p_m_s, p.i_m_s, p.d_m_s, p.ff_m_s, p.v_up_m_s});
+  }
+  return t;
+}
+
+}  // namespace
+
 JsonObject to_json(const FlightOutput& out) {
   JsonObject j;
   j.field("state", to_string(out.state));
@@ -194,6 +240,7 @@ JsonObject to_json(const FlightOutput& out) {
   j.field("paused", out.descent_paused);
   j.field("retries", out.retries);
   j.field("hold", out.controller.attitude_hold);
+  if (out.terrain_height) j.field("terrain", terrain_json(out));
   return j;
 }
 
@@ -266,6 +313,14 @@ std::string decision_line(const DecisionRecord& r) {
   if (r.target != nullptr) line.field("target", target_json(*r.target));
   if (r.timing != nullptr)
     line.field("timing", timing_json(*r.timing, r.t_us - r.frame_t_capture_us));
+  if (r.terrain != nullptr) {
+    JsonObject t;
+    t.field("triangulated", static_cast<std::uint64_t>(r.terrain->triangulated))
+        .field("added", static_cast<std::uint64_t>(r.terrain->added))
+        .field("pruned", static_cast<std::uint64_t>(r.terrain->pruned))
+        .field("points", static_cast<std::uint64_t>(r.terrain_points));
+    line.field("terrain_map", t);
+  }
   line.field("flight", to_json(*r.flight));
   if (r.events != nullptr && !r.events->empty()) line.field("events", *r.events);
   return line.str();

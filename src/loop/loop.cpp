@@ -3,9 +3,11 @@
 #include <cmath>
 #include <limits>
 
+#include "vtolpilot/core/csv.hpp"
 #include "vtolpilot/loop/decision_log.hpp"
 #include "vtolpilot/record/flight_dir.hpp"
 #include "vtolpilot/sense/camera_height.hpp"
+#include "vtolpilot/sense/laser_height.hpp"
 #include "vtolpilot/vision/pad_geometry.hpp"
 
 namespace vtol {
@@ -43,6 +45,15 @@ Loop::Loop(const Config& config, LoopDevices devices, LoopTime time, LoopService
   } else {
     vision_failure_ = perception.error().message;
   }
+  if (config_.terrain.enabled && perception_) {
+    Expected<TerrainEstimator> terrain =
+        TerrainEstimator::create(config_.terrain, perception_->camera());
+    if (terrain) {
+      terrain_.emplace(std::move(terrain).value());
+    } else {
+      vision_failure_ = "terrain map: " + terrain.error().message;
+    }
+  }
 }
 
 void Loop::log(const std::string& line) const {
@@ -54,12 +65,14 @@ void Loop::start() {
   started_ = true;
   const TimeUs now_us = now();
   opened_ = true;
-  for (Device* device : std::initializer_list<Device*>{&devices_.camera, &devices_.adc,
-                                                       &devices_.serial, &devices_.light}) {
+  std::vector<Device*> devices{&devices_.camera, &devices_.adc, &devices_.serial, &devices_.light};
+  if (devices_.rangefinder != nullptr) devices.push_back(devices_.rangefinder);
+  for (Device* device : devices) {
     Status status = device->open(now_us);
     if (device == &devices_.camera) camera_opened_ = bool(status);
     if (device == &devices_.adc) adc_opened_ = bool(status);
     if (device == &devices_.serial) serial_opened_ = bool(status);
+    if (device == devices_.rangefinder) rangefinder_opened_ = bool(status);
     if (!status) {
       opened_ = false;
       open_failure_ +=
@@ -67,7 +80,7 @@ void Loop::start() {
       log("open " + device->name() + " failed: " + status.error().message);
     }
   }
-  if (!perception_) {
+  if (!perception_ || (config_.terrain.enabled && !terrain_)) {
     // Without its eyes the autopilot must never engage: the same fault as a dead device.
     opened_ = false;
     open_failure_ +=
@@ -178,6 +191,15 @@ void Loop::advance_time(Tick& k) {
 
 void Loop::read_adc(Tick& k) {
   const TimeUs now_us = k.now_us;
+  if (devices_.rangefinder != nullptr && rangefinder_opened_) {
+    // Non-blocking: a measurement is started and read back on later ticks (hal/lidarlite.hpp).
+    Expected<std::optional<RangeSample>> sample = devices_.rangefinder->poll(now_us);
+    if (sample && sample.value() && sample.value()->valid) {
+      const RangeSample& r = *sample.value();
+      last_range_ = RangeReading{r.t_us, r.distance_m, config_.rangefinder.min_range_m,
+                                 config_.rangefinder.max_range_m, -1.0};
+    }
+  }
   const TimeUs adc_period_us = s_to_us(1.0 / config_.adc.rate_hz);
   if (!adc_opened_ || (next_adc_us_ && now_us + config_.loop.adc_poll_margin_us < *next_adc_us_))
     return;
@@ -250,6 +272,9 @@ void Loop::perceive(Tick& k) {
   last_frame_us_ = t_capture_us;
   k.exposure_timing = fc_link_.timing_at(t_capture_us);
   const std::optional<LocalPositionSample> local_then = fc_link_.local_position_at(t_capture_us);
+  if (terrain_ && attitude && local_then) {
+    k.terrain = terrain_->add_frame(k.seen->flow, t_capture_us, *attitude, local_then->p_ned_m);
+  }
   if (k.seen->pad.found && attitude && pin.height_m) {
     if (std::optional<PadTarget> t =
             pad_target(perception_->camera(), k.seen->pad.u_px, k.seen->pad.v_px, *attitude,
@@ -321,12 +346,16 @@ void Loop::fly(Tick& k) {
   fin.flow = k.flow_fix;
   fin.last_frame_us = last_frame_us_;
   fin.height = sonar_height_.height_filter().estimate(now_us);
+  terrain_heights_into(fin);
   for (const CompanionRequest& r : fc_link_.take_requests(pending_request_)) {
-    k.events.push_back(
-        std::string("request ") + (r.kind == RequestKind::kLand ? "land" : "take-off") + " from " +
-        std::to_string(r.command.from_system) + "/" + std::to_string(r.command.from_component));
+    k.events.push_back(std::string("request ") +
+                       (r.kind == RequestKind::kLand      ? "land"
+                        : r.kind == RequestKind::kTakeoff ? "take-off"
+                                                          : "terrain following") +
+                       " from " + std::to_string(r.command.from_system) + "/" +
+                       std::to_string(r.command.from_component));
   }
-  request_into(fin);
+  request_into(fin, k.events);
   k.flight = flight_.step(fin);
   if (pending_request_ && fin.request != FlightRequest::kNone) {
     const bool taken =
@@ -389,6 +418,10 @@ bool Loop::record(Tick& k) {
   }
   if (k.pad_fix) r.target = &k.pad_fix->target;
   if (k.exposure_timing) r.timing = &*k.exposure_timing;
+  if (k.terrain) {
+    r.terrain = &*k.terrain;
+    r.terrain_points = terrain_->map().size();
+  }
   r.flight = &k.flight;
   r.events = &k.events;
 
@@ -415,11 +448,65 @@ void Loop::finish(const Tick& k) {
   summary_.link = fc_link_.counters();
 }
 
-void Loop::request_into(FlightInput& in) const {
+namespace {
+
+std::optional<Eigen::Vector2d> fc_global_to_local(double lat_deg, double lon_deg,
+                                                  const void* link) {
+  return static_cast<const FcLink*>(link)->global_to_local_ne(lat_deg, lon_deg);
+}
+
+}  // namespace
+
+void Loop::terrain_heights_into(FlightInput& in) const {
+  const HeightEstimate& h = in.height;
+  in.terrain_heights.sonar =
+      HeightReading{h.valid, h.height_m, h.height_sigma_m(), h.rate_m_s, true};
+  if (in.local && in.attitude) {
+    std::optional<RangeReading> range;
+    if (config_.laser.source == "device") {
+      range = last_range_;
+    } else if (const std::optional<FcRange>& r = fc_link_.downward_range()) {
+      range = RangeReading{r->t_us, r->distance_m, r->min_m, r->max_m,
+                           r->covariance_m2 > 0 ? std::sqrt(r->covariance_m2) : -1.0};
+    }
+    if (std::optional<LaserHeight> laser = laser_height(
+            range, in.attitude->roll_rad, in.attitude->pitch_rad, in.t_us, config_.laser)) {
+      in.terrain_heights.laser = HeightReading{true, laser->height_m, laser->sigma_m, 0.0, false};
+    }
+  }
+  if (!terrain_ || !in.local) return;
+  const TimeUs now_us = in.t_us;
+  const TerrainHeight g = terrain_->ground_at(in.local->p_ned_m.head<2>(), now_us);
+  if (g.valid) {
+    in.terrain_heights.vision =
+        HeightReading{true, g.ground_z_ned_m - in.local->p_ned_m.z(), g.sigma_m, 0.0, false};
+  }
+  in.terrain_z_ned_m = [this, now_us](const Eigen::Vector2d& ne_m) -> std::optional<double> {
+    const TerrainHeight at = terrain_->ground_at(ne_m, now_us);
+    return at.valid ? std::optional<double>(at.ground_z_ned_m) : std::nullopt;
+  };
+}
+
+void Loop::request_into(FlightInput& in, std::vector<std::string>& events) const {
   if (!pending_request_) return;
   const CompanionRequest& req = *pending_request_;
   const bool land = req.kind == RequestKind::kLand;
-  in.request = land ? FlightRequest::kLand : FlightRequest::kTakeoff;
+  in.request = land                                ? FlightRequest::kLand
+               : req.kind == RequestKind::kTakeoff ? FlightRequest::kTakeoff
+                                                   : FlightRequest::kFollow;
+  const MissionOptions& mission = config_.flight.terrain.mission;
+  if (in.request == FlightRequest::kFollow && mission.pattern == "file") {
+    // Read when asked: lat/lon waypoints need the FC's home as it is now.
+    Expected<std::string> text = csv::read_file(mission.file);
+    Expected<std::vector<MissionWaypoint>> waypoints =
+        text ? parse_mission_csv(text.value(), mission.file, mission, fc_global_to_local, &fc_link_)
+             : Expected<std::vector<MissionWaypoint>>(text.error());
+    if (waypoints) {
+      in.mission = std::move(waypoints).value();
+    } else {
+      events.push_back("mission: " + waypoints.error().message);
+    }
+  }
   // Where: the command's latitude/longitude when given (NAV_LAND params 5, 6), else here. The
   // ground's z: below us by the fused height, else the local frame's origin (home, on the ground).
   Eigen::Vector3d p = in.local ? in.local->p_ned_m : Eigen::Vector3d::Zero();

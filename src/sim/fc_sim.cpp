@@ -53,6 +53,20 @@ void describe(config::Schema& s, FcSimOptions& o) {
   s.number("altitude_rate", o.altitude_rate_hz, Dimension::kFrequency, 0, 500, "ALTITUDE rate");
   s.number("extended_sys_state_rate", o.extended_sys_state_rate_hz, Dimension::kFrequency, 0, 100,
            "EXTENDED_SYS_STATE rate");
+  s.flag("rangefinder", o.rangefinder,
+         "A downward laser rangefinder on the flight controller (LIDAR-Lite v3), streamed as "
+         "DISTANCE_SENSOR: the true range to the terrain along body +z");
+  s.number("rangefinder_rate", o.rangefinder_rate_hz, Dimension::kFrequency, 0.1, 500,
+           "DISTANCE_SENSOR rate of the rangefinder");
+  s.number("rangefinder_noise", o.rangefinder_noise_m, Dimension::kLength, 0, 10,
+           "Rangefinder noise, 1σ per reading");
+  s.number("rangefinder_min", o.rangefinder_min_m, Dimension::kLength, 0.01, 10,
+           "Rangefinder minimum distance");
+  s.number("rangefinder_max", o.rangefinder_max_m, Dimension::kLength, 0.1, 600,
+           "Rangefinder maximum distance");
+  s.integer("rangefinder_id", o.rangefinder_id, 0, 255, "DISTANCE_SENSOR.id of the rangefinder");
+  s.require(o.rangefinder_min_m < o.rangefinder_max_m,
+            "rangefinder_min must be below rangefinder_max");
   s.number("position_bias", o.position_bias_m, Dimension::kLength, 0, 100,
            "Horizontal magnitude of the local position bias (GPS-like), random direction");
   s.number("position_bias_vertical", o.position_bias_vertical_m, Dimension::kLength, 0, 100,
@@ -69,7 +83,8 @@ void describe(config::Schema& s, FcSimOptions& o) {
   s.number("attitude_noise", o.attitude_noise_rad, Dimension::kAngle, 0, 0.5,
            "Standard deviation of the attitude estimate noise, per axis");
   s.duration("noise_correlation", o.noise_correlation_us, 1'000, 10 * kUsPerSecond,
-             "Correlation time of the estimate noise (white at the telemetry rates)");
+             "Correlation time of the estimate noise (an EKF's output wanders slowly: smooth "
+             "from one camera frame to the next)");
   s.number("altitude_bias", o.altitude_bias_m, Dimension::kLength, -100, 100,
            "Extra offset of ALTITUDE.altitude_local over the estimated height");
   s.number("position_p_xy", o.position_p_xy, Dimension::kRatio, 0, 10,
@@ -142,6 +157,7 @@ FcSim::FcSim(const FcSimOptions& options, const AirframeOptions& airframe, std::
       rng_(seed),
       encoder_(static_cast<std::uint8_t>(options.system_id),
                static_cast<std::uint8_t>(options.component_id)),
+      rangefinder_rng_(seed ^ 0x2545F4914F6CDD1DULL),
       now_us_(t0_us) {
   for (auto [stream, rate] :
        {std::pair{&heartbeat_, options.heartbeat_rate_hz},
@@ -149,7 +165,8 @@ FcSim::FcSim(const FcSimOptions& options, const AirframeOptions& airframe, std::
         {&local_position_, options.local_position_rate_hz},
         {&altitude_, options.altitude_rate_hz},
         {&extended_sys_state_, options.extended_sys_state_rate_hz},
-        {&gcs_ack_, options.flavour == "px4" ? options.gcs_ack_rate_hz : 0.0}}) {
+        {&gcs_ack_, options.flavour == "px4" ? options.gcs_ack_rate_hz : 0.0},
+        {&rangefinder_stream_, options.rangefinder ? options.rangefinder_rate_hz : 0.0}}) {
     stream->period_us = period_us(rate);
     stream->next_us = t0_us;
   }
@@ -697,7 +714,42 @@ std::array<double, 4> FcSim::step(TimeUs t_us, double dt_s, const VehicleState& 
   out.insert(out.end(), pending_.begin(), pending_.end());
   pending_.clear();
   emit_telemetry(t_us, out);
+  if (rangefinder_stream_.due(t_us)) {
+    rangefinder_ = measure_range(t_us, truth);
+    send(*rangefinder_, out);
+  }
   return command;
+}
+
+mavlink::DistanceSensor FcSim::measure_range(TimeUs t_us, const VehicleState& truth) {
+  mavlink::DistanceSensor d;
+  d.time_boot_ms = time_boot_ms(t_us);
+  const auto cm = [](double m) {
+    return static_cast<std::uint16_t>(std::clamp<long>(std::lround(m * 100.0), 0, 0xFFFF));
+  };
+  d.min_distance_cm = cm(options_.rangefinder_min_m);
+  d.max_distance_cm = cm(options_.rangefinder_max_m);
+  d.type = mavlink::kMavDistanceSensorLaser;
+  d.id = static_cast<std::uint8_t>(options_.rangefinder_id);
+  d.orientation = mavlink::kMavSensorRotationPitch270;
+  const double sigma_cm = options_.rangefinder_noise_m * 100.0;
+  d.covariance_cm2 = static_cast<std::uint8_t>(std::min(254.0, std::round(sigma_cm * sigma_cm)));
+  d.horizontal_fov_rad = d.vertical_fov_rad = 0.008f;  // LIDAR-Lite v3: 8 mrad divergence
+  // The beam along body +z from the FC (at the body origin), to the ground.
+  const Eigen::Vector3d beam = truth.R_ned_body() * Eigen::Vector3d::UnitZ();
+  const std::optional<double> range_m =
+      terrain_ ? terrain_->ray_range_m(truth.p_ned_m, beam, options_.rangefinder_max_m)
+               : Terrain().ray_range_m(truth.p_ned_m, beam, options_.rangefinder_max_m);
+  const double noise_m = options_.rangefinder_noise_m * normal_rangefinder_(rangefinder_rng_);
+  if (!range_m) {
+    d.current_distance_cm = static_cast<std::uint16_t>(d.max_distance_cm + 1);
+    d.signal_quality_pct = 1;  // invalid
+    return d;
+  }
+  const double reading_m = std::max(*range_m + noise_m, options_.rangefinder_min_m);
+  d.current_distance_cm = cm(std::min(reading_m, options_.rangefinder_max_m));
+  d.signal_quality_pct = 100;
+  return d;
 }
 
 void FcSim::emit_telemetry(TimeUs t_us, std::vector<std::uint8_t>& out) {

@@ -249,7 +249,10 @@ void Px4World::service(TimeUs now_us) {
     if (takeoff) params[6] = static_cast<float>(config_.flight.landing.h1_m);
     relay_->command_daemon(static_cast<std::uint8_t>(config_.mavlink.system_id),
                            static_cast<std::uint8_t>(config_.mavlink.component_id),
-                           takeoff ? mavlink::kMavCmdNavTakeoff : mavlink::kMavCmdNavLand, params);
+                           takeoff                        ? mavlink::kMavCmdNavTakeoff
+                           : options_.mission == "follow" ? mavlink::kMavCmdMissionStart
+                                                          : mavlink::kMavCmdNavLand,
+                           params);
     request_sent_ = true;
   }
   for (const std::string& text : relay_->take_statustexts()) log_("PX4: " + text);

@@ -85,9 +85,23 @@ SimSummary summarise(const std::string& scenario, std::uint64_t seed,
   s.scenario = scenario;
   s.seed = seed;
   s.runs = static_cast<int>(runs.size());
-  std::vector<double> errors, drifts, times;
+  std::vector<double> errors, drifts, times, follow_rms, follow_max;
   double sim_s = 0, wall_s = 0;
   for (const RunResult& r : runs) {
+    if (r.follow && r.follow->ticks > 0) {
+      const FollowFigures& f = *r.follow;
+      follow_rms.push_back(f.error_rms_m);
+      follow_max.push_back(f.error_max_m);
+      s.follow_min_clearance_m = s.followed == 0
+                                     ? f.min_clearance_m
+                                     : std::min(s.follow_min_clearance_m, f.min_clearance_m);
+      ++s.followed;
+      s.vision_fraction += f.vision_fraction;
+      s.sonar_fraction += f.sonar_fraction;
+      s.laser_fraction += f.laser_fraction;
+      s.none_fraction += f.none_fraction;
+      s.vision_valid_fraction += f.vision_valid_fraction;
+    }
     switch (r.outcome) {
       case RunOutcome::kLanded:
         ++s.landed;
@@ -117,6 +131,14 @@ SimSummary summarise(const std::string& scenario, std::uint64_t seed,
   s.touchdown_error_m = stats_of(std::move(errors));
   s.final_drift_m = stats_of(std::move(drifts));
   s.time_to_land_s = stats_of(std::move(times));
+  s.follow_rms_m = stats_of(std::move(follow_rms));
+  s.follow_max_m = stats_of(std::move(follow_max));
+  if (s.followed > 0) {
+    for (double* f : {&s.vision_fraction, &s.sonar_fraction, &s.laser_fraction, &s.none_fraction,
+                      &s.vision_valid_fraction}) {
+      *f /= s.followed;
+    }
+  }
   s.real_time_factor = wall_s > 0 ? sim_s / wall_s : 0.0;
   return s;
 }
@@ -138,6 +160,19 @@ JsonObject to_json(const SimSummary& s) {
       .field("max_tilt_deg", s.max_tilt_deg)
       .field("retries", s.retries_total)
       .field("retries_max", s.retries_max);
+  if (s.followed > 0) {
+    JsonObject f;
+    f.field("runs", s.followed)
+        .field("rms_m", stats_json(s.follow_rms_m))
+        .field("max_m", stats_json(s.follow_max_m))
+        .field("min_clearance_m", s.follow_min_clearance_m)
+        .field("vision", s.vision_fraction)
+        .field("sonar", s.sonar_fraction)
+        .field("laser", s.laser_fraction)
+        .field("none", s.none_fraction)
+        .field("vision_valid", s.vision_valid_fraction);
+    o.field("follow", f);
+  }
   return s.real_time_factor > 0 ? o.field("real_time_factor", s.real_time_factor)
                                 : o.null_field("real_time_factor");
 }
@@ -152,7 +187,7 @@ JsonObject to_json(const RunResult& r) {
   optional_field(o, "touchdown_error_m", r.touchdown_error_m);
   optional_field(o, "final_drift_m", r.final_drift_m);
   optional_field(o, "time_to_land_s", r.time_to_land_s);
-  return o.field("max_tilt_deg", r.max_tilt_deg)
+  o.field("max_tilt_deg", r.max_tilt_deg)
       .field("max_roll_deg", r.max_roll_deg)
       .field("max_pitch_deg", r.max_pitch_deg)
       .field("retries", r.retries)
@@ -160,6 +195,24 @@ JsonObject to_json(const RunResult& r) {
       .field("wall_time_s", r.wall_time_s)
       .field("pad_ne_m", std::vector<double>{r.pad_ne_m.x(), r.pad_ne_m.y()})
       .field("samples", static_cast<std::uint64_t>(r.trajectory.size()));
+  if (r.follow) {
+    const FollowFigures& f = *r.follow;
+    JsonObject j;
+    j.field("ticks", f.ticks)
+        .field("error_mean_m", f.error_mean_m)
+        .field("error_rms_m", f.error_rms_m)
+        .field("error_max_m", f.error_max_m)
+        .field("min_clearance_m", f.min_clearance_m)
+        .field("vision", f.vision_fraction)
+        .field("sonar", f.sonar_fraction)
+        .field("laser", f.laser_fraction)
+        .field("none", f.none_fraction)
+        .field("vision_valid", f.vision_valid_fraction)
+        .field("completed", f.completed)
+        .field("touched_ground", f.touched_ground);
+    o.field("follow", j);
+  }
+  return o;
 }
 
 std::string progress_line(const RunResult& r, int runs_total) {
@@ -171,6 +224,13 @@ std::string progress_line(const RunResult& r, int runs_total) {
       if (r.touchdown_error_m) line += format(" %.2f m", *r.touchdown_error_m);
       break;
     case RunOutcome::kReached:
+      if (r.follow) {
+        line += format("followed: height error rms %.3f m", r.follow->error_rms_m) +
+                format(", max %.3f m", r.follow->error_max_m) +
+                format(", clearance %.2f m", r.follow->min_clearance_m);
+        line += format(" (vision %.0f%%)", 100 * r.follow->vision_fraction);
+        break;
+      }
       line += "reached h1";
       if (r.final_drift_m) line += format(", drift %.2f m", *r.final_drift_m);
       break;
@@ -192,7 +252,9 @@ std::string summary_text(const SimSummary& s) {
   std::string out = "scenario " + s.scenario + ", seed " + std::to_string(s.seed) + ", " +
                     plural(s.runs, "run", "runs") + ": ";
   if (s.landed > 0 || s.reached == 0) out += std::to_string(s.landed) + " landed, ";
-  if (s.reached > 0) out += std::to_string(s.reached) + " reached h1, ";
+  if (s.reached > 0) {
+    out += std::to_string(s.reached) + (s.followed > 0 ? " completed, " : " reached h1, ");
+  }
   out += std::to_string(s.aborted_safely) + " aborted safely, " + std::to_string(s.unsafe) +
          " unsafe\n";
   auto stats_line = [&out](const char* what, const Stats& st, const char* unit, const char* of) {
@@ -203,6 +265,16 @@ std::string summary_text(const SimSummary& s) {
   };
   stats_line("touchdown error", s.touchdown_error_m, "m", "landings");
   stats_line("take-off drift", s.final_drift_m, "m", "take-offs");
+  stats_line("height above terrain error rms", s.follow_rms_m, "m", "runs following");
+  stats_line("height above terrain error max", s.follow_max_m, "m", "runs following");
+  if (s.followed > 0) {
+    out += format("lowest clearance %.2f m", s.follow_min_clearance_m) +
+           format("; ticks on vision %.1f%%", 100 * s.vision_fraction) +
+           format(", sonar %.1f%%", 100 * s.sonar_fraction) +
+           format(", laser %.1f%%", 100 * s.laser_fraction) +
+           format(", none %.1f%%", 100 * s.none_fraction) +
+           format("; vision map valid on %.1f%%\n", 100 * s.vision_valid_fraction);
+  }
   stats_line(s.reached > 0 && s.landed == 0 ? "time to h1" : "time to land", s.time_to_land_s, "s",
              "runs");
   out += format("max roll %.1f°", s.max_roll_deg) + format(", max pitch %.1f°", s.max_pitch_deg) +

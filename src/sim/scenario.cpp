@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "vtolpilot/core/build_info.hpp"
 #include "vtolpilot/loop/loop.hpp"
@@ -89,6 +90,64 @@ void search_fast(SimConfig& c) {
   c.sim.link_jitter_us = 10'000;
 }
 
+// Terrain following (issue 13's runs): a 40 m line north from near the pad at `speed` and
+// `height` above the terrain, the vision map on, the FC's laser rangefinder streaming; the
+// vehicle starts at the mission's height over the ground. Faster legs need a larger per-tick
+// step bound (the controller's speed bound 2·√(max_step·g·tan θ)).
+void follow(SimConfig& c, double speed_m_s, double height_m) {
+  SimOptions& s = c.sim;
+  s.mission = "follow";
+  s.start_height_m = height_m;
+  s.fc.rangefinder = true;
+  c.terrain.enabled = true;
+  TerrainFollowingOptions& t = c.flight.terrain;
+  t.mission.pattern = "line";
+  t.mission.length_m = 40.0;
+  t.mission.speed_m_s = speed_m_s;
+  t.mission.height_m = height_m;
+  c.flight.controller.max_step_m = std::max(c.flight.controller.max_step_m, 0.75);
+  s.time_limit_us = s_to_us(t.mission.length_m / speed_m_s + 40.0);
+}
+// Hills over the line's first 20-odd metres.
+void hills(SimConfig& c) {
+  SimTerrainOptions& t = c.sim.terrain;
+  t.kind = "hills";
+  t.hill_count = 16;
+  t.hill_extent_m = 20.0;
+}
+void follow_hills(SimConfig& c) {
+  follow(c, 2.0, 3.0);
+  hills(c);
+}
+void follow_hills_slow(SimConfig& c) {
+  follow(c, 0.5, 3.0);
+  hills(c);
+}
+void follow_low(SimConfig& c) {
+  follow(c, 2.0, 1.0);
+  hills(c);
+}
+void follow_step(SimConfig& c) {
+  follow(c, 1.0, 2.0);
+  c.sim.terrain.kind = "step";
+  c.sim.terrain.step_position_m = 15.0;
+}
+void follow_slope(SimConfig& c) {
+  follow(c, 1.0, 2.0);
+  c.sim.terrain.kind = "slope";
+  c.sim.terrain.slope_start_m = 10.0;
+}
+void follow_featureless(SimConfig& c) {
+  follow_hills(c);
+  c.sim.terrain.feature_poor_count = 12;
+  c.sim.terrain.feature_poor_size_m = 3.0;
+  c.sim.terrain.feature_poor_spread_m = 20.0;
+}
+void follow_high(SimConfig& c) {
+  follow(c, 2.0, 8.0);
+  hills(c);
+}
+
 bool landing_state_done(FlightState s) {
   return s == FlightState::kStandby || s == FlightState::kAbort;
 }
@@ -111,6 +170,15 @@ const std::vector<Scenario>& scenarios() {
       {"distractors", "six red patches around the pad", distractors},
       {"search-fast", "the pad up to 12 m off, searched for at 3 m/s, PX4 SITL's link timing",
        search_fast},
+      {"follow-hills", "terrain following: 40 m at 2 m/s, 3 m above hills", follow_hills},
+      {"follow-hills-slow", "terrain following: 40 m at 0.5 m/s, 3 m above hills",
+       follow_hills_slow},
+      {"follow-low", "terrain following: 40 m at 2 m/s, 1 m above hills", follow_low},
+      {"follow-step", "terrain following: a 1 m step up at 1 m/s, 2 m above", follow_step},
+      {"follow-slope", "terrain following: a 30 % slope at 1 m/s, 2 m above", follow_slope},
+      {"follow-featureless", "terrain following over hills with feature-poor patches",
+       follow_featureless},
+      {"follow-high", "terrain following 8 m above hills: beyond the sonars' range", follow_high},
   };
   return kScenarios;
 }
@@ -133,6 +201,7 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
   config.status_light.type = "memory";
   const SimOptions& so = config.sim;
   const bool takeoff = so.mission == "takeoff";
+  const bool following = so.mission == "follow";
   // The FC lands by itself on our LANDING_TARGET: we never engage, and must not steer.
   const bool report_only = so.role == "report";
   if (report_only) {
@@ -160,14 +229,19 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
     }
     owned_world = std::move(px4).value();
   } else {
-    owned_world = std::make_unique<SimWorld>(config, so, seed);
+    auto sim_world = std::make_unique<SimWorld>(config, so, seed);
+    if (!sim_world->terrain().status()) {
+      r.reason = sim_world->terrain().status().error().message;
+      return r;
+    }
+    owned_world = std::move(sim_world);
   }
   FlownWorld& world = *owned_world;
   r.pad_ne_m = world.pad_ne_m();
   MonotonicClock profiler;
-  Expected<OwnedDevices> devices =
-      make_devices({config.camera, config.adc, config.serial, config.status_light}, world.clock(),
-                   world.backends());
+  Expected<OwnedDevices> devices = make_devices(
+      {config.camera, config.adc, config.serial, config.status_light, config.rangefinder},
+      world.clock(), world.backends());
   if (!devices) {
     r.reason = devices.error().message;
     return r;
@@ -189,7 +263,8 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
 
   NullNotifier notifier;
   NeverStop never;
-  LoopDevices loop_devices{*devices->camera, *devices->adc, *devices->serial, *devices->light};
+  LoopDevices loop_devices{*devices->camera, *devices->adc, *devices->serial, *devices->light,
+                           devices->rangefinder.get()};
   LoopTime time{world.clock(), nullptr, profiler, [&world](TimeUs t) { world.advance_to(t); }};
   // The loop's log, stamped with the run's simulated time.
   const TimeUs log_t0_us = world.now_us();
@@ -211,6 +286,13 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
   double touchdown_speed = 0.0;
   bool reached = false;
   FlightState last_state = FlightState::kStandby;
+  // Terrain following: the error over the follow ticks after the first settle time.
+  constexpr TimeUs kFollowSettleUs = 3 * kUsPerSecond;
+  std::optional<TimeUs> follow_since_us;
+  FollowFigures ff;
+  double follow_sum_m = 0, follow_sum2_m2 = 0;
+  int on_vision = 0, on_sonar = 0, on_laser = 0, on_none = 0, vision_valid = 0;
+  ff.min_clearance_m = std::numeric_limits<double>::infinity();
   while (world.now_us() < end_us) {
     if (!loop.tick()) break;
     const FlightOutput& f = loop.last_flight_output();
@@ -225,15 +307,43 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
     }
     r.retries = std::max(r.retries, f.retries);
     const bool requested = world.now_us() - t0_us >= so.request_delay_us;
-    if (!takeoff && !touchdown_us && (engaged_once || (report_only && requested)) && v.on_ground) {
+    if (!takeoff && !following && !touchdown_us && (engaged_once || (report_only && requested)) &&
+        v.on_ground) {
       touchdown_us = world.now_us();
       touchdown_speed = world.vehicle().v_ned_m_s.norm();
       r.touchdown_error_m = (v.p_ned_m.head<2>() - world.pad_ne_m()).norm();
       r.time_to_land_s = t_s - us_to_s(so.request_delay_us);
     }
+    if (following && f.state == FlightState::kFollow) {
+      if (!follow_since_us) follow_since_us = world.now_us();
+      const double h_true = world.height_above_ground_m(v.p_ned_m);
+      ff.min_clearance_m = std::min(ff.min_clearance_m, h_true);
+      if (v.on_ground) ff.touched_ground = true;
+      if (world.now_us() - *follow_since_us >= kFollowSettleUs && f.mission) {
+        const double e = h_true - f.mission->height_target_m;
+        follow_sum_m += e;
+        follow_sum2_m2 += e * e;
+        ff.error_max_m = std::max(ff.error_max_m, std::abs(e));
+        ++ff.ticks;
+        const HeightSource src = f.terrain_height && f.terrain_height->valid
+                                     ? f.terrain_height->active
+                                     : HeightSource::kNone;
+        on_vision += src == HeightSource::kVision;
+        on_sonar += src == HeightSource::kSonar;
+        on_laser += src == HeightSource::kLaser;
+        on_none += src == HeightSource::kNone;
+        vision_valid += f.terrain_readings && f.terrain_readings->vision.valid;
+      }
+    }
+    if (following && last_state == FlightState::kFollow &&
+        (f.state == FlightState::kHandBack || f.state == FlightState::kSearch)) {
+      ff.completed = true;
+      r.time_to_land_s = t_s - us_to_s(so.request_delay_us);
+    }
     if (takeoff && !reached && last_state == FlightState::kHover &&
         f.state == FlightState::kHandBack) {
-      reached = std::abs(-v.p_ned_m.z() - config.flight.landing.h1_m) <= judge.reached_tolerance_m;
+      reached = std::abs(world.height_above_ground_m(v.p_ned_m) - config.flight.landing.h1_m) <=
+                judge.reached_tolerance_m;
       r.final_drift_m = (v.p_ned_m.head<2>() - world.pad_ne_m()).norm();
       r.time_to_land_s = t_s - us_to_s(so.request_delay_us);
     }
@@ -246,7 +356,7 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
     ts.roll_rad = v.roll_rad();
     ts.pitch_rad = v.pitch_rad();
     ts.yaw_rad = v.yaw_rad();
-    ts.height_m = -v.p_ned_m.z();
+    ts.height_m = world.height_above_ground_m(v.p_ned_m);
     if (f.height_valid && f.height_m) ts.height_est_m = f.height_m;
     ts.state = to_string(f.state);
     ts.pad_seen = loop.last_pad().has_value();
@@ -283,6 +393,20 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
       done_us = -1;
     }
   }
+  if (following) {
+    if (ff.ticks > 0) {
+      const double n = ff.ticks;
+      ff.error_mean_m = follow_sum_m / n;
+      ff.error_rms_m = std::sqrt(follow_sum2_m2 / n);
+      ff.vision_fraction = on_vision / n;
+      ff.sonar_fraction = on_sonar / n;
+      ff.laser_fraction = on_laser / n;
+      ff.none_fraction = on_none / n;
+      ff.vision_valid_fraction = vision_valid / n;
+    }
+    if (!std::isfinite(ff.min_clearance_m)) ff.min_clearance_m = 0.0;
+    r.follow = ff;
+  }
   r.max_tilt_deg = std::max(r.max_roll_deg, r.max_pitch_deg);
   r.sim_time_s = us_to_s(world.now_us() - t0_us);
   if (recorder) (void)recorder->finish(loop.summary().timing.json());
@@ -314,6 +438,15 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
       std::snprintf(text, sizeof text, "touchdown %.3f m from the pad", *r.touchdown_error_m);
       r.outcome = RunOutcome::kLanded;
     }
+  } else if (following && ff.touched_ground) {
+    std::snprintf(text, sizeof text, "touched the ground while following the terrain");
+    r.outcome = RunOutcome::kUnsafe;
+  } else if (following && ff.completed && final_state == FlightState::kStandby && fc_has_control &&
+             !v.on_ground) {
+    std::snprintf(text, sizeof text,
+                  "mission flown: height error rms %.3f m, max %.3f m, clearance %.2f m",
+                  ff.error_rms_m, ff.error_max_m, ff.min_clearance_m);
+    r.outcome = RunOutcome::kReached;
   } else if (takeoff && reached && final_state == FlightState::kStandby && fc_has_control) {
     std::snprintf(text, sizeof text, "handed back at h1, %.2f m from the pad", *r.final_drift_m);
     r.outcome = RunOutcome::kReached;
@@ -324,7 +457,7 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
   } else if (!loop.last_flight_output().engaged && fc_has_control && !v.on_ground &&
              v.v_ned_m_s.norm() < 1.0) {
     std::snprintf(text, sizeof text, "aborted (%s), the FC holding at %.1f m",
-                  to_string(final_state), -v.p_ned_m.z());
+                  to_string(final_state), world.height_above_ground_m(v.p_ned_m));
     r.outcome = RunOutcome::kAbortedSafely;
   } else if (!engaged_once) {
     std::snprintf(text, sizeof text, "never engaged, the FC kept control");
@@ -332,7 +465,7 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
   } else {
     std::snprintf(text, sizeof text, "%s at the end (%s, %.1f m up)",
                   loop.last_flight_output().engaged ? "still engaged" : "unresolved",
-                  to_string(final_state), -v.p_ned_m.z());
+                  to_string(final_state), world.height_above_ground_m(v.p_ned_m));
     r.outcome = RunOutcome::kUnsafe;
   }
   r.reason = text;

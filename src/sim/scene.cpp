@@ -1,5 +1,6 @@
 #include "vtolpilot/sim/scene.hpp"
 
+#include "vtolpilot/sim/terrain.hpp"
 #include "vtolpilot/vision/camera_model.hpp"
 
 #include <cmath>
@@ -15,6 +16,15 @@
 namespace vtol {
 
 namespace {
+
+constexpr double kMaxRayRange_m = 1e4;
+// The renderer's march step over uneven ground: coarser than the sonars' (a ridge narrower than
+// this can be missed by a grazing ray), for the frame rate.
+constexpr double kRenderMarchStep_m = 0.25;
+// … growing with the range as a pixel's footprint does (1/200 rad at 203 px/rad): 2 pixels.
+constexpr double kRenderMarchStepPerRange = 0.01;
+// A feature-poor patch: the texture's mean grey-green, uniform (only the sensor noise on it).
+constexpr unsigned char kFeaturePoorBgr[3] = {81, 113, 92};
 
 // Integer hash → [0, 1): deterministic value noise without any global generator.
 double hash01(std::int64_t x, std::int64_t y, std::uint32_t seed) {
@@ -241,6 +251,34 @@ void SceneRenderer::render_into(const VehiclePose& pose, bool draw_pad, std::uin
   constexpr double kTileOffset = double{kBakedTilePx} * 65536.0;
   // The ray length past which one pixel (1/scale_px rad) spans two fine texels.
   const float far_t = static_cast<float>(2.0 * photo_m_per_px_ * scale_px_);
+  // The colour of the ground at (north, east), reached at ray length t: the pad, a distractor,
+  // a feature-poor patch (uniform) or the texture.
+  const Terrain* terrain = scene.terrain.get();
+  const bool uneven = terrain != nullptr && !terrain->flat();
+  const bool poor_patches = terrain != nullptr && terrain->has_feature_poor();
+  const cv::Vec3b poor(kFeaturePoorBgr[0], kFeaturePoorBgr[1], kFeaturePoorBgr[2]);
+  const auto shade = [&](double north, double east, float t) -> cv::Vec3b {
+    const double dn = north - scene.pad_ne_m.x(), de = east - scene.pad_ne_m.y();
+    if (draw_pad && dn * dn + de * de <= r2_pad) return pad;
+    for (const PreparedDistractor& d : distractors) {
+      if (on_distractor(d, north, east)) return to_vec3b(d.d->bgr);
+    }
+    if (poor_patches && terrain->feature_poor(north, east)) return poor;
+    if (baked_) {
+      // The tile repeats: a mask instead of floor and modulo (the offset keeps it positive).
+      // Far ground, where a pixel covers several texels, reads the coarse level: as a lens
+      // averages it, and the reads stay in the cache.
+      const bool far = t > far_t;
+      const cv::Mat& tile = far ? coarse_ : photo_;
+      const double inv = far ? inv_m_per_px / kCoarseFactor : inv_m_per_px;
+      const int mask = (far ? kBakedTilePx / kCoarseFactor : kBakedTilePx) - 1;
+      const int col = static_cast<int>(east * inv + kTileOffset) & mask;
+      const int r = static_cast<int>(-north * inv + kTileOffset) & mask;
+      return tile.ptr<cv::Vec3b>(r)[col];
+    }
+    return photo_.empty() ? ground_colour(north, east, scene)
+                          : photo_colour(north, east, photo_, photo_m_per_px_);
+  };
   // Rows in parallel (OpenCV's pool: one thread when the caller runs simulations in parallel).
   cv::parallel_for_(cv::Range(0, image.rows), [&](const cv::Range& rows) {
     for (int v = rows.start; v < rows.end; ++v) {
@@ -254,38 +292,25 @@ void SceneRenderer::render_into(const VehiclePose& pose, bool draw_pad, std::uin
           row[u] = cv::Vec3b(0, 0, 0);
           continue;
         }
+        if (uneven) {
+          // The ray against the height field (unit direction for the march, then back to this
+          // ray's length units for the texture level).
+          const Eigen::Vector3d d = cam.R_ned_camera * c.cast<double>();
+          const double norm = d.norm();
+          const std::optional<double> range = terrain->ray_range_m(
+              cam.p_ned_m, d / norm, kMaxRayRange_m, kRenderMarchStep_m, kRenderMarchStepPerRange);
+          if (!range) {
+            row[u] = cv::Vec3b(0, 0, 0);
+            continue;
+          }
+          const Eigen::Vector3d hit = cam.p_ned_m + *range / norm * d;
+          row[u] = shade(hit.x(), hit.y(), static_cast<float>(*range / norm));
+          continue;
+        }
         const float t = pz / rz;
         const double north = px + t * (R(0, 0) * c.x() + R(0, 1) * c.y() + R(0, 2) * c.z());
         const double east = py + t * (R(1, 0) * c.x() + R(1, 1) * c.y() + R(1, 2) * c.z());
-        const double dn = north - scene.pad_ne_m.x(), de = east - scene.pad_ne_m.y();
-        if (draw_pad && dn * dn + de * de <= r2_pad) {
-          row[u] = pad;
-          continue;
-        }
-        bool covered = false;
-        for (const PreparedDistractor& d : distractors) {
-          if (on_distractor(d, north, east)) {
-            row[u] = to_vec3b(d.d->bgr);
-            covered = true;
-            break;
-          }
-        }
-        if (covered) continue;
-        if (baked_) {
-          // The tile repeats: a mask instead of floor and modulo (the offset keeps it positive).
-          // Far ground, where a pixel covers several texels, reads the coarse level: as a lens
-          // averages it, and the reads stay in the cache.
-          const bool far = t > far_t;
-          const cv::Mat& tile = far ? coarse_ : photo_;
-          const double inv = far ? inv_m_per_px / kCoarseFactor : inv_m_per_px;
-          const int mask = (far ? kBakedTilePx / kCoarseFactor : kBakedTilePx) - 1;
-          const int col = static_cast<int>(east * inv + kTileOffset) & mask;
-          const int r = static_cast<int>(-north * inv + kTileOffset) & mask;
-          row[u] = tile.ptr<cv::Vec3b>(r)[col];
-        } else {
-          row[u] = photo_.empty() ? ground_colour(north, east, scene)
-                                  : photo_colour(north, east, photo_, photo_m_per_px_);
-        }
+        row[u] = shade(north, east, t);
       }
     }
   });
@@ -312,12 +337,17 @@ GroundTruth scene_truth(const SceneOptions& scene, const LensOptions& lens,
   GroundTruth truth;
   const CameraModel camera(lens, mount, scene.width_px, scene.height_px);
   const CameraPose cam = camera_pose(mount, pose);
+  const Terrain* terrain = scene.terrain.get();
+  // Above the ground under the camera; the pad lies level at the terrain's height there.
   truth.height_m = -cam.p_ned_m.z();
+  if (terrain) truth.height_m -= terrain->height_m(cam.p_ned_m.head<2>());
+  const double pad_z_ned_m = terrain ? terrain->ground_z_ned_m(scene.pad_ne_m) : 0.0;
   truth.pad_drawn = scene.draw_pad;
   if (!scene.draw_pad) return truth;
   const Eigen::Matrix3d R_camera_ned = cam.R_ned_camera.transpose();
   auto project = [&](double north, double east) -> std::optional<Eigen::Vector2d> {
-    const Eigen::Vector3d ray = R_camera_ned * (Eigen::Vector3d(north, east, 0) - cam.p_ned_m);
+    const Eigen::Vector3d ray =
+        R_camera_ned * (Eigen::Vector3d(north, east, pad_z_ned_m) - cam.p_ned_m);
     return camera.ray_to_pixel(ray);
   };
   auto on_sensor = [&camera](const Eigen::Vector2d& p) { return camera.in_image(p); };

@@ -4,12 +4,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <utility>
 
 namespace vtol {
 
 SimSensors::SimSensors(const Config& config, const SimOptions& options,
-                       const Eigen::Vector2d& pad_ne_m, std::uint64_t seed)
-    : config_(config), options_(options) {
+                       const Eigen::Vector2d& pad_ne_m, std::uint64_t seed,
+                       std::shared_ptr<const Terrain> terrain)
+    : config_(config),
+      options_(options),
+      terrain_(terrain ? std::move(terrain) : std::make_shared<const Terrain>()) {
   scene_.width_px = config_.camera.width_px;
   scene_.height_px = config_.camera.height_px;
   scene_.pad_ne_m = pad_ne_m;
@@ -18,6 +23,7 @@ SimSensors::SimSensors(const Config& config, const SimOptions& options,
   scene_.seed = seed;
   scene_.noise_sigma = 2.0;
   scene_.draw_pad = options_.faults.pad_visible;
+  scene_.terrain = terrain_;
   if (options_.faults.distractors > 0) {
     add_random_distractors(scene_, options_.faults.distractors, pad_ne_m, 4.0,
                            seed ^ 0xD1B54A32D192ED03ULL);
@@ -55,10 +61,14 @@ void SimSensors::range_sonars(TimeUs t_us, const VehicleState& v, SimRandom& ran
   for (const SonarLegOptions& leg : so.legs) {
     const Eigen::Vector3d p_leg = v.p_ned_m + R * Eigen::Vector3d(leg.x_m, leg.y_m, leg.z_m);
     double range_m = so.max_range_m;  // no echo: the MB1210 reports its maximum
-    if (p_leg.z() >= 0.0) {
+    if (p_leg.z() >= terrain_->ground_z_ned_m(p_leg.head<2>())) {
       range_m = so.min_range_m;  // the transducer at or in the ground: closer than its minimum
     } else if (beam.z() > std::cos(options_.sonar.beam_half_angle_rad)) {
-      range_m = -p_leg.z() / beam.z() + options_.sonar.noise_sigma_m * random.normal(random.rng);
+      // Along the beam's axis to the ground (no limit here: past the maximum it clamps below).
+      const std::optional<double> axis_m =
+          terrain_->ray_range_m(p_leg, beam, std::numeric_limits<double>::infinity());
+      const double noise_m = options_.sonar.noise_sigma_m * random.normal(random.rng);
+      if (axis_m) range_m = *axis_m + noise_m;
     }
     if (random.uniform(random.rng) < options_.sonar.spike_probability)
       range_m = so.min_range_m + random.uniform(random.rng) * (so.max_range_m - so.min_range_m);

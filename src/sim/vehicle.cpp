@@ -30,7 +30,7 @@ void describe(config::Schema& s, AirframeOptions& o) {
   s.number("rotational_damping", o.rotational_damping_nm_per_rad_s, Dimension::kRatio, 0, 10,
            "Aerodynamic damping torque per body rate (N m per rad/s)");
   s.number("contact_height", o.contact_height_m, Dimension::kLength, 0, 5,
-           "Height of the body origin above flat ground when standing on the legs");
+           "Height of the body origin above the ground when standing on the legs");
 }
 
 double VehicleState::roll_rad() const {
@@ -59,9 +59,9 @@ Eigen::Quaterniond yaw_quaternion(double yaw_rad) {
 }
 
 VehicleState hover_state(const AirframeOptions& airframe, const Eigen::Vector3d& p_ned_m,
-                         double yaw_rad) {
-  if (p_ned_m.z() >= -airframe.contact_height_m) {
-    return resting_state(airframe, p_ned_m.head<2>(), yaw_rad);
+                         double yaw_rad, double ground_z_ned_m) {
+  if (p_ned_m.z() >= ground_z_ned_m - airframe.contact_height_m) {
+    return resting_state(airframe, p_ned_m.head<2>(), yaw_rad, ground_z_ned_m);
   }
   VehicleState s;
   s.p_ned_m = p_ned_m;
@@ -71,9 +71,9 @@ VehicleState hover_state(const AirframeOptions& airframe, const Eigen::Vector3d&
 }
 
 VehicleState resting_state(const AirframeOptions& airframe, const Eigen::Vector2d& ne_m,
-                           double yaw_rad) {
+                           double yaw_rad, double ground_z_ned_m) {
   VehicleState s;
-  s.p_ned_m = Eigen::Vector3d(ne_m.x(), ne_m.y(), -airframe.contact_height_m);
+  s.p_ned_m = Eigen::Vector3d(ne_m.x(), ne_m.y(), ground_z_ned_m - airframe.contact_height_m);
   s.q_ned_body = yaw_quaternion(yaw_rad);
   s.on_ground = true;
   return s;
@@ -145,7 +145,7 @@ Vehicle::Vehicle(const AirframeOptions& options, const VehicleState& initial)
 }
 
 void Vehicle::step(double dt_s, const std::array<double, 4>& motor_command_01,
-                   const Eigen::Vector3d& wind_ned_m_s) {
+                   const Eigen::Vector3d& wind_ned_m_s, double ground_z_ned_m) {
   if (dt_s <= 0.0) return;
   VehicleState& s = state_;
   const double m = options_.mass_kg;
@@ -169,7 +169,7 @@ void Vehicle::step(double dt_s, const std::array<double, 4>& motor_command_01,
   const Eigen::Vector3d force_n =
       R * Eigen::Vector3d(0, 0, -thrust_n) + drag_n + Eigen::Vector3d(0, 0, m * kGravity_m_s2);
 
-  const double ground_z = -options_.contact_height_m;
+  const double ground_z = ground_z_ned_m - options_.contact_height_m;
   const bool touching = s.p_ned_m.z() >= ground_z - 1e-9;
   // Resting: the legs carry whatever the rotors do not lift; friction holds it in place.
   if (touching && force_n.z() >= 0.0) {

@@ -47,7 +47,9 @@ void describe(config::Schema& s, SimOptions& o) {
            "Who flies the vehicle: model = our vehicle and flight-controller models in simulated "
            "time; px4-sitl = PX4 SITL (SIH physics) as vehicle and flight controller, in real "
            "time, the daemon talking to it over UDP (see <px4_sitl>)");
-  s.choice("mission", o.mission, {"land", "takeoff"}, "What the ground station asks for");
+  s.choice("mission", o.mission, {"land", "takeoff", "follow"},
+           "What the ground station asks for: a landing (NAV_LAND), a take-off (NAV_TAKEOFF) or "
+           "terrain following (MISSION_START), the latter two from the air");
   s.choice("role", o.role, {"steer", "report"},
            "steer: the ground station asks the daemon, which flies the flight controller; "
            "report: the daemon only sends LANDING_TARGET and the ground station switches the FC "
@@ -81,6 +83,24 @@ void describe(config::Schema& s, SimOptions& o) {
           [&o](config::Schema& c) { describe(c, o.px4); });
   s.child("sonar", "The simulated sonars", [&o](config::Schema& c) { describe(c, o.sonar); });
   s.child("faults", "The scenario's faults", [&o](config::Schema& c) { describe(c, o.faults); });
+  s.child("terrain",
+          "The ground's shape and its feature-poor patches (flight_stack model; PX4 SITL's "
+          "ground stays flat)",
+          [&o](config::Schema& c) { describe(c, o.terrain); });
+}
+
+double ground_contact_z_ned_m(const Terrain& terrain, const AirframeOptions& airframe,
+                              const Eigen::Vector2d& ne_m, double yaw_rad) {
+  double z = terrain.ground_z_ned_m(ne_m);
+  if (terrain.flat()) return z;
+  // The feet: under the rotors (the legs' footprint), turned with the heading.
+  const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);
+  for (const Eigen::Vector3d& r : rotor_positions_body_m(airframe)) {
+    const Eigen::Vector2d foot =
+        ne_m + Eigen::Vector2d(c * r.x() - s * r.y(), s * r.x() + c * r.y());
+    z = std::min(z, terrain.ground_z_ned_m(foot));
+  }
+  return z;
 }
 
 namespace {
@@ -94,12 +114,16 @@ Eigen::Vector2d random_in_disc(std::mt19937_64& rng, double radius_m) {
   return Eigen::Vector2d(r * std::cos(a), r * std::sin(a));
 }
 
-VehicleState initial_state(const SimOptions& o, std::mt19937_64& rng) {
+VehicleState initial_state(const SimOptions& o, const Terrain& terrain, std::mt19937_64& rng) {
   if (o.mission == "takeoff") {
-    return resting_state(o.airframe, o.pad_ne_m + random_in_disc(rng, o.takeoff_offset_m));
+    const Eigen::Vector2d ne = o.pad_ne_m + random_in_disc(rng, o.takeoff_offset_m);
+    return resting_state(o.airframe, ne, 0.0, ground_contact_z_ned_m(terrain, o.airframe, ne, 0.0));
   }
+  // start_height above the ground under the start.
   const Eigen::Vector2d ne = o.pad_ne_m + random_in_disc(rng, o.max_start_offset_m);
-  return hover_state(o.airframe, Eigen::Vector3d(ne.x(), ne.y(), -o.start_height_m));
+  const double ground_z = terrain.ground_z_ned_m(ne);
+  return hover_state(o.airframe, Eigen::Vector3d(ne.x(), ne.y(), ground_z - o.start_height_m), 0.0,
+                     ground_contact_z_ned_m(terrain, o.airframe, ne, 0.0));
 }
 
 }  // namespace
@@ -109,11 +133,14 @@ SimWorld::SimWorld(const Config& config, const SimOptions& options, std::uint64_
       options_(options),
       clock_(kStartUs),
       t0_us_(kStartUs),
+      terrain_(std::make_shared<const Terrain>(options.terrain, options.pad_ne_m,
+                                               config.detector.pad_radius_m, seed)),
       random_(seed),
-      vehicle_(options.airframe, initial_state(options, random_.rng)),
+      vehicle_(options.airframe, initial_state(options, *terrain_, random_.rng)),
       wind_(options.wind, seed ^ 0x9E3779B97F4A7C15ULL),
       fc_(options.fc, options.airframe, seed ^ 0xC2B2AE3D27D4EB4FULL, kStartUs),
-      sensors_(config, options, options.pad_ne_m, seed) {
+      sensors_(config, options, options.pad_ne_m, seed, terrain_) {
+  fc_.set_terrain(terrain_);
   physics_us_ = kStartUs;
   physics_dt_us_ = std::max<TimeUs>(100, s_to_us(1.0 / options_.physics_rate_hz));
   frame_period_us_ = s_to_us(1.0 / config_.camera.rate_hz);
@@ -145,19 +172,24 @@ void SimWorld::physics_step(TimeUs t_us, double dt_s) {
     std::array<float, 7> params{};
     const bool takeoff = options_.mission == "takeoff";
     if (takeoff) params[6] = static_cast<float>(config_.flight.landing.h1_m);
-    fc_.send_companion_command(takeoff ? mavlink::kMavCmdNavTakeoff : mavlink::kMavCmdNavLand,
-                               params);
+    const std::uint16_t command = takeoff                        ? mavlink::kMavCmdNavTakeoff
+                                  : options_.mission == "follow" ? mavlink::kMavCmdMissionStart
+                                                                 : mavlink::kMavCmdNavLand;
+    fc_.send_companion_command(command, params);
   }
   while (!to_fc_.empty() && to_fc_.front().first <= t_us) {
     fc_.receive(to_fc_.front().first, to_fc_.front().second.data(), to_fc_.front().second.size());
     to_fc_.pop_front();
   }
   sensors_.update_triggers(t_us, t_us >= t0_us_ + options_.request_delay_us,
-                           -vehicle_.state().p_ned_m.z());
+                           height_above_ground_m(vehicle_.state().p_ned_m));
   const Eigen::Vector3d wind = wind_.step(dt_s);
   fc_out_.clear();
   const std::array<double, 4> command = fc_.step(t_us, dt_s, vehicle_.state(), fc_out_);
-  vehicle_.step(dt_s, command, wind);
+  const VehicleState& v = vehicle_.state();
+  vehicle_.step(dt_s, command, wind,
+                ground_contact_z_ned_m(*terrain_, options_.airframe, v.p_ned_m.head<2>(),
+                                       terrain_->flat() ? 0.0 : v.yaw_rad()));
   if (!fc_out_.empty() && !link_down(t_us)) {
     // A byte stream keeps its order: jitter delays a chunk, and those behind it wait.
     TimeUs arrival = t_us + options_.link_latency_us;

@@ -44,6 +44,9 @@ FlowTracker::FlowTracker(const FlowOptions& options, const LensOptions& lens,
 void FlowTracker::reset() {
   prev_pyramid_.clear();
   points_.clear();
+  ids_.clear();
+  first_seen_us_.clear();
+  ages_frames_.clear();
   has_prev_ = false;
   prev_t_us_ = 0;
 }
@@ -62,7 +65,7 @@ void FlowTracker::build_usable_mask(cv::Size size) {
   if (usable_rect_.empty()) usable_rect_ = cv::Rect(0, 0, size.width, size.height);
 }
 
-void FlowTracker::seed(const cv::Mat& grey, FlowResult& result) {
+void FlowTracker::seed(const cv::Mat& grey, TimeUs t_us, FlowResult& result) {
   const int max_points = options_.max_points;
   if (static_cast<int>(points_.size()) >= max_points) return;
   cv::Mat& free = free_;
@@ -91,6 +94,12 @@ void FlowTracker::seed(const cv::Mat& grey, FlowResult& result) {
     const cv::Point2f offset(static_cast<float>(usable_rect_.x),
                              static_cast<float>(usable_rect_.y));
     for (const cv::Point2f& c : corners) points_.push_back(c + offset);
+  }
+  // Identities of the new points, in seeding order.
+  for (std::size_t i = before; i < points_.size(); ++i) {
+    ids_.push_back(next_id_++);
+    first_seen_us_.push_back(t_us);
+    ages_frames_.push_back(0);
   }
   result.seeded = static_cast<int>(points_.size() - before);
 }
@@ -133,7 +142,12 @@ FlowResult FlowTracker::track(const cv::Mat& grey_or_bgr, TimeUs t_us,
 
   const bool continuous = has_prev_ && t_us > prev_t_us_ &&
                           t_us - prev_t_us_ <= options_.max_interval_us && !points_.empty();
-  if (!continuous) points_.clear();
+  if (!continuous) {
+    points_.clear();
+    ids_.clear();
+    first_seen_us_.clear();
+    ages_frames_.clear();
+  }
   if (continuous) {
     result.dt_s = us_to_s(t_us - prev_t_us_);
     const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 10, 0.03);
@@ -162,6 +176,12 @@ FlowResult FlowTracker::track(const cv::Mat& grey_or_bgr, TimeUs t_us,
 
     std::vector<cv::Point2f> kept;
     kept.reserve(points_.size());
+    std::vector<std::uint64_t> kept_ids;
+    std::vector<TimeUs> kept_first_seen_us;
+    std::vector<int> kept_ages_frames;
+    kept_ids.reserve(points_.size());
+    kept_first_seen_us.reserve(points_.size());
+    kept_ages_frames.reserve(points_.size());
     result.vectors.reserve(points_.size());
     for (std::size_t i = 0; i < points_.size(); ++i) {
       const cv::Point2f& p0 = points_[i];
@@ -189,10 +209,19 @@ FlowResult FlowTracker::track(const cv::Mat& grey_or_bgr, TimeUs t_us,
         }
         f.x0 = ray.head<2>() / ray.z();
       }
+      f.id = ids_[i];
+      f.age_frames = ages_frames_[i] + 1;
+      f.first_seen_us = first_seen_us_[i];
       result.vectors.push_back(f);
       kept.push_back(p1);
+      kept_ids.push_back(f.id);
+      kept_first_seen_us.push_back(f.first_seen_us);
+      kept_ages_frames.push_back(f.age_frames);
     }
     points_ = std::move(kept);
+    ids_ = std::move(kept_ids);
+    first_seen_us_ = std::move(kept_first_seen_us);
+    ages_frames_ = std::move(kept_ages_frames);
     result.has_flow = true;
     result.tracked = static_cast<int>(result.vectors.size());
 
@@ -206,7 +235,7 @@ FlowResult FlowTracker::track(const cv::Mat& grey_or_bgr, TimeUs t_us,
       result.divergence = estimate_divergence(result.vectors, foe->xy, result.dt_s, camera_, fo);
   }
 
-  seed(grey, result);
+  seed(grey, t_us, result);
   std::swap(prev_pyramid_, pyramid_);  // this frame's levels become the previous ones
   prev_t_us_ = t_us;
   has_prev_ = true;

@@ -130,10 +130,17 @@ void random_flight(const FlightOptions& o, unsigned seed, double hostility, int 
     in.height.valid = sonar_ok && height > 0.5 && height < 7 && !rng.chance(0.05 * h);
     in.height.height_m = rng.chance(0.03 * h) ? rng.uniform(-2, 50) : height + rng.normal(0.02);
     in.height.rate_m_s = -v.z();
+    // Terrain following's sources: the sonar height and a vision map that comes and goes, now
+    // and then far off.
+    in.terrain_heights.sonar = {in.height.valid, in.height.height_m, 0.03, -v.z(), true};
+    in.terrain_heights.vision = {
+        camera_ok && rng.chance(0.9),
+        rng.chance(0.03 * h) ? rng.uniform(-2, 50) : height + rng.normal(0.1), 0.1, 0.0, false};
     const bool standby = logic.state() == FlightState::kStandby;
     if (rng.chance(standby ? 0.05 : 0.002 * h)) {
       const double k = rng.uniform();
       in.request = k < 0.1                   ? FlightRequest::kAbort
+                   : k > 0.9                 ? FlightRequest::kFollow
                    : on_ground == (k < 0.85) ? FlightRequest::kTakeoff
                                              : FlightRequest::kLand;
       in.start.p_ned_m = Eigen::Vector3d(pad.x() + rng.normal(2), pad.y() + rng.normal(2), 0);
@@ -169,7 +176,14 @@ void random_flight(const FlightOptions& o, unsigned seed, double hostility, int 
       stats.max_step_m = std::max(stats.max_step_m, step_xy);
       // Per tick and per second.
       EXPECT_LE(step_xy, c.max_step_m + eps) << "step " << i;
-      EXPECT_LE(step_xy / dt_s, c.max_speed_m_s + eps) << "step " << i;
+      // Terrain following flies its legs at their speed (with a margin to catch up).
+      // Leaving it, the setpoint brakes within the tilt bound: never faster than it was.
+      double max_speed_m_s =
+          out.state == FlightState::kFollow
+              ? std::max(c.max_speed_m_s, o.terrain.mission.speed_m_s + kFollowSpeedMargin_m_s)
+              : c.max_speed_m_s;
+      if (have_prev_v) max_speed_m_s = std::max(max_speed_m_s, prev_v.norm());
+      EXPECT_LE(step_xy / dt_s, max_speed_m_s + eps) << "step " << i;
       EXPECT_LE(std::abs(d.z()), c.max_vertical_step_m + eps) << "step " << i;
       EXPECT_LE(d.z(), c.max_descent_rate_m_s * dt_s + eps) << "step " << i;
       EXPECT_GE(d.z(), -c.max_climb_rate_m_s * dt_s - eps) << "step " << i;
@@ -192,7 +206,12 @@ void random_flight(const FlightOptions& o, unsigned seed, double hostility, int 
       // Never below h2 without a valid height (but for the blind final metres).
       const bool blind = out.state == FlightState::kTouchdown ||
                          out.state == FlightState::kLanded || out.state == FlightState::kDisarm;
-      if (!out.height_valid && !blind && out.ground_z_ned_m) {
+      // Terrain following has its own sources: without a valid one it never moves down.
+      if (out.state == FlightState::kFollow) {
+        if (out.terrain_height && !out.terrain_height->valid) {
+          EXPECT_LE(out.setpoint->p_ned_m.z(), prev_sp->p_ned_m.z() + eps) << "step " << i;
+        }
+      } else if (!out.height_valid && !blind && out.ground_z_ned_m) {
         const double floor_z = *out.ground_z_ned_m - h2;
         EXPECT_LE(out.setpoint->p_ned_m.z(), std::max(prev_sp->p_ned_m.z(), floor_z) + eps)
             << "step " << i;
@@ -247,7 +266,7 @@ void run_property(const FlightOptions& o, const char* name) {
   // The random inputs do exercise the logic: engaged a good part of the time, through every
   // state, and the bounds are reached (not trivially met by a setpoint that never moves).
   EXPECT_GT(stats.engaged, stats.steps / 8);
-  EXPECT_EQ(stats.states.size(), 14u);
+  EXPECT_EQ(stats.states.size(), 15u);
   EXPECT_GT(stats.max_step_m, 0.9 * o.controller.max_step_m);
   EXPECT_GT(stats.max_tilt_rad, 0.9 * o.controller.max_tilt_rad);
 }

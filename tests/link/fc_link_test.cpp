@@ -421,6 +421,62 @@ TEST(FcLink, CommandsAddressedToUsAreQueuedFromAnySenderAndAnswered) {
   EXPECT_TRUE(acked);
 }
 
+TEST(FcLink, MissionStartToUsIsATerrainFollowingRequest) {
+  FcLink link(MavlinkOptions{});
+  // GIVEN a ground station's MISSION_START (300) to us and a DO_JUMP we do not do
+  mavlink::CommandLong start;
+  start.command = mavlink::kMavCmdMissionStart;
+  start.target_system = 1;
+  start.target_component = 191;
+  link.on_frame(frame_from(255, 190, start), 1'000);
+  mavlink::CommandLong other = start;
+  other.command = 177;
+  link.on_frame(frame_from(255, 190, other), 2'000);
+  // WHEN the requests are taken
+  std::optional<CompanionRequest> pending;
+  const std::vector<CompanionRequest> got = link.take_requests(pending);
+  // THEN the mission start is a follow request, the other answered unsupported
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].kind, RequestKind::kFollow);
+  ASSERT_TRUE(pending);
+  bool unsupported = false;
+  for (const auto& bytes : link.poll(3'000, mavlink::kMavStateStandby)) {
+    if (auto ack = mavlink::unpack_command_ack(decode_one(bytes))) {
+      unsupported =
+          unsupported || (ack->command == 177 && ack->result == mavlink::kMavResultUnsupported);
+    }
+  }
+  EXPECT_TRUE(unsupported);
+}
+
+TEST(FcLink, TheFlightControllersDownwardRangefinderIsKeptOthersNot) {
+  FcLink link(MavlinkOptions{});
+  link.on_frame(heartbeat_from(1, 1), 1'000'000);
+  // GIVEN a forward-looking DISTANCE_SENSOR and a downward laser one from the FC
+  mavlink::DistanceSensor ds;
+  ds.type = 0;  // laser
+  ds.min_distance_cm = 5;
+  ds.max_distance_cm = 4000;
+  ds.current_distance_cm = 312;
+  ds.orientation = 0;  // forward
+  link.on_frame(frame_from(1, 1, ds), 1'100'000);
+  // THEN the forward one is not a height
+  EXPECT_FALSE(link.downward_range());
+  ds.orientation = mavlink::kMavSensorRotationPitch270;
+  ds.covariance_cm2 = 4;
+  link.on_frame(frame_from(1, 1, ds), 1'200'000);
+  // WHEN the downward one comes THEN it is kept in metres, its covariance with it
+  ASSERT_TRUE(link.downward_range());
+  EXPECT_DOUBLE_EQ(link.downward_range()->distance_m, 3.12);
+  EXPECT_DOUBLE_EQ(link.downward_range()->max_m, 40.0);
+  EXPECT_NEAR(link.downward_range()->covariance_m2, 4e-4, 1e-12);
+  EXPECT_LE(link.downward_range()->t_us, 1'200'000);
+  // and one from another system is ignored
+  ds.current_distance_cm = 100;
+  link.on_frame(frame_from(42, 1, ds), 1'300'000);
+  EXPECT_DOUBLE_EQ(link.downward_range()->distance_m, 3.12);
+}
+
 TEST(FcLink, LandedStateIsKeptWhileFresh) {
   MavlinkOptions options;
   options.link_timeout_us = 3 * kUsPerSecond;

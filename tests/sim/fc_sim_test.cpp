@@ -262,7 +262,8 @@ TEST(FcSim, Px4FallsBackToHoldWhenTheSetpointStreamStops) {
   loop.run(1.5);
   EXPECT_EQ(loop.last_heartbeat->custom_mode, mavlink::px4_custom_mode(4, 3));
   loop.run(3.0);
-  EXPECT_LT((loop.fc.estimate().p_ned_m - goal).norm(), 0.2);
+  // (its estimate's noise wanders with a 1 s correlation: 5 cm on top of the hold)
+  EXPECT_LT((loop.fc.estimate().p_ned_m - goal).norm(), 0.25);
 }
 
 TEST(FcSim, ArmIsRefusedInTheAirAndAcceptedOnTheGround) {
@@ -324,7 +325,8 @@ TEST(FcSim, OffboardDescentLandsAndDisarmIsAcceptedOnlyAfterLanding) {
     stream(loop, below)();
     fastest_down = std::max(fastest_down, loop.vehicle.state().v_ned_m_s.z());
   });
-  EXPECT_LT(fastest_down, 1.1);
+  // (1 m/s, plus the velocity estimate's 5 cm/s noise, which wanders over a second)
+  EXPECT_LT(fastest_down, 1.15);
   EXPECT_TRUE(loop.vehicle.state().on_ground);
   EXPECT_LT(loop.vehicle.last_touchdown_speed_m_s(), 1.1);
   EXPECT_EQ(loop.landed_states.back(), mavlink::kMavLandedStateOnGround);

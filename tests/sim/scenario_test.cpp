@@ -48,6 +48,26 @@ TEST(Scenario, LandingFromUpTo2mOffLandsOnThePad) {
   }
 }
 
+TEST(Scenario, FollowingTheTerrainOnTheVisionMapFliesTheLineAtItsHeight) {
+  // GIVEN the terrain-following run over flat ground (quick to render: the hills are the
+  // Monte-Carlo's), a 16 m line at 2 m/s, 3 m up, the camera's map and the FC's laser on
+  SimConfig config = sim_config("follow-hills");
+  config.sim.terrain.kind = "flat";
+  config.flight.terrain.mission.length_m = 16.0;
+  config.sim.time_limit_us = 40 * kUsPerSecond;
+  // WHEN the ground station starts the mission
+  const RunResult r = run(config, "follow-hills", 31);
+  // THEN the line is flown to its end and handed back, the height held, on the vision map
+  EXPECT_EQ(r.outcome, RunOutcome::kReached) << r.reason;
+  ASSERT_TRUE(r.follow);
+  EXPECT_TRUE(r.follow->completed);
+  EXPECT_LE(r.follow->error_rms_m, 0.15);
+  EXPECT_LE(r.follow->error_max_m, 0.5);
+  EXPECT_GE(r.follow->vision_valid_fraction, 0.9);
+  EXPECT_GE(r.follow->vision_fraction, 0.9);
+  EXPECT_LE(r.max_tilt_deg, 10.0);
+}
+
 TEST(Scenario, LandingInGustsLandsOnThePad) {
   const SimConfig config = sim_config("landing-gusts");
   for (std::uint64_t seed : {21, 22}) expect_landed_on_the_pad(run(config, "landing-gusts", seed));

@@ -4,6 +4,7 @@
 // the scenario's faults triggered by height.
 #include <gtest/gtest.h>
 
+#include "sim/quiet_config.hpp"
 #include "support/test_support.hpp"
 #include "vtolpilot/link/autopilot_modes.hpp"
 #include "vtolpilot/sim/sim_config.hpp"
@@ -12,15 +13,7 @@
 namespace vtol {
 namespace {
 
-SimConfig quiet_config() {
-  Expected<SimConfig> c = load_config(test::source_dir() + "/config/sim.xml");
-  EXPECT_TRUE(c);
-  SimConfig config = c ? *c : SimConfig{};
-  config.sim.sonar.noise_sigma_m = 0.0;
-  config.sim.sonar.spike_probability = 0.0;
-  config.sim.max_start_offset_m = 0.0;
-  return config;
-}
+using test::quiet_config;
 
 std::vector<mavlink::Frame> parse(const std::vector<std::uint8_t>& bytes) {
   mavlink::Parser parser;

@@ -84,6 +84,9 @@ struct Demand {
   std::optional<double> max_z_ned_m;  // floor (bound 4)
   std::optional<Eigen::Vector2d> fc_velocity_bias_m_s;  // b, north/east, when known
   bool correct_bias = true;  // false: the point is the vehicle itself (standing)
+  // Bound 3's max_speed for this demand instead of the option's (a terrain-following leg's
+  // speed); max_step/dt still applies.
+  std::optional<double> max_speed_m_s;
 };
 
 struct Setpoint {

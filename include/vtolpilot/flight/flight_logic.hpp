@@ -5,6 +5,8 @@
 //
 // Landing:   standby → search → align → descend → touchdown → landed → disarm → standby
 // Take-off:  standby → arm → ascend → hover → hand-back → standby
+// Terrain following (terrain_following.hpp, follow.cpp): standby → follow → hand-back | search
+//            (in the air), or standby → arm → ascend → hover → follow (from a pad on the ground)
 //
 // Where the flight stacks differ (FcState::stack; unknown is treated as PX4):
 // - Finishing a landing (disarm): PX4 refuses DISARM (temporarily rejected) until its land
@@ -32,6 +34,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -44,6 +47,7 @@
 #include "vtolpilot/flight/options.hpp"
 #include "vtolpilot/flight/pad_filter.hpp"
 #include "vtolpilot/flight/search.hpp"
+#include "vtolpilot/flight/terrain_following.hpp"
 #include "vtolpilot/sense/height_filter.hpp"
 #include "vtolpilot/state/fc_state.hpp"
 #include "vtolpilot/state/history.hpp"
@@ -65,10 +69,11 @@ enum class FlightState {
   kLost,       // failsafe: pad lost, holding the position and waiting
   kReturn,     // failsafe: climbing to h1 over the start point
   kAbort,      // failsafe: holding the position, control handed back
+  kFollow,     // terrain following: the mission's legs at a height above the terrain
 };
 const char* to_string(FlightState state);
 
-enum class FlightRequest { kNone, kLand, kTakeoff, kAbort };
+enum class FlightRequest { kNone, kLand, kTakeoff, kAbort, kFollow };
 const char* to_string(FlightRequest request);
 
 // MAV_LANDED_STATE (EXTENDED_SYS_STATE), when the flight controller reports it.
@@ -103,7 +108,13 @@ struct FlightInput {
   std::optional<TimeUs> last_frame_us;       // exposure of the newest frame processed
   HeightEstimate height;                     // at t_us
   FlightRequest request = FlightRequest::kNone;
-  FlightStart start;  // with kLand / kTakeoff
+  FlightStart start;  // with kLand / kTakeoff / kFollow (the take-off's, from the ground)
+  // With kFollow: the waypoints (empty: the configured pattern from here and the heading).
+  std::vector<MissionWaypoint> mission;
+  // Terrain following: the height above the terrain from each source at t_us, and the terrain
+  // map's ground z (local NED) at a point, for the look-ahead (nullopt: not known there).
+  HeightReadings terrain_heights;
+  std::function<std::optional<double>(const Eigen::Vector2d& ne_m)> terrain_z_ned_m;
 };
 
 // Warnings for what ends or holds a manoeuvre, information for the rest (core/severity.hpp).
@@ -133,6 +144,11 @@ struct FlightOutput {
   bool descent_paused = false;
   int retries = 0;  // returns to the start made so far (at most max_retries)
   ControllerReport controller;
+  // Terrain following (kFollow): the height source chosen, the mission's progress, the PID.
+  std::optional<HeightReadings> terrain_readings;  // what each source said
+  std::optional<HeightChoice> terrain_height;
+  std::optional<MissionProgress> mission;
+  std::optional<TerrainPidReport> terrain_pid;
 };
 
 class FlightLogic {
@@ -144,17 +160,20 @@ class FlightLogic {
   const FlightOptions& options() const { return options_; }
 
  private:
-  enum class Mission { kNone, kLanding, kTakeoff };
+  enum class Mission { kNone, kLanding, kTakeoff, kFollow };
   struct Tick;  // the per-step context (src/flight/flight_tick.hpp)
 
   void enter(FlightState next, Tick& k, const std::string& reason = "",
              Severity severity = kSeverityInfo);
   void handle_request(Tick& k);
-  bool global_failsafes(Tick& k);  // failsafes.cpp
-  void transition(Tick& k);        // dispatches to one of:
-  void landing(Tick& k);           // landing.cpp: search … disarm
-  void takeoff(Tick& k);           // takeoff.cpp: arm, ascend, hover
-  void failsafe(Tick& k);          // failsafes.cpp: lost, return, abort, hand-back
+  bool global_failsafes(Tick& k);          // failsafes.cpp
+  void transition(Tick& k);                // dispatches to one of:
+  void landing(Tick& k);                   // landing.cpp: search … disarm
+  void takeoff(Tick& k);                   // takeoff.cpp: arm, ascend, hover
+  void failsafe(Tick& k);                  // failsafes.cpp: lost, return, abort, hand-back
+  void follow(Tick& k);                    // follow.cpp: terrain following
+  void follow_demand(Tick& k, Demand& d);  // follow.cpp: its setpoint demand
+  void start_follow(Tick& k);              // follow.cpp: the mission laid out, the PID reset
   Demand demand(Tick& k);
   void command(Tick& k, FlightCommand c);
   bool pad_found(const Tick& k) const;
@@ -205,6 +224,13 @@ class FlightLogic {
   bool climbed_ = false;                   // risen climb_min since
   bool withheld_ = false;                  // no setpoint sent last tick (ArduPilot before airborne)
   std::optional<TimeUs> last_command_us_;  // of the state's repeated command
+  // Terrain following.
+  std::vector<MissionWaypoint> follow_waypoints_;  // as requested (empty: the pattern)
+  MissionTracker mission_tracker_;
+  HeightSourceSwitch height_switch_;
+  TerrainPid terrain_pid_;
+  std::optional<HeightChoice> terrain_choice_;    // this tick's
+  std::optional<TimeUs> terrain_height_lost_us_;  // no valid source since
 };
 
 }  // namespace vtol

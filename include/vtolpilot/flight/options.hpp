@@ -8,6 +8,7 @@
 #include "vtolpilot/flight/fc_bias.hpp"
 #include "vtolpilot/flight/pad_filter.hpp"
 #include "vtolpilot/flight/search.hpp"
+#include "vtolpilot/flight/terrain_following.hpp"
 
 namespace vtol {
 
@@ -81,9 +82,10 @@ struct FlightOptions {
   LandingOptions landing;
   TakeoffOptions takeoff;
   FailsafeOptions failsafe;
+  TerrainFollowingOptions terrain;
 };
 // The <flight> block: <pad_filter>, <controller>, <landing> (with <search>), <takeoff>,
-// <failsafe>.
+// <failsafe>, <terrain_following>.
 void describe(config::Schema& s, FlightOptions& o);
 
 }  // namespace vtol

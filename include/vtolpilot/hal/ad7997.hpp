@@ -11,13 +11,13 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
-#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
 
 #include "vtolpilot/core/expected.hpp"
 #include "vtolpilot/hal/adc.hpp"
+#include "vtolpilot/hal/i2c.hpp"
 
 namespace vtol {
 
@@ -52,23 +52,8 @@ std::array<std::uint8_t, 2> encode_conversion(std::uint16_t counts, int channel,
 
 }  // namespace ad7997
 
-// Byte transport to one I2C slave (the address is fixed when the transport is opened).
-class I2cTransport {
- public:
-  virtual ~I2cTransport() = default;
-  virtual Status write(const std::uint8_t* data, std::size_t size) = 0;
-  virtual Status read(std::uint8_t* data, std::size_t size) = 0;
-  // Write then read, with a repeated start where the bus can do it. The default is a write and
-  // a separate read.
-  virtual Status write_read(const std::uint8_t* tx, std::size_t tx_size, std::uint8_t* rx,
-                            std::size_t rx_size);
-};
-
-// /dev/i2c-N through i2c-dev: open, ioctl(I2C_SLAVE); write_read uses I2C_RDWR (one combined
-// transaction) when the adapter supports plain I2C, else the SMBus read-word transfer.
-Expected<std::unique_ptr<I2cTransport>> open_linux_i2c(const std::string& bus, int address);
-
-using I2cOpener = std::function<Expected<std::unique_ptr<I2cTransport>>()>;
+// The bus (I2cTransport, I2cOpener, open_linux_i2c) is shared with the other I2C devices:
+// hal/i2c.hpp.
 
 // The "ad7997" ADC backend. open() opens the transport and converts the lowest enabled channel
 // once to check the part answers; read() converts every enabled channel in turn. A channel whose

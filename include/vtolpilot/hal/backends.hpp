@@ -8,6 +8,7 @@
 #include "vtolpilot/config/schema.hpp"
 #include "vtolpilot/hal/adc.hpp"
 #include "vtolpilot/hal/camera.hpp"
+#include "vtolpilot/hal/rangefinder.hpp"
 #include "vtolpilot/hal/serial_link.hpp"
 #include "vtolpilot/hal/status_light.hpp"
 
@@ -38,6 +39,22 @@ struct AdcOptions {
   int max_consecutive_failures = 5;
 };
 void describe(config::Schema& s, AdcOptions& o);
+
+// The downward laser altimeter (issue 13), mounted pointing down along body +z.
+struct RangefinderOptions {
+  std::string type = "none";         // none (no rangefinder) | lidarlite | csv | sim
+  std::string bus = "/dev/i2c-1";    // lidarlite: the I2C bus device
+  int address = 0x62;                // lidarlite: 7-bit address (the LIDAR-Lite v3's default)
+  double rate_hz = 50.0;             // measurements started per second, at most
+  double min_range_m = 0.05;         // readings below are invalid
+  double max_range_m = 40.0;         // readings above are invalid (the v3's specified range)
+  std::string orientation = "down";  // only "down": along body +z
+  std::string path;                  // csv: the recording (t_us,distance_m,valid,signal_strength)
+  TimeUs measurement_timeout_us = 100'000;  // lidarlite: busy this long → reset the part
+  TimeUs timeout_us = 500'000;
+  int max_consecutive_failures = 5;
+};
+void describe(config::Schema& s, RangefinderOptions& o);
 
 struct SerialOptions {
   std::string type = "serial";        // serial | tlog | pty | udp | tcp
@@ -79,6 +96,9 @@ inline constexpr const char* kSimOnly =
 
 Expected<std::unique_ptr<Camera>> make_camera(const CameraOptions& options, const Clock& clock);
 Expected<std::unique_ptr<Adc>> make_adc(const AdcOptions& options, const Clock& clock);
+// type "none" gives nullptr: no rangefinder.
+Expected<std::unique_ptr<Rangefinder>> make_rangefinder(const RangefinderOptions& options,
+                                                        const Clock& clock);
 Expected<std::unique_ptr<SerialLink>> make_serial_link(const SerialOptions& options);
 Expected<std::unique_ptr<StatusLight>> make_status_light(const StatusLightOptions& options);
 

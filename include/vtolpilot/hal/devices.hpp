@@ -16,6 +16,7 @@ namespace vtol {
 struct BackendRegistry {
   std::map<std::string, std::function<std::unique_ptr<Camera>()>> cameras;
   std::map<std::string, std::function<std::unique_ptr<Adc>()>> adcs;
+  std::map<std::string, std::function<std::unique_ptr<Rangefinder>()>> rangefinders;
   std::map<std::string, std::function<std::unique_ptr<SerialLink>()>> serial_links;
 };
 
@@ -23,6 +24,7 @@ struct BackendRegistry {
 struct OwnedDevices {
   std::unique_ptr<Camera> camera;
   std::unique_ptr<Adc> adc;
+  std::unique_ptr<Rangefinder> rangefinder;  // nullptr: none configured (type "none")
   std::unique_ptr<SerialLink> serial;
   std::unique_ptr<StatusLight> light;
 };
@@ -32,6 +34,7 @@ struct DeviceOptions {
   const AdcOptions& adc;
   const SerialOptions& serial;
   const StatusLightOptions& status_light;
+  const RangefinderOptions& rangefinder;
 };
 
 Expected<OwnedDevices> make_devices(const DeviceOptions& options, const Clock& clock,

@@ -76,8 +76,9 @@ struct CompanionCommand {
   std::uint8_t from_component = 0;
 };
 
-// A landing or take-off asked of us (NAV_LAND 21 / NAV_TAKEOFF 22), with what it carried.
-enum class RequestKind { kLand, kTakeoff };
+// A landing, take-off or terrain-following mission asked of us (NAV_LAND 21 / NAV_TAKEOFF 22 /
+// MISSION_START 300), with what it carried.
+enum class RequestKind { kLand, kTakeoff, kFollow };
 struct CompanionRequest {
   RequestKind kind = RequestKind::kLand;
   std::optional<Eigen::Vector2d> lat_lon_deg;  // NAV_LAND param5/param6, when given (not 0, 0)
@@ -90,6 +91,16 @@ enum class RequestAnswer { kAccepted, kDenied, kCancelled };
 struct FcAltitude {
   TimeUs t_us = 0;
   double altitude_m = 0.0;  // ALTITUDE.altitude_local, else GLOBAL_POSITION_INT.relative_alt
+};
+
+// The flight controller's own downward rangefinder (DISTANCE_SENSOR, orientation PITCH_270: a
+// laser altimeter, say), on our clock.
+struct FcRange {
+  TimeUs t_us = 0;
+  double distance_m = 0.0;  // along the sensor's axis (body down)
+  double min_m = 0.0, max_m = 0.0;
+  std::uint8_t type = 0;        // MAV_DISTANCE_SENSOR
+  double covariance_m2 = -1.0;  // < 0: unknown
 };
 
 // How old the FC's state is at one of our times (a frame's exposure), and how well its clock is
@@ -133,6 +144,8 @@ class FcLink {
                                                                 TimeUs window_us) const;
   FcTiming timing_at(TimeUs t_us) const;
   const std::optional<FcAltitude>& altitude() const { return altitude_; }
+  // Its newest downward DISTANCE_SENSOR (any other orientation is not a height).
+  const std::optional<FcRange>& downward_range() const { return downward_range_; }
   // The last ACK taken as ours (see the rule above).
   const std::optional<mavlink::CommandAck>& last_command_ack() const { return command_ack_; }
   mavlink::Autopilot autopilot() const {
@@ -154,9 +167,10 @@ class FcLink {
   FcState fc_state(TimeUs now_us);
   // Its land detector says on the ground, or it is disarmed.
   bool on_ground_or_disarmed(TimeUs now_us) const;
-  // The landings and take-offs asked of us since the last call, oldest first. The newest
-  // replaces `pending` (a request not yet answered), which is answered cancelled; any other
-  // command addressed to us is answered unsupported. Answers go out in the commands' order.
+  // The landings, take-offs and terrain-following missions asked of us since the last call, oldest
+  // first. The newest replaces `pending` (a request not yet answered), which is answered cancelled;
+  // any other command addressed to us is answered unsupported. Answers go out in the commands'
+  // order.
   std::vector<CompanionRequest> take_requests(std::optional<CompanionRequest>& pending);
   void answer(const CompanionRequest& request, RequestAnswer answer);
   // Asks for the mode that takes our setpoints (PX4 OFFBOARD, ArduPilot GUIDED), remembering
@@ -227,6 +241,7 @@ class FcLink {
   };
   std::vector<TimesyncRequest> timesync_requests_;
   std::optional<FcAltitude> altitude_;
+  std::optional<FcRange> downward_range_;
   std::optional<mavlink::CommandAck> command_ack_;
   std::optional<std::pair<TimeUs, std::uint8_t>> landed_state_;
   struct GlobalFix {

@@ -96,6 +96,7 @@ constexpr std::uint8_t kMavCompIdOnboardComputer = 191;
 // MAV_CMD
 constexpr std::uint16_t kMavCmdNavLand = 21;
 constexpr std::uint16_t kMavCmdNavTakeoff = 22;
+constexpr std::uint16_t kMavCmdMissionStart = 300;
 constexpr std::uint16_t kMavCmdDoSetMode = 176;
 constexpr std::uint16_t kMavCmdComponentArmDisarm = 400;
 // MAV_RESULT

@@ -10,7 +10,9 @@
 #include "vtolpilot/loop/supervisor.hpp"
 #include "vtolpilot/record/record_options.hpp"
 #include "vtolpilot/sense/height_filter.hpp"
+#include "vtolpilot/sense/laser_height.hpp"
 #include "vtolpilot/sense/sonar.hpp"
+#include "vtolpilot/terrain/terrain_estimator.hpp"
 #include "vtolpilot/vision/camera_options.hpp"
 #include "vtolpilot/vision/optical_flow.hpp"
 #include "vtolpilot/vision/pad_detector.hpp"
@@ -24,8 +26,10 @@ struct Config {
   LensOptions lens;
   CameraMountOptions mount;
   AdcOptions adc;
+  RangefinderOptions rangefinder;
   SonarOptions sonars;
   HeightFilterOptions height_filter;
+  LaserHeightOptions laser;
   SerialOptions serial;
   MavlinkOptions mavlink;
   StatusLightOptions status_light;
@@ -34,6 +38,7 @@ struct Config {
   RecordOptions record;
   DetectorOptions detector;
   FlowOptions flow;
+  TerrainOptions terrain;
   FlightOptions flight;
 };
 // The elements under the root, in file order, and the rules across them.

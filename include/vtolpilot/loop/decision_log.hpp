@@ -19,6 +19,7 @@
 #include "vtolpilot/sense/sonar.hpp"
 #include "vtolpilot/sense/sonar_height.hpp"
 #include "vtolpilot/state/pad_target.hpp"
+#include "vtolpilot/terrain/terrain_estimator.hpp"
 #include "vtolpilot/vision/optical_flow.hpp"
 #include "vtolpilot/vision/pad_detector.hpp"
 
@@ -70,6 +71,9 @@ struct DecisionRecord {
   const FlowResult* flow = nullptr;
   const PadTarget* target = nullptr;
   const FcTiming* timing = nullptr;  // a frame looked at: the FC's state and clock at its exposure
+  // A frame added to the terrain map: what it added, and the map's size after.
+  const TerrainFrameStats* terrain = nullptr;
+  std::size_t terrain_points = 0;
   const FlightOutput* flight = nullptr;
   const std::vector<std::string>* events = nullptr;  // shown when not empty
 };

@@ -13,6 +13,7 @@
 #include "vtolpilot/flight/flight_logic.hpp"
 #include "vtolpilot/hal/adc.hpp"
 #include "vtolpilot/hal/camera.hpp"
+#include "vtolpilot/hal/rangefinder.hpp"
 #include "vtolpilot/hal/serial_link.hpp"
 #include "vtolpilot/hal/status_light.hpp"
 #include "vtolpilot/link/fc_link.hpp"
@@ -21,6 +22,7 @@
 #include "vtolpilot/loop/service.hpp"
 #include "vtolpilot/loop/supervisor.hpp"
 #include "vtolpilot/loop/timing.hpp"
+#include "vtolpilot/sense/laser_height.hpp"
 #include "vtolpilot/sense/sonar.hpp"
 #include "vtolpilot/sense/sonar_height.hpp"
 
@@ -33,6 +35,7 @@ struct LoopDevices {
   Adc& adc;
   SerialLink& serial;
   StatusLight& light;
+  Rangefinder* rangefinder = nullptr;  // <rangefinder type="none">: none
 };
 
 // Where the loop's time comes from. Live: a monotonic clock. Replay: a simulated clock the loop
@@ -100,7 +103,8 @@ class Loop {
     std::optional<PerceptionOutput> seen;
     std::optional<PadMeasurement> pad_fix;  // the pad seen, with the state it was seen in
     std::optional<FlowMeasurement> flow_fix;
-    std::optional<FcTiming> exposure_timing;  // the FC's state and clock at the frame's exposure
+    std::optional<FcTiming> exposure_timing;   // the FC's state and clock at the frame's exposure
+    std::optional<TerrainFrameStats> terrain;  // the frame added to the terrain map
     SupervisorInput health;
     SupervisorOutput decision;
     FlightOutput flight;
@@ -110,7 +114,7 @@ class Loop {
   // The steps of a tick, in order (README "The loop").
   bool grab(Tick& k);          // 1. false at the end of a recording
   void advance_time(Tick& k);  //    replayed time, or the idle pace without a camera
-  void read_adc(Tick& k);      // 2.
+  void read_adc(Tick& k);      // 2. (and the rangefinder, when there is one)
   void receive(Tick& k);       // 3. the link, then the sonar chain and the FC's altitude
   void sense(Tick& k);
   void perceive(Tick& k);      // 4. the frame at its exposure's state
@@ -124,7 +128,11 @@ class Loop {
   void send(TimeUs now_us, const std::vector<std::uint8_t>& frame);
   void log(const std::string& line) const;
   // The flight request this tick carries (the pending one), where it lands or takes off from.
-  void request_into(FlightInput& in) const;
+  // The pending request into the flight input; a mission file that cannot be read is an event
+  // (the flight logic then refuses: no waypoints).
+  void request_into(FlightInput& in, std::vector<std::string>& events) const;
+  // Terrain following's height sources (sonar, laser, the terrain map) and the map's lookup.
+  void terrain_heights_into(FlightInput& in) const;
   void send_commands(const FlightOutput& out);
 
   const Config& config_;
@@ -134,8 +142,9 @@ class Loop {
 
   Supervisor supervisor_;
   FcLink fc_link_;
-  std::optional<Perception> perception_;  // empty when it could not be built: a fault
-  SonarHeight sonar_height_;              // per-leg filter, ground plane, height filter
+  std::optional<Perception> perception_;     // empty when it could not be built: a fault
+  std::optional<TerrainEstimator> terrain_;  // with <terrain enabled>: empty is then a fault
+  SonarHeight sonar_height_;                 // per-leg filter, ground plane, height filter
   FlightLogic flight_;
   FlightOutput last_flight_;
   std::optional<PadDetection> last_pad_;
@@ -148,11 +157,13 @@ class Loop {
   bool camera_opened_ = false;  // devices that failed to open are not touched again
   bool adc_opened_ = false;
   bool serial_opened_ = false;
+  bool rangefinder_opened_ = false;
   std::string open_failure_;
   std::string vision_failure_;
   std::optional<TimeUs> next_adc_us_;
   std::optional<TimeUs> next_idle_tick_us_;
   std::optional<AdcSample> last_adc_;
+  std::optional<RangeReading> last_range_;  // the rangefinder's newest valid sample
   std::vector<TimedBytes> rx_chunks_;
   bool link_was_alive_ = false;
   bool frame_size_was_ok_ = true;

@@ -35,6 +35,12 @@
 // (DISARM_DELAY, 10 s) landed and armed, whether it flew or not. Land mode (both): at once when
 // the detector decides.
 //
+// Rangefinder (off unless `rangefinder`): a downward laser on the FC (Garmin LIDAR-Lite v3:
+// 5 cm … 40 m) streamed as DISTANCE_SENSOR at rangefinder_rate on the FC's clock — type laser,
+// orientation PITCH_270, current_distance in cm: the true pose's body +z ray against the terrain
+// (tilt included) plus Gaussian noise; no return within 40 m reads max + 1 cm with
+// signal_quality 1 (invalid), closer than 5 cm reads 5 cm.
+//
 // Offboard loss: PX4 switches to AUTO_LOITER when no setpoint arrived for setpoint_timeout;
 // ArduPilot's GUIDED keeps flying to the last position target (as the real one does).
 //
@@ -62,6 +68,7 @@
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <memory>
 #include <optional>
 #include <random>
 #include <string>
@@ -74,6 +81,7 @@
 #include "vtolpilot/core/time.hpp"
 #include "vtolpilot/link/autopilot_modes.hpp"
 #include "vtolpilot/link/mavlink.hpp"
+#include "vtolpilot/sim/terrain.hpp"
 #include "vtolpilot/sim/vehicle.hpp"
 
 namespace vtol {
@@ -97,6 +105,14 @@ struct FcSimOptions {
   double altitude_rate_hz = 10.0;
   double extended_sys_state_rate_hz = 5.0;
 
+  // The downward laser rangefinder (DISTANCE_SENSOR), off by default.
+  bool rangefinder = false;
+  double rangefinder_rate_hz = 20.0;
+  double rangefinder_noise_m = 0.02;  // 1σ
+  double rangefinder_min_m = 0.05;
+  double rangefinder_max_m = 40.0;
+  int rangefinder_id = 1;  // DISTANCE_SENSOR.id
+
   // Estimator errors.
   double position_bias_m = 2.0;           // horizontal magnitude of the initial bias
   double position_bias_vertical_m = 0.1;  // sigma of its vertical part
@@ -105,7 +121,10 @@ struct FcSimOptions {
   double position_noise_m = 0.05;
   double velocity_noise_m_s = 0.05;
   double attitude_noise_rad = 0.2 * 3.14159265358979323846 / 180.0;
-  TimeUs noise_correlation_us = 20'000;  // an EKF output is smooth at the control rate
+  // An EKF's output error wanders slowly (it is smooth from frame to frame): 1 s. At 20 ms, the
+  // old value, 5 cm of white noise between two frames 33 ms apart left no parallax check
+  // standing for the terrain map's triangulation, a disagreement no real EKF shows.
+  TimeUs noise_correlation_us = 1 * kUsPerSecond;
   double altitude_bias_m = 0.0;          // extra (baro) offset of ALTITUDE.altitude_local
 
   // Controller (cascade: position P → velocity PI → acceleration → tilt and collective →
@@ -187,6 +206,9 @@ class FcSim {
   // settled (the FC knows the mass, so hover needs no integrator). kOther keeps the mode.
   void start(mavlink::FlightMode mode, bool armed, const VehicleState& truth, TimeUs t_us);
 
+  // The ground its rangefinder sees (null or never set: flat z = 0).
+  void set_terrain(std::shared_ptr<const Terrain> terrain) { terrain_ = std::move(terrain); }
+
   // Bytes from the companion, received at t_us. Answers go out at the next step.
   void receive(TimeUs t_us, const std::uint8_t* data, std::size_t n);
 
@@ -232,6 +254,8 @@ class FcSim {
   const std::optional<mavlink::DistanceSensor>& last_distance_sensor() const {
     return distance_sensor_;
   }
+  // The last DISTANCE_SENSOR its rangefinder sent (nullopt before any, or when off).
+  const std::optional<mavlink::DistanceSensor>& last_rangefinder() const { return rangefinder_; }
 
  private:
   struct Stream {
@@ -257,6 +281,7 @@ class FcSim {
   void update_land_detector(TimeUs t_us, double dt_s, const VehicleState& truth);
   std::array<double, 4> control(double dt_s);
   void emit_telemetry(TimeUs t_us, std::vector<std::uint8_t>& out);
+  mavlink::DistanceSensor measure_range(TimeUs t_us, const VehicleState& truth);
   template <class Message>
   void send(const Message& m, std::vector<std::uint8_t>& out);
   Eigen::Vector3d gauss_markov(const Eigen::Vector3d& x, double sigma, double tau_s, double dt_s);
@@ -271,7 +296,13 @@ class FcSim {
   mavlink::Encoder encoder_;
   std::vector<mavlink::Frame> frames_;
   std::vector<std::uint8_t> pending_;  // encoded answers, sent at the next step
-  Stream heartbeat_, attitude_, local_position_, altitude_, extended_sys_state_, gcs_ack_;
+  Stream heartbeat_, attitude_, local_position_, altitude_, extended_sys_state_, gcs_ack_,
+      rangefinder_stream_;
+  std::shared_ptr<const Terrain> terrain_;
+  std::mt19937_64 rangefinder_rng_;
+  std::normal_distribution<double> normal_rangefinder_{
+      0.0, 1.0};  // its own stream: the rest draws the same with it on or off
+  std::optional<mavlink::DistanceSensor> rangefinder_;
   std::uint64_t gcs_acks_cycle_ = 0;
 
   // Estimator.

@@ -33,6 +33,15 @@ class FlownWorld {
   // Truth, for the judge and the logs.
   virtual const VehicleState& vehicle() const = 0;
   virtual Eigen::Vector2d pad_ne_m() const = 0;
+  // The ground's z (NED, down) at (north, east): 0 for a world on flat ground (PX4 SITL's SIH).
+  virtual double ground_z_ned_m(const Eigen::Vector2d& ne_m) const {
+    (void)ne_m;
+    return 0.0;
+  }
+  // The body origin's height above the ground under it.
+  double height_above_ground_m(const Eigen::Vector3d& p_ned_m) const {
+    return ground_z_ned_m(p_ned_m.head<2>()) - p_ned_m.z();
+  }
   virtual bool fc_armed() const = 0;
   // The FC in the mode that takes our setpoints (PX4 OFFBOARD, ArduPilot GUIDED).
   virtual bool fc_in_guided() const = 0;

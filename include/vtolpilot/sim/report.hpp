@@ -48,6 +48,20 @@ struct TrajectorySample {
   std::optional<Eigen::Vector2d> rel_est_ne_m;
 };
 
+// Terrain following (mission follow): the true height above the terrain against the mission's
+// height, over the ticks in the follow state after its first settle_time (the start's
+// transient), and which height source the autopilot used on those ticks.
+struct FollowFigures {
+  int ticks = 0;
+  double error_mean_m = 0, error_rms_m = 0, error_max_m = 0;  // |true − wanted| max
+  double min_clearance_m = 0;  // the lowest true height above the terrain while following
+  // Fractions of the ticks: on each source, with the vision map valid.
+  double vision_fraction = 0, sonar_fraction = 0, laser_fraction = 0, none_fraction = 0;
+  double vision_valid_fraction = 0;
+  bool completed = false;  // the mission's end reached (handed back or landing)
+  bool touched_ground = false;
+};
+
 struct RunResult {
   int index = 0;  // 0-based; progress_line() prints index + 1
   std::uint64_t seed = 0;
@@ -62,6 +76,7 @@ struct RunResult {
   int retries = 0;
   double sim_time_s = 0, wall_time_s = 0;  // for the real-time factor
   Eigen::Vector2d pad_ne_m = Eigen::Vector2d::Zero();
+  std::optional<FollowFigures> follow;  // mission follow
   std::vector<TrajectorySample> trajectory;
 };
 
@@ -87,6 +102,13 @@ struct SimSummary {
   double max_roll_deg = 0, max_pitch_deg = 0, max_tilt_deg = 0;  // over all runs
   int retries_total = 0, retries_max = 0;                        // over all runs
   double real_time_factor = 0;  // total sim time / total wall time; 0 when no wall time
+  // Terrain following, over the runs that followed: per-run rms and max error, the lowest
+  // clearance of any run, the mean fraction of ticks on each source.
+  int followed = 0;
+  Stats follow_rms_m, follow_max_m;
+  double follow_min_clearance_m = 0;
+  double vision_fraction = 0, sonar_fraction = 0, laser_fraction = 0, none_fraction = 0;
+  double vision_valid_fraction = 0;
 };
 SimSummary summarise(const std::string& scenario, std::uint64_t seed,
                      const std::vector<RunResult>& runs);
@@ -94,12 +116,15 @@ SimSummary summarise(const std::string& scenario, std::uint64_t seed,
 // {"scenario","seed","runs","landed","reached","aborted_safely","unsafe",
 //  "touchdown_error_m":{"n","mean","p95","max"},"final_drift_m":{...},"time_to_land_s":{...},
 //  "max_roll_deg","max_pitch_deg","max_tilt_deg","retries" (total),"retries_max",
-//  "real_time_factor"}; mean/p95/max are null when n = 0, real_time_factor null when unknown.
+//  "real_time_factor"[, "follow":{"runs","rms_m":{...},"max_m":{...},"min_clearance_m",
+//  "vision","sonar","laser","none","vision_valid"}]}; mean/p95/max are null when n = 0,
+//  real_time_factor null when unknown.
 JsonObject to_json(const SimSummary& summary);
 // One run without its trajectory: {"index","seed","scenario","outcome","reason",
 //  "touchdown_error_m","final_drift_m","time_to_land_s" (null when absent),"max_tilt_deg",
 //  "max_roll_deg","max_pitch_deg","retries","sim_time_s","wall_time_s","pad_ne_m":[n,e],
-//  "samples"}.
+//  "samples"[, "follow":{"ticks","error_mean_m","error_rms_m","error_max_m","min_clearance_m",
+//  "vision","sonar","laser","none","vision_valid","completed","touched_ground"}]}.
 JsonObject to_json(const RunResult& run);
 
 // "run 3/100 seed 1234: landed 0.06 m in 41.2 s, max tilt 6.1°, 0 retries".

@@ -2,12 +2,14 @@
 // given vehicle pose, through the configured lens. Pure (pose and options in, image out); the
 // test sets, benchmarks and synthetic flights all come from here.
 //
-// World frame NED with the ground at z = 0 (the vehicle flies at negative z). Body frame FRD.
+// World frame NED with the ground at z = 0 (the vehicle flies at negative z), or the height field
+// of SceneOptions::terrain. Body frame FRD.
 // Camera frame: x = image right, y = image down, z = optical axis; the default mount looks
 // straight down with image up towards the nose (camera x = body y, camera y = -body x).
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -18,6 +20,8 @@
 #include "vtolpilot/vision/camera_options.hpp"
 
 namespace vtol {
+
+class Terrain;
 
 struct VehiclePose {
   Eigen::Vector3d p_ned_m = Eigen::Vector3d::Zero();  // body origin in NED
@@ -53,6 +57,11 @@ struct SceneOptions {
   cv::Mat texture_image;
   double texture_m_per_px = 0.01;  // ground size of one photo pixel
   std::vector<RedDistractor> distractors;
+  // The ground's shape and its feature-poor patches (sim/terrain.hpp); null: the plane z = 0.
+  // Over uneven ground each pixel's ray is marched against the height field and the texture,
+  // pad and distractors are read at the crossing's (north, east); feature-poor patches are a
+  // uniform grey-green. Flat ground keeps the plane's exact one-division path.
+  std::shared_ptr<const Terrain> terrain;
   // Photometry, applied in this order: out = gain·in + offset, times the vignetting factor
   // 1 − vignetting·(r/r_edge)² (r from the principal point, r_edge = half the image diagonal),
   // Gaussian blur (sigma in px, 0 = none), additive Gaussian noise (sigma in grey levels).
@@ -80,7 +89,7 @@ struct GroundTruth {
   bool whole_pad_in_view = false;  // every rim point projects onto the sensor
   double u_px = 0.0, v_px = 0.0;   // projection of the pad centre
   double radius_px = 0.0;          // mean distance of the projected rim from (u, v)
-  double height_m = 0.0;           // camera height above the ground
+  double height_m = 0.0;           // camera height above the terrain under it
   double max_rim_offset_px = 0.0;  // largest distance of a rim point from the principal point
 };
 

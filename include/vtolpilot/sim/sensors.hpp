@@ -6,9 +6,10 @@
 // station's request and lasts its duration (sonar failure: for good), so "mid-descent" means the
 // same moment whatever the search took.
 //
-// Sonar: a beam along body +z from each configured leg to the ground at z = 0; past the beam's
-// half angle no echo (the MB1210 then reads its maximum); a leg at or below the ground reads
-// the minimum (closer than it can range);
+// Sonar: a beam along body +z from each configured leg to the terrain (sim/terrain.hpp), ranged
+// along the beam's axis (not the nearest surface in its cone); past the beam's half angle no echo
+// (the MB1210 then reads its maximum); a leg at or below the ground reads the minimum (closer
+// than it can range);
 // Gaussian noise, rare spikes, clamped to the sensor's range, quantised by the ADC.
 #pragma once
 
@@ -27,6 +28,7 @@
 #include "vtolpilot/loop/config.hpp"
 #include "vtolpilot/sim/scene.hpp"
 #include "vtolpilot/sim/sim_options.hpp"
+#include "vtolpilot/sim/terrain.hpp"
 #include "vtolpilot/sim/vehicle.hpp"
 
 namespace vtol {
@@ -45,9 +47,9 @@ enum class SimFault { kOcclusion = 0, kSonar = 1, kCamera = 2, kLink = 3 };
 class SimSensors {
  public:
   // The scene: the pad at pad_ne_m (drawn unless the scenario hides it), the scenario's red
-  // distractors around it, the ground texture from seed.
+  // distractors around it, the ground texture from seed, on `terrain` (null: flat ground).
   SimSensors(const Config& config, const SimOptions& options, const Eigen::Vector2d& pad_ne_m,
-             std::uint64_t seed);
+             std::uint64_t seed, std::shared_ptr<const Terrain> terrain = nullptr);
 
   // Starts the faults whose trigger height the vehicle has come down to, once requested.
   void update_triggers(TimeUs t_us, bool requested, double height_m);
@@ -61,10 +63,12 @@ class SimSensors {
   Frame render(TimeUs t_exposure_us, const VehicleState& v);
   const cv::Mat& last_image() const { return last_image_; }
   const SceneOptions& scene() const { return scene_; }
+  const Terrain& terrain() const { return *terrain_; }
 
  private:
   const Config& config_;
   SimOptions options_;
+  std::shared_ptr<const Terrain> terrain_;
   SceneOptions scene_;
   std::unique_ptr<SceneRenderer> renderer_;
   std::uint64_t frames_ = 0;

@@ -10,12 +10,13 @@
 #include "vtolpilot/core/time.hpp"
 #include "vtolpilot/sim/fc_sim.hpp"
 #include "vtolpilot/sim/px4_sitl.hpp"
+#include "vtolpilot/sim/terrain.hpp"
 #include "vtolpilot/sim/vehicle.hpp"
 #include "vtolpilot/sim/wind.hpp"
 
 namespace vtol {
 
-// The sonar model: a beam along body +z from each configured leg to the flat ground.
+// The sonar model: a beam along body +z from each configured leg to the terrain.
 struct SimSonarOptions {
   double rate_hz = 10.0;              // MB1210 ranging rate; the analog output holds in between
   double noise_sigma_m = 0.01;        // 1σ per reading
@@ -47,7 +48,7 @@ struct SimOptions {
   // Who flies the vehicle: "model" (our vehicle and FC models, simulated time) or "px4-sitl"
   // (PX4 SITL with SIH as vehicle and flight controller, real time).
   std::string flight_stack = "model";
-  std::string mission = "land";  // land | takeoff
+  std::string mission = "land";  // land | takeoff | follow
   // steer: the ground station asks the daemon, which flies the FC; report: the daemon only
   // reports the pad (LANDING_TARGET) and the ground station puts the FC in its own precision
   // landing (PX4 AUTO.PRECLAND; px4-sitl only).
@@ -68,6 +69,7 @@ struct SimOptions {
   Px4SitlOptions px4;
   SimSonarOptions sonar;
   SimFaultOptions faults;
+  SimTerrainOptions terrain;  // the ground's shape (model flight stack; PX4 SITL flies flat)
 };
 void describe(config::Schema& s, SimOptions& o);
 

@@ -1,6 +1,8 @@
 // Rigid-body quadrotor for the software-in-the-loop simulator: Newton–Euler dynamics in world
-// NED (ground at z = 0) with the body in FRD, four first-order rotors, drag against the air and
-// a flat-ground contact. Pure: commands, wind and dt in, state out.
+// NED with the body in FRD, four first-order rotors, drag against the air and a ground contact
+// at the ground's z under it (given each step by the world: 0 for flat ground; the vehicle
+// stands level on it, its body origin contact_height above). Pure: commands, wind, ground and
+// dt in, state out.
 //
 // Rotor layout (PX4 quad-X order), positions in body FRD at a = arm/√2:
 //   1 front-right (+a, +a) CCW    3 front-left (+a, −a) CW
@@ -39,7 +41,7 @@ struct AirframeOptions {
   double drag_linear_n_per_m_s = 0.25;
   double drag_quadratic_n_per_m2_s2 = 0.08;
   double rotational_damping_nm_per_rad_s = 0.02;  // τ = −c·ω
-  double contact_height_m = 0.30;  // body origin above flat ground when standing on the legs
+  double contact_height_m = 0.30;  // body origin above the ground when standing on the legs
 };
 void describe(config::Schema& s, AirframeOptions& o);
 
@@ -60,12 +62,13 @@ struct VehicleState {
 };
 
 // Level, still, at p_ned_m with the rotors at the thrust that balances the weight (or standing
-// on the ground with rotors off when p_ned_m is at or below the contact height).
+// on the ground with rotors off when p_ned_m is at or below the contact height above the ground
+// at ground_z_ned_m).
 VehicleState hover_state(const AirframeOptions& airframe, const Eigen::Vector3d& p_ned_m,
-                         double yaw_rad = 0.0);
-// Standing on its legs at (north, east), rotors off.
+                         double yaw_rad = 0.0, double ground_z_ned_m = 0.0);
+// Standing on its legs at (north, east) on the ground at ground_z_ned_m, rotors off.
 VehicleState resting_state(const AirframeOptions& airframe, const Eigen::Vector2d& ne_m,
-                           double yaw_rad = 0.0);
+                           double yaw_rad = 0.0, double ground_z_ned_m = 0.0);
 // Yaw quaternion (rotation about NED down) for a heading.
 Eigen::Quaterniond yaw_quaternion(double yaw_rad);
 
@@ -86,9 +89,10 @@ class Vehicle {
  public:
   Vehicle(const AirframeOptions& options, const VehicleState& initial);
 
-  // Advances dt_s with motor commands 0..1 (clamped) and the wind at the vehicle.
+  // Advances dt_s with motor commands 0..1 (clamped), the wind at the vehicle and the ground's
+  // z (NED) under it.
   void step(double dt_s, const std::array<double, 4>& motor_command_01,
-            const Eigen::Vector3d& wind_ned_m_s);
+            const Eigen::Vector3d& wind_ned_m_s, double ground_z_ned_m = 0.0);
 
   const VehicleState& state() const { return state_; }
   const AirframeOptions& options() const { return options_; }

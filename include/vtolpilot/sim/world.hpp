@@ -9,9 +9,12 @@
 // it `capture_latency` later; the loop's idle wait (no frame) advances it too. Physics, the FC's
 // controller and its telemetry run at `physics_rate` in between.
 //
-// Ground: z = 0 in NED, flat; the pad is a disc on it at `pad_ne_m`. The FC's local frame is the
-// true NED frame plus its estimator's error (FcSim), so where the FC thinks it is differs from
-// where it is by about 2 m, as with GPS.
+// Ground: the terrain of <sim><terrain> (sim/terrain.hpp; flat z = 0 in NED by default), with the
+// pad a level disc on it at `pad_ne_m`. The vehicle stands on the highest ground under its
+// centre and its four rotors (the legs' footprint); the start height, the faults' trigger
+// heights and the judge's heights are above the ground under the vehicle. The FC's local frame
+// is the true NED frame plus its estimator's error (FcSim), so where the FC thinks it is differs
+// from where it is by about 2 m, as with GPS.
 #pragma once
 
 #include <cstdint>
@@ -38,10 +41,16 @@
 #include "vtolpilot/sim/scene.hpp"
 #include "vtolpilot/sim/sensors.hpp"
 #include "vtolpilot/sim/sim_options.hpp"
+#include "vtolpilot/sim/terrain.hpp"
 #include "vtolpilot/sim/vehicle.hpp"
 #include "vtolpilot/sim/wind.hpp"
 
 namespace vtol {
+
+// Where a vehicle at (north, east) with this heading stands: the highest ground (least z, NED)
+// under its centre and its rotors.
+double ground_contact_z_ned_m(const Terrain& terrain, const AirframeOptions& airframe,
+                              const Eigen::Vector2d& ne_m, double yaw_rad);
 
 class SimWorld final : public FlownWorld {
  public:
@@ -69,6 +78,10 @@ class SimWorld final : public FlownWorld {
   // Truth, for the judge and the logs.
   const VehicleState& vehicle() const override { return vehicle_.state(); }
   Eigen::Vector2d pad_ne_m() const override { return options_.pad_ne_m; }
+  double ground_z_ned_m(const Eigen::Vector2d& ne_m) const override {
+    return terrain_->ground_z_ned_m(ne_m);
+  }
+  const Terrain& terrain() const { return *terrain_; }
   bool fc_armed() const override { return fc_.armed(); }
   bool fc_in_guided() const override { return fc_.mode() == mavlink::FlightMode::kGuided; }
   const FcSim& fc() const { return fc_; }
@@ -89,6 +102,7 @@ class SimWorld final : public FlownWorld {
   SimOptions options_;
   SimClock clock_;
   TimeUs t0_us_ = 0;
+  std::shared_ptr<const Terrain> terrain_;  // shared with the sensors and the FC
   SimRandom random_;
   Vehicle vehicle_;
   Wind wind_;

@@ -6,12 +6,14 @@
 // translating camera over a static scene is radial from the FOE: x1 − x0 = (x0·Tz − Txy)·dt/Z.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include <Eigen/Core>
 #include <opencv2/core/types.hpp>
 
 #include "vtolpilot/config/schema.hpp"
+#include "vtolpilot/core/time.hpp"
 #include "vtolpilot/vision/camera_model.hpp"
 
 namespace vtol {
@@ -24,6 +26,13 @@ struct FlowVector {
   // orientation when body rates were given (derotated), so x1 − x0 is translational flow.
   Eigen::Vector2d x0 = Eigen::Vector2d::Zero();
   Eigen::Vector2d x1 = Eigen::Vector2d::Zero();
+  // Track identity (FlowTracker): the same id on every frame the point is tracked, unique over
+  // the tracker's life (never reused, not reset by a restart); 0 = no identity (vectors made by
+  // hand). age_frames: frames the point has been tracked over, this one included (1 on the first
+  // vector after its seeding); first_seen_us: the time of the frame it was seeded on.
+  std::uint64_t id = 0;
+  int age_frames = 0;
+  TimeUs first_seen_us = 0;
   Eigen::Vector2d flow() const { return x1 - x0; }
 };
 

@@ -1,9 +1,12 @@
 // Sparse optical flow for the landing camera: pyramidal Lucas–Kanade on a mesh grid topped up
 // with Shi–Tomasi corners, a forward–backward check, re-seeding as points are lost, derotation
 // with the body rates, and per frame the focus of expansion (both methods), divergence and
-// time-to-contact (foe.hpp). Pure: frames and timestamps in, results out; no clock, no I/O.
+// time-to-contact (foe.hpp). Each point carries a track id from its seeding until it is lost, so
+// that a consumer (vision/track_triangulation.hpp) can follow one ground feature. Pure: frames and
+// timestamps in, results out; no clock, no I/O.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -61,12 +64,18 @@ class FlowTracker {
   FlowResult track(const cv::Mat& grey_or_bgr, TimeUs t_us, const std::optional<BodyRates>& rates);
   void reset();
 
+  // The points to track into the next frame, and parallel to them their track ids, the time of
+  // the frame each was seeded on and the frames each has been tracked over (0 for a point seeded
+  // on the last frame). Ids start at 1 and only grow, across reset() too.
   const std::vector<cv::Point2f>& points() const { return points_; }
+  const std::vector<std::uint64_t>& ids() const { return ids_; }
+  const std::vector<TimeUs>& first_seen_us() const { return first_seen_us_; }
+  const std::vector<int>& ages_frames() const { return ages_frames_; }
   const FlowOptions& options() const { return options_; }
   const CameraModel& camera() const { return camera_; }
 
  private:
-  void seed(const cv::Mat& grey, FlowResult& result);
+  void seed(const cv::Mat& grey, TimeUs t_us, FlowResult& result);
   void build_usable_mask(cv::Size size);
 
   FlowOptions options_;
@@ -79,6 +88,12 @@ class FlowTracker {
   cv::Mat grey_;
   cv::Mat free_;
   std::vector<cv::Point2f> points_;  // in the previous frame
+  // Parallel to points_: the track's identity, seeding time and age (identity only: nothing of
+  // the tracking itself reads them).
+  std::vector<std::uint64_t> ids_;
+  std::vector<TimeUs> first_seen_us_;
+  std::vector<int> ages_frames_;
+  std::uint64_t next_id_ = 1;
   TimeUs prev_t_us_ = 0;
   bool has_prev_ = false;
 };

@@ -6,14 +6,13 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <cstdio>
 #include <cstring>
 
 extern "C" {
 #include <i2c/smbus.h>
 }
 
-#include "vtolpilot/hal/ad7997.hpp"
+#include "vtolpilot/hal/i2c.hpp"
 
 namespace vtol {
 
@@ -21,12 +20,6 @@ namespace {
 
 std::string errno_text(int error_number) {
   return std::strerror(error_number);
-}
-
-std::string hex_address(int address) {
-  char text[8];
-  std::snprintf(text, sizeof text, "0x%02x", static_cast<unsigned>(address) & 0xFFU);
-  return text;
 }
 
 class LinuxI2cTransport final : public I2cTransport {
@@ -81,7 +74,7 @@ class LinuxI2cTransport final : public I2cTransport {
 
  private:
   Error io_error(const char* what, int error_number) const {
-    return make_error(ErrorCode::kIo, bus_ + " " + what + " at address " + hex_address(address_) +
+    return make_error(ErrorCode::kIo, bus_ + " " + what + " at address " + hex_byte(address_) +
                                           ": " + errno_text(error_number));
   }
   Error short_transfer(const char* what) const {
