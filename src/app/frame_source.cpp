@@ -31,13 +31,6 @@ bool is_image_file(const std::filesystem::path& p) {
 
 constexpr std::string_view kReplayHeader = "index,t_us,file";
 
-bool parse_double(std::string_view field, double& out) {
-  const std::string text(field);
-  char* end = nullptr;
-  out = std::strtod(text.c_str(), &end);
-  return !text.empty() && end == text.c_str() + text.size() && std::isfinite(out);
-}
-
 }  // namespace
 
 Expected<CommandFramesCsv> parse_command_frames_csv(const std::string& text,
@@ -93,7 +86,7 @@ Expected<CommandFramesCsv> parse_command_frames_csv(const std::string& text,
     for (std::size_t i = 3; i < names.size(); ++i) {
       if (fields[i].empty()) continue;  // unknown for this frame
       double v = 0;
-      if (!parse_double(fields[i], v)) {
+      if (!csv::parse_double(fields[i], v)) {
         return reader.error(std::string(names[i]) + " is not a number");
       }
       if (names[i] == "height") {

@@ -1,9 +1,19 @@
 #include "vtolpilot/core/csv.hpp"
 
+#include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
 namespace vtol::csv {
+
+bool parse_double(std::string_view field, double& out) {
+  const std::string text(field);
+  if (text.empty()) return false;
+  char* end = nullptr;
+  out = std::strtod(text.c_str(), &end);
+  return end == text.c_str() + text.size() && std::isfinite(out);
+}
 
 Expected<std::string> read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

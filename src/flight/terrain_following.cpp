@@ -74,18 +74,6 @@ std::vector<MissionWaypoint> generate_mission(const MissionOptions& o,
   return mission;
 }
 
-namespace {
-
-bool parse_double(std::string_view field, double& out) {
-  const std::string text(field);
-  if (text.empty()) return false;
-  char* end = nullptr;
-  out = std::strtod(text.c_str(), &end);
-  return end == text.c_str() + text.size() && std::isfinite(out);
-}
-
-}  // namespace
-
 Expected<std::vector<MissionWaypoint>> parse_mission_csv(const std::string& text,
                                                          const std::string& source,
                                                          const MissionOptions& o,
@@ -120,7 +108,9 @@ Expected<std::vector<MissionWaypoint>> parse_mission_csv(const std::string& text
     if (f.size() != columns.size()) {
       return reader.error("expected " + std::to_string(columns.size()) + " fields");
     }
-    auto number = [&f](int i, double& out) { return parse_double(f[static_cast<size_t>(i)], out); };
+    auto number = [&f](int i, double& out) {
+      return csv::parse_double(f[static_cast<size_t>(i)], out);
+    };
     MissionWaypoint w;
     w.height_m = o.height_m;
     w.speed_m_s = o.speed_m_s;

@@ -55,6 +55,17 @@ TEST(Csv, ParseIntIsStrict) {
   EXPECT_FALSE(csv::parse_int("256", small));
 }
 
+TEST(Csv, ParseDoubleTakesAWholeFiniteNumber) {
+  double v = 0;
+  EXPECT_TRUE(csv::parse_double("-1.5e2", v));
+  EXPECT_DOUBLE_EQ(v, -150.0);
+  EXPECT_FALSE(csv::parse_double("", v));
+  EXPECT_FALSE(csv::parse_double("3x", v));
+  EXPECT_FALSE(csv::parse_double("1.0 ", v));
+  EXPECT_FALSE(csv::parse_double("inf", v));
+  EXPECT_FALSE(csv::parse_double("nan", v));
+}
+
 TEST(Csv, ReadFileNamesAMissingFile) {
   Expected<std::string> r = csv::read_file("/nonexistent/x.csv");
   ASSERT_FALSE(r);

@@ -30,6 +30,10 @@ bool parse_int(std::string_view field, Int& out) {
   return ec == std::errc() && ptr == end;
 }
 
+// Parses a whole field as a finite number, as strtod reads it (a decimal or exponent form);
+// empty, trailing characters, inf or nan is false.
+bool parse_double(std::string_view field, double& out);
+
 // Splits a row at its commas into at most max_fields (>= 1) fields; the last one keeps any
 // further commas. An empty row is one empty field.
 std::vector<std::string_view> split(
@@ -46,7 +50,8 @@ class LineReader {
   Status read_header(std::string_view header);
   // The next row that is not blank, without its line end; nullopt at the end of the text.
   std::optional<std::string_view> next_row();
-  // kInvalidArgument "<source>:<n>: <what>" (as compilers and the XML loader do) for the line read last.
+  // kInvalidArgument "<source>:<n>: <what>" (as compilers and the XML loader do) for the line read
+  // last.
   Error error(const std::string& what) const;
 
  private:
