@@ -80,14 +80,17 @@ void FlightLogic::follow_demand(Tick& k, Demand& d) {
   // The clearance: the terrain's highest point on the path within the look-ahead raises the
   // target so that the vehicle passes it at least min_height above (a step up ahead).
   double clearance_target_m = 0.0;
-  if (o.lookahead_s > 0 && in.terrain_z_ned_m) {
-    const std::optional<double> here = in.terrain_z_ned_m(p_xy);
+  // The map's ground under the vehicle, once for both look-aheads.
+  const std::optional<double> here =
+      in.terrain_z_ned_m && (o.lookahead_s > 0 || o.clearance_lookahead_s > 0)
+          ? in.terrain_z_ned_m(p_xy)
+          : std::nullopt;
+  if (o.lookahead_s > 0 && here) {
     const std::optional<double> ahead = in.terrain_z_ned_m(p_xy + v_xy * o.lookahead_s);
-    if (here && ahead) terrain_rate_m_s = -(*ahead - *here) / o.lookahead_s;
+    if (ahead) terrain_rate_m_s = -(*ahead - *here) / o.lookahead_s;
   }
-  if (o.clearance_lookahead_s > 0 && in.terrain_z_ned_m) {
-    const std::optional<double> here = in.terrain_z_ned_m(p_xy);
-    for (int i = 1; here && i <= kLookaheadSamples; ++i) {
+  if (o.clearance_lookahead_s > 0 && here) {
+    for (int i = 1; i <= kLookaheadSamples; ++i) {
       const double f = static_cast<double>(i) / kLookaheadSamples;
       const std::optional<double> z =
           in.terrain_z_ned_m(p_xy + v_xy * (o.clearance_lookahead_s * f));
