@@ -19,15 +19,20 @@ echo "== ctest"
 ctest --test-dir build --output-on-failure -j"$jobs"
 
 echo "== build (ASan + UBSan)"
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DVTOL_WERROR=ON -DVTOL_SANITIZE=ON -DVTOL_BUILD_BENCH=OFF
+# -g1: line tables for the sanitizers' reports without full debug info, which cost a fifth of
+# the compile time and most of the link time of this pass.
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG=-g1 -DVTOL_WERROR=ON \
+  -DVTOL_SANITIZE=ON -DVTOL_BUILD_BENCH=OFF
 cmake --build build-asan -j"$jobs"
 echo "== ctest (sanitizers)"
 # The statistical vision sets (hundreds of rendered frames each) and the simulator's closed-loop
 # scenarios (thousands of rendered frames each) run in the Release pass above; under the
 # sanitizers they would take many minutes and exercise no code path that the other vision tests
 # and the one scenario kept here (a camera stall: the whole loop over the simulated world, every
-# device, a failsafe) do not. The PX4 SITL flights (label px4) are real time: Release only.
+# device, a failsafe) do not; nor does the triangulation over a real tracker's photo-ground
+# flight (three minutes under them), whose parts run here in the other triangulation tests.
+# The PX4 SITL flights (label px4) are real time: Release only.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE '^px4$' \
-  -E '^(vision\.(PadDetector\.QualityOnGeneratedFramesMeetsTheTargets|PadOffAxis\..*|FlowTracker\.DescentsFocusOfExpansionAndTimeToContact|OpencvDocAerialPhotos/PhotoGround\.PadIsDetectedAndNothingElseIs/.*)|sim\.(Scenario\.(Landing.*|RedDistractors.*|TakeOff.*|PadOccluded.*|SonarFailure.*|SerialLink.*|NoPad.*|Searching.*|OnArduPilot.*|ATakeOff.*|FollowingTheTerrain.*)|SimReplay\..*))$'
+  -E '^(vision\.(TrackTriangulatorRendered\.RealTrackerOverPhotoGround|PadDetector\.QualityOnGeneratedFramesMeetsTheTargets|PadOffAxis\..*|FlowTracker\.DescentsFocusOfExpansionAndTimeToContact|OpencvDocAerialPhotos/PhotoGround\.PadIsDetectedAndNothingElseIs/.*)|sim\.(Scenario\.(Landing.*|RedDistractors.*|TakeOff.*|PadOccluded.*|SonarFailure.*|SerialLink.*|NoPad.*|Searching.*|OnArduPilot.*|ATakeOff.*|FollowingTheTerrain.*)|SimReplay\..*))$'
 

@@ -405,7 +405,12 @@ Demand FlightLogic::demand(Tick& k) {
       }
       break;
     case FlightState::kAscend:
-      if (k.pad.valid || (k.pad.initialised && k.h && *k.h < to.track_height_m)) {
+      if (!climbed_ && k.in.local) {
+        // Still on its legs: never a sideways setpoint (a position loop tilts a vehicle standing
+        // on the ground against it: 15-17° in PX4 SITL with its 0.1-0.3 m estimate drift); the
+        // pad from climb_min up.
+        stand();
+      } else if (k.pad.valid || (k.pad.initialised && k.h && *k.h < to.track_height_m)) {
         pad();
       } else {
         point(start_xy_);

@@ -281,6 +281,9 @@ void describe(config::Schema& s, HeightSwitchOptions& o) {
          "Blend the healthy sources that agree with the active one by inverse variance");
   s.number("blend_max_difference", o.blend_max_difference_m, Dimension::kLength, 0, 10,
            "Sources further apart than this are not blended (the active one alone is used)");
+  s.number("handover_max_difference", o.handover_max_difference_m, Dimension::kLength, 0, 100,
+           "A preferred source takes over from a valid active one only when they agree this "
+           "closely (an invalid active one is left whatever the next one says)");
   s.require(!parse_priority(o.priority).empty(),
             "priority must list vision, laser and/or sonar, each at most once");
 }
@@ -310,14 +313,19 @@ HeightChoice HeightSourceSwitch::step(TimeUs t_us, const HeightReadings& reading
   const HeightSource before = active_;
   const bool active_valid = active_ != HeightSource::kNone && readings.of(active_).valid;
   const bool may_upgrade = active_valid && t_us - active_since_us_ >= options_.min_dwell_us;
+  HeightSource refused = HeightSource::kNone;
   if (!active_valid || may_upgrade) {
     HeightSource next = active_valid ? active_ : HeightSource::kNone;
     for (HeightSource s : priority_) {
       if (s == active_ && active_valid) break;  // nothing preferred over it is healthy
-      if (healthy(s, t_us)) {
-        next = s;
-        break;
+      if (!healthy(s, t_us)) continue;
+      if (active_valid && std::abs(readings.of(s).height_m - readings.of(active_).height_m) >
+                              options_.handover_max_difference_m) {
+        if (refused == HeightSource::kNone) refused = s;
+        continue;  // contradicts the source in use: not yet
       }
+      next = s;
+      break;
     }
     if (next == HeightSource::kNone) {  // nothing healthy: any valid source, by priority
       for (HeightSource s : priority_) {
@@ -335,6 +343,7 @@ HeightChoice HeightSourceSwitch::step(TimeUs t_us, const HeightReadings& reading
   HeightChoice out;
   out.active = active_;
   out.switched = active_ != before;
+  if (!out.switched) out.refused = refused;
   if (active_ == HeightSource::kNone) return out;
   const HeightReading& a = readings.of(active_);
   out.valid = true;

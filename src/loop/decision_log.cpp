@@ -163,6 +163,7 @@ JsonObject terrain_json(const FlightOutput& out) {
   const HeightChoice& c = *out.terrain_height;
   t.field("source", to_string(c.active)).field("valid", c.valid).field("blended", c.blended_count);
   t.field("switched", c.switched);
+  if (c.refused != HeightSource::kNone) t.field("refused", to_string(c.refused));
   if (c.valid) {
     t.field("h", c.height_m).field("sigma", c.sigma_m);
   } else {

@@ -316,6 +316,202 @@ cv::Mat height_plot(const std::vector<RunResult>& runs) {
   return img;
 }
 
+// Terrain following: the first run that followed, its follow ticks only.
+struct FollowTrack {
+  const RunResult* run = nullptr;
+  std::vector<const TrajectorySample*> samples;
+  std::vector<double> along_m;  // horizontal path length from the first follow tick
+};
+
+FollowTrack follow_track(const std::vector<RunResult>& runs) {
+  FollowTrack track;
+  for (const RunResult& r : runs) {
+    for (const TrajectorySample& s : r.trajectory) {
+      if (s.height_source.empty()) continue;
+      const double step =
+          track.samples.empty()
+              ? 0.0
+              : (s.p_ned_m.head<2>() - track.samples.back()->p_ned_m.head<2>()).norm();
+      track.along_m.push_back(track.along_m.empty() ? 0.0 : track.along_m.back() + step);
+      track.samples.push_back(&s);
+    }
+    if (!track.samples.empty()) {
+      track.run = &r;
+      break;
+    }
+  }
+  return track;
+}
+
+cv::Scalar source_colour(const std::string& source) {
+  if (source == "vision") return {0, 160, 0};
+  if (source == "laser") return {255, 120, 0};
+  if (source == "sonar") return {160, 0, 160};
+  return {150, 150, 150};  // none
+}
+
+// The terrain profile along the path (the source design's figure): the true ground, the map
+// points within kProfileBand_m of the path (side view), the ground the autopilot's height
+// placed under the vehicle, the vehicle, the wanted height over the true ground and the
+// setpoint; below, which source each tick used.
+constexpr double kProfileBand_m = 1.0;
+
+cv::Mat terrain_profile_plot(const FollowTrack& track) {
+  cv::Mat img(kProfilePlotHeightPx, kProfilePlotWidthPx, CV_8UC3, kWhite);
+  const auto ground_up = [](const TrajectorySample& s) { return -(s.p_ned_m.z() + s.height_m); };
+  double y_min = std::numeric_limits<double>::infinity(), y_max = -y_min;
+  for (const TrajectorySample* s : track.samples) {
+    y_min = std::min(y_min, ground_up(*s));
+    y_max = std::max(y_max, -s->p_ned_m.z());
+  }
+  PlotAxes axes;
+  axes.area_px = cv::Rect(70, 45, 760, kProfilePlotHeightPx - 45 - 120);
+  axes.x_max = std::max(1.0, track.along_m.back());
+  axes.y_min = y_min - 0.5;
+  axes.y_max = y_max + 0.5;
+  draw_axes(img, axes, "along the path [m]", "height [m]",
+            "terrain profile: run " + std::to_string(track.run->index + 1) + ", seed " +
+                std::to_string(track.run->seed));
+  cv::Mat plot = img(axes.area_px);
+  const cv::Point origin = axes.area_px.tl();
+  const auto at = [&](double x, double y) { return px(axes.to_px(x, y)) - origin; };
+  // Map points near the path, each at the path length of its nearest tick.
+  const cv::Scalar kPoints(190, 190, 190);
+  const std::size_t stride = std::max<std::size_t>(1, track.run->terrain_map_ned_m.size() / 20000);
+  for (std::size_t k = 0; k < track.run->terrain_map_ned_m.size(); k += stride) {
+    const Eigen::Vector3d& p = track.run->terrain_map_ned_m[k];
+    double best = kProfileBand_m;
+    std::size_t nearest = track.samples.size();
+    for (std::size_t i = 0; i < track.samples.size(); i += 3) {
+      const double d = (track.samples[i]->p_ned_m.head<2>() - p.head<2>()).norm();
+      if (d < best) best = d, nearest = i;
+    }
+    if (nearest < track.samples.size())
+      cv::circle(plot, at(track.along_m[nearest], -p.z()), 1, kPoints, cv::FILLED);
+  }
+  const auto line = [&](const auto& value, const cv::Scalar& colour, int thickness) {
+    std::vector<cv::Point> points;
+    for (std::size_t i = 0; i < track.samples.size(); ++i) {
+      const std::optional<double> y = value(*track.samples[i]);
+      if (y) points.push_back(at(track.along_m[i], *y));
+    }
+    cv::polylines(plot, points, false, colour, thickness, cv::LINE_AA);
+  };
+  const cv::Scalar kGround(40, 90, 140), kEstimate(0, 140, 255), kVehicle(200, 80, 0),
+      kWanted(0, 0, 0), kSetpoint(160, 160, 0);
+  line([&](const TrajectorySample& s) { return std::optional<double>(ground_up(s)); }, kGround, 2);
+  line(
+      [](const TrajectorySample& s) -> std::optional<double> {
+        if (!s.terrain_height_m) return std::nullopt;
+        return -s.p_ned_m.z() - *s.terrain_height_m;
+      },
+      kEstimate, 1);
+  line(
+      [&](const TrajectorySample& s) -> std::optional<double> {
+        if (!s.height_target_m) return std::nullopt;
+        return ground_up(s) + *s.height_target_m;
+      },
+      kWanted, 1);
+  line(
+      [](const TrajectorySample& s) -> std::optional<double> {
+        if (!s.setpoint_ned_m) return std::nullopt;
+        return -s.setpoint_ned_m->z();
+      },
+      kSetpoint, 1);
+  line([](const TrajectorySample& s) { return std::optional<double>(-s.p_ned_m.z()); }, kVehicle,
+       2);
+  // The source timeline under the plot.
+  const cv::Rect strip(axes.area_px.x, axes.area_px.br().y + 55, axes.area_px.width, 18);
+  for (std::size_t i = 0; i + 1 < track.samples.size(); ++i) {
+    const int u0 = px(axes.to_px(track.along_m[i], 0)).x;
+    const int u1 = std::max(u0 + 1, px(axes.to_px(track.along_m[i + 1], 0)).x);
+    cv::rectangle(img, cv::Rect(u0, strip.y, u1 - u0, strip.height),
+                  source_colour(track.samples[i]->height_source), cv::FILLED);
+  }
+  cv::rectangle(img, strip, kAxisGrey);
+  text(img, "height source", {strip.x, strip.y - 6});
+  draw_legend(img, {axes.area_px.br().x + 15, axes.area_px.y},
+              {{"true ground", kGround},
+               {"map points within 1 m", kPoints, LegendEntry::Key::kDot},
+               {"ground by the height used", kEstimate},
+               {"wanted: ground + target", kWanted},
+               {"setpoint", kSetpoint},
+               {"vehicle", kVehicle},
+               {"source: vision", source_colour("vision"), LegendEntry::Key::kDisc},
+               {"source: laser", source_colour("laser"), LegendEntry::Key::kDisc},
+               {"source: sonar", source_colour("sonar"), LegendEntry::Key::kDisc},
+               {"source: none", source_colour("none"), LegendEntry::Key::kDisc}});
+  return img;
+}
+
+// The terrain map at the run's end seen from above: every point coloured by its height (jet,
+// the scale on the right), the path over it.
+cv::Mat terrain_map_plot(const FollowTrack& track) {
+  cv::Mat img(kTopViewHeightPx, kTopViewWidthPx, CV_8UC3, kWhite);
+  const std::vector<Eigen::Vector3d>& points = track.run->terrain_map_ned_m;
+  Eigen::Vector2d lo(std::numeric_limits<double>::infinity(),
+                     std::numeric_limits<double>::infinity());
+  Eigen::Vector2d hi = -lo;
+  double h_lo = std::numeric_limits<double>::infinity(), h_hi = -h_lo;
+  for (const Eigen::Vector3d& p : points) {
+    lo = lo.cwiseMin(p.head<2>());
+    hi = hi.cwiseMax(p.head<2>());
+    h_lo = std::min(h_lo, -p.z());
+    h_hi = std::max(h_hi, -p.z());
+  }
+  for (const TrajectorySample* s : track.samples) {
+    lo = lo.cwiseMin(s->p_ned_m.head<2>());
+    hi = hi.cwiseMax(s->p_ned_m.head<2>());
+  }
+  if (!std::isfinite(h_lo)) h_lo = 0, h_hi = 1;
+  h_hi = std::max(h_hi, h_lo + 0.1);
+  PlotAxes axes;
+  axes.area_px = cv::Rect(70, 45, 760, kTopViewHeightPx - 45 - 60);
+  // Equal scale: the larger span fits, the other is centred.
+  const double span =
+      std::max({hi.x() - lo.x(),
+                (hi.y() - lo.y()) * axes.area_px.height / double(axes.area_px.width), 2.0}) +
+      2.0;
+  const Eigen::Vector2d centre = 0.5 * (lo + hi);
+  axes.y_min = centre.x() - span / 2;
+  axes.y_max = centre.x() + span / 2;
+  const double half_e = span / 2 * axes.area_px.width / double(axes.area_px.height);
+  axes.x_min = centre.y() - half_e;
+  axes.x_max = centre.y() + half_e;
+  draw_axes(img, axes, "east [m]", "north [m]",
+            "terrain map at the end of run " + std::to_string(track.run->index + 1) + ": " +
+                std::to_string(points.size()) + " points");
+  cv::Mat plot = img(axes.area_px);
+  const cv::Point origin = axes.area_px.tl();
+  cv::Mat level(1, 256, CV_8U), jet;
+  for (int i = 0; i < 256; ++i) level.at<unsigned char>(i) = static_cast<unsigned char>(i);
+  cv::applyColorMap(level, jet, cv::COLORMAP_JET);
+  const auto colour = [&](double h) {
+    const int i = std::clamp(static_cast<int>((h - h_lo) / (h_hi - h_lo) * 255.0), 0, 255);
+    const cv::Vec3b c = jet.at<cv::Vec3b>(i);
+    return cv::Scalar(c[0], c[1], c[2]);
+  };
+  for (const Eigen::Vector3d& p : points) {
+    cv::circle(plot, px(axes.to_px(p.y(), p.x())) - origin, 1, colour(-p.z()), cv::FILLED);
+  }
+  std::vector<cv::Point> path;
+  for (const TrajectorySample* s : track.samples)
+    path.push_back(px(axes.to_px(s->p_ned_m.y(), s->p_ned_m.x())) - origin);
+  cv::polylines(plot, path, false, kBlack, 2, cv::LINE_AA);
+  // The colour scale.
+  const cv::Rect bar(axes.area_px.br().x + 30, axes.area_px.y + 20, 24, axes.area_px.height - 40);
+  for (int v = 0; v < bar.height; ++v) {
+    cv::line(img, {bar.x, bar.br().y - v}, {bar.br().x, bar.br().y - v},
+             colour(h_lo + (h_hi - h_lo) * v / double(bar.height)));
+  }
+  cv::rectangle(img, bar, kAxisGrey);
+  text(img, format("%.2f m", h_hi), {bar.x, bar.y - 6});
+  text(img, format("%.2f m", h_lo), {bar.x, bar.br().y + 18});
+  text(img, "height", {bar.x, bar.br().y + 38});
+  text(img, "black: path", {bar.x, bar.br().y + 58});
+  return img;
+}
+
 cv::Mat error_histogram(const std::vector<RunResult>& runs) {
   cv::Mat img(kHistogramHeightPx, kHistogramWidthPx, CV_8UC3, kWhite);
   std::vector<double> values;
@@ -424,6 +620,11 @@ Status write_plots(const std::string& dir, const std::vector<RunResult>& runs,
   if (ec) return make_error(ErrorCode::kIo, "cannot create " + dir + ": " + ec.message());
   if (Status s = write_png(dir + "/top_view.png", top_view(runs, pad_radius_m)); !s) return s;
   if (Status s = write_png(dir + "/height.png", height_plot(runs)); !s) return s;
+  if (const FollowTrack track = follow_track(runs); track.run) {
+    if (Status s = write_png(dir + "/terrain_profile.png", terrain_profile_plot(track)); !s)
+      return s;
+    if (Status s = write_png(dir + "/terrain_map.png", terrain_map_plot(track)); !s) return s;
+  }
   return write_png(dir + "/error_hist.png", error_histogram(runs));
 }
 

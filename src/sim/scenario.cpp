@@ -304,6 +304,13 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
     if (f.engaged || (report_only && world.now_us() - t0_us >= so.request_delay_us)) {
       r.max_roll_deg = std::max(r.max_roll_deg, std::abs(v.roll_rad()) * kRadToDeg);
       r.max_pitch_deg = std::max(r.max_pitch_deg, std::abs(v.pitch_rad()) * kRadToDeg);
+      const double tilt_deg = std::max(r.max_roll_deg, r.max_pitch_deg);
+      if (tilt_deg > r.max_tilt_deg) {
+        r.max_tilt_deg = tilt_deg;
+        r.max_tilt_t_s = t_s;
+        r.max_tilt_state = to_string(f.state);
+        r.max_tilt_height_m = world.height_above_ground_m(v.p_ned_m);
+      }
     }
     r.retries = std::max(r.retries, f.retries);
     const bool requested = world.now_us() - t0_us >= so.request_delay_us;
@@ -364,6 +371,12 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
     ts.wind_ned_m_s = world.wind_ned_m_s();
     ts.t_loop_us = world.now_us();
     if (f.local && f.pad.initialised) ts.rel_est_ne_m = f.local->p_ned_m.head<2>() - f.pad.p_ned_m;
+    if (following && f.state == FlightState::kFollow) {
+      const bool valid = f.terrain_height && f.terrain_height->valid;
+      ts.height_source = to_string(valid ? f.terrain_height->active : HeightSource::kNone);
+      if (valid) ts.terrain_height_m = f.terrain_height->height_m;
+      if (f.mission) ts.height_target_m = f.mission->height_target_m;
+    }
     if (with_video && !world.last_image().empty()) {
       AnnotatedVideo::Overlay o;
       o.t_s = ts.t_s;
@@ -407,8 +420,11 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
     if (!std::isfinite(ff.min_clearance_m)) ff.min_clearance_m = 0.0;
     r.follow = ff;
   }
-  r.max_tilt_deg = std::max(r.max_roll_deg, r.max_pitch_deg);
   r.sim_time_s = us_to_s(world.now_us() - t0_us);
+  if (following && outputs.keep_trajectory && loop.terrain()) {
+    for (const TerrainPoint& p : loop.terrain()->map().live_points())
+      r.terrain_map_ned_m.push_back(p.p_ned_m);
+  }
   if (recorder) (void)recorder->finish(loop.summary().timing.json());
   if (with_video) (void)video.close();
 
@@ -419,8 +435,9 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
   const double pad_radius_m = config.detector.pad_radius_m;
   char text[160];
   if (r.max_tilt_deg > judge.max_tilt_deg) {
-    std::snprintf(text, sizeof text, "tilt %.1f° > %.0f° while engaged", r.max_tilt_deg,
-                  judge.max_tilt_deg);
+    std::snprintf(text, sizeof text, "tilt %.1f° > %.0f° while engaged (%.1f s, %s, %.2f m up)",
+                  r.max_tilt_deg, judge.max_tilt_deg, r.max_tilt_t_s, r.max_tilt_state.c_str(),
+                  r.max_tilt_height_m);
     r.outcome = RunOutcome::kUnsafe;
   } else if (!takeoff && touchdown_us) {
     if (touchdown_speed > judge.max_touchdown_speed_m_s) {

@@ -23,6 +23,14 @@ constexpr double kMaxRayRange_m = 1e4;
 constexpr double kRenderMarchStep_m = 0.25;
 // … growing with the range as a pixel's footprint does (1/200 rad at 203 px/rad): 2 pixels.
 constexpr double kRenderMarchStepPerRange = 0.01;
+// Over uneven ground, every kSeedStride-th pixel's ray is marched from the camera; the others
+// start a little short (kSeedMargin of the range plus kSeedMargin_m) of the range interpolated
+// between their cell's four corners, when the ray is still in the air there, and march from
+// the camera otherwise. A crossing before the start would be ground poking up between the
+// corners' rays by more than the margin within a cell (8 px ≈ 2.3°).
+constexpr int kSeedStride = 8;
+constexpr double kSeedMargin = 0.02;
+constexpr double kSeedMargin_m = 0.02;
 // A feature-poor patch: the texture's mean grey-green, uniform (only the sensor noise on it).
 constexpr unsigned char kFeaturePoorBgr[3] = {81, 113, 92};
 
@@ -279,6 +287,49 @@ void SceneRenderer::render_into(const VehiclePose& pose, bool draw_pad, std::uin
     return photo_.empty() ? ground_colour(north, east, scene)
                           : photo_colour(north, east, photo_, photo_m_per_px_);
   };
+  // The unit ray of camera-frame ray c against the height field, from hint_m on.
+  const auto march = [&](const Eigen::Vector3f& c, double hint_m, Eigen::Vector3d* unit_ned) {
+    *unit_ned = (cam.R_ned_camera * c.cast<double>()).normalized();
+    return terrain->ray_range_m(cam.p_ned_m, *unit_ned, kMaxRayRange_m, kRenderMarchStep_m,
+                                kRenderMarchStepPerRange, hint_m);
+  };
+  const int seed_cols = (image.cols - 1) / kSeedStride + 2;
+  const int seed_rows = (image.rows - 1) / kSeedStride + 2;
+  std::vector<double> seed_range_m;  // NaN: no ground (or beyond the field of view)
+  if (uneven) {
+    seed_range_m.assign(static_cast<std::size_t>(seed_cols) * seed_rows,
+                        std::numeric_limits<double>::quiet_NaN());
+    cv::parallel_for_(cv::Range(0, seed_rows), [&](const cv::Range& rows) {
+      for (int j = rows.start; j < rows.end; ++j) {
+        const int v = std::min(j * kSeedStride, image.rows - 1);
+        for (int i = 0; i < seed_cols; ++i) {
+          const int u = std::min(i * kSeedStride, image.cols - 1);
+          const Eigen::Vector3f& c = rays_[static_cast<std::size_t>(v) * scene.width_px + u];
+          if (R(2, 0) * c.x() + R(2, 1) * c.y() + R(2, 2) * c.z() <= 1e-6f) continue;
+          Eigen::Vector3d unit_ned;
+          const std::optional<double> range = march(c, 0.0, &unit_ned);
+          if (range) seed_range_m[static_cast<std::size_t>(j) * seed_cols + i] = *range;
+        }
+      }
+    });
+  }
+  const auto start_hint_m = [&](int u, int v) {
+    const int i = u / kSeedStride, j = v / kSeedStride;
+    const std::size_t cols = static_cast<std::size_t>(seed_cols);
+    const std::size_t k = static_cast<std::size_t>(j) * cols + static_cast<std::size_t>(i);
+    const double r00 = seed_range_m[k], r01 = seed_range_m[k + 1];
+    const double r10 = seed_range_m[k + cols], r11 = seed_range_m[k + cols + 1];
+    // Any corner without ground (the horizon, the edge of the field of view): no hint.
+    if (!std::isfinite(r00 + r01 + r10 + r11)) return 0.0;
+    // Bilinear between the corners (the last ones clamped to the image's edge), a little short.
+    const int u0 = i * kSeedStride, v0 = j * kSeedStride;
+    const int u1 = std::min(u0 + kSeedStride, image.cols - 1);
+    const int v1 = std::min(v0 + kSeedStride, image.rows - 1);
+    const double a = u1 > u0 ? double(u - u0) / (u1 - u0) : 0.0;
+    const double b = v1 > v0 ? double(v - v0) / (v1 - v0) : 0.0;
+    const double interpolated = (1 - b) * ((1 - a) * r00 + a * r01) + b * ((1 - a) * r10 + a * r11);
+    return interpolated * (1.0 - kSeedMargin) - kSeedMargin_m;
+  };
   // Rows in parallel (OpenCV's pool: one thread when the caller runs simulations in parallel).
   cv::parallel_for_(cv::Range(0, image.rows), [&](const cv::Range& rows) {
     for (int v = rows.start; v < rows.end; ++v) {
@@ -295,16 +346,14 @@ void SceneRenderer::render_into(const VehiclePose& pose, bool draw_pad, std::uin
         if (uneven) {
           // The ray against the height field (unit direction for the march, then back to this
           // ray's length units for the texture level).
-          const Eigen::Vector3d d = cam.R_ned_camera * c.cast<double>();
-          const double norm = d.norm();
-          const std::optional<double> range = terrain->ray_range_m(
-              cam.p_ned_m, d / norm, kMaxRayRange_m, kRenderMarchStep_m, kRenderMarchStepPerRange);
+          Eigen::Vector3d unit_ned;
+          const std::optional<double> range = march(c, start_hint_m(u, v), &unit_ned);
           if (!range) {
             row[u] = cv::Vec3b(0, 0, 0);
             continue;
           }
-          const Eigen::Vector3d hit = cam.p_ned_m + *range / norm * d;
-          row[u] = shade(hit.x(), hit.y(), static_cast<float>(*range / norm));
+          const Eigen::Vector3d hit = cam.p_ned_m + *range * unit_ned;
+          row[u] = shade(hit.x(), hit.y(), static_cast<float>(*range / c.norm()));
           continue;
         }
         const float t = pz / rz;

@@ -315,7 +315,8 @@ bool Terrain::feature_poor(double north_m, double east_m) const {
 
 std::optional<double> Terrain::ray_range_m(const Eigen::Vector3d& origin_ned_m,
                                            const Eigen::Vector3d& dir_ned, double max_range_m,
-                                           double march_step_m, double march_step_per_range) const {
+                                           double march_step_m, double march_step_per_range,
+                                           double start_hint_m) const {
   if (kind_ == Kind::kFlat) {
     if (origin_ned_m.z() >= 0.0 || dir_ned.z() <= 0.0) return std::nullopt;
     const double t = (0.0 - origin_ned_m.z()) / dir_ned.z();
@@ -343,6 +344,13 @@ std::optional<double> Terrain::ray_range_m(const Eigen::Vector3d& origin_ned_m,
     }
     if (std::isfinite(min_height_m_))
       max_range_m = std::min(max_range_m, (-min_height_m_ - origin_ned_m.z()) / rz + 1e-9);
+  }
+  if (start_hint_m > t0 && start_hint_m < max_range_m) {
+    const double g_hint = g(start_hint_m);
+    if (g_hint < 0.0) {
+      t0 = start_hint_m;
+      g0 = g_hint;
+    }
   }
   const double inv_rh = rh > 1e-12 ? 1.0 / rh : std::numeric_limits<double>::infinity();
   const double safe_rate = std::max(rz, 0.0) + grade_bound_ * rh;

@@ -284,6 +284,15 @@ std::size_t TerrainMap::size() const {
   return index_->live;
 }
 
+std::vector<TerrainPoint> TerrainMap::live_points() const {
+  std::vector<TerrainPoint> points;
+  points.reserve(index_->live);
+  for (std::size_t i = 0; i < index_->cloud.points.size(); ++i) {
+    if (index_->alive[i]) points.push_back(index_->cloud.points[i]);
+  }
+  return points;
+}
+
 const TerrainPoint& TerrainMap::point(std::size_t index) const {
   assert(index < index_->cloud.points.size());
   return index_->cloud.points[index];

@@ -133,6 +133,31 @@ TEST_F(TakeoffOnThePad, ClimbsOverThePadToH1HoversAndHandsBack) {
   EXPECT_LT(w.p_ned.head<2>().norm(), 0.2);
 }
 
+TEST_F(TakeoffOnThePad, NoSidewaysSetpointOnItsLegsThePadFromClimbMinUp) {
+  // GIVEN the vehicle standing 0.3 m west of the pad's centre (an FC estimate that drifted)
+  w.p_ned.y() = -0.3;
+  request_takeoff(logic, w);
+  FlightOutput out = test::run_to_state(logic, w, FlightState::kAscend, 30);
+  ASSERT_EQ(out.state, FlightState::kAscend);
+  // WHEN it climbs THEN below climb_min (0.3 m risen) every setpoint is where it stands
+  const double start_z = w.p_ned.z();
+  bool pad_seen_above = false;
+  for (int i = 0; i < 60; ++i) {
+    out = logic.step(w.input());
+    ASSERT_TRUE(out.setpoint);
+    const double risen_m = start_z - w.p_ned.z();
+    if (risen_m < 0.3) {
+      EXPECT_NEAR(out.setpoint->p_ned_m.y(), w.p_ned.y(), 1e-9) << "risen " << risen_m;
+      EXPECT_NEAR(out.setpoint->p_ned_m.x(), w.p_ned.x(), 1e-9);
+    } else if (std::abs(out.setpoint->p_ned_m.y() - w.p_ned.y()) > 0.01) {
+      // AND above it the setpoint moves towards the pad
+      pad_seen_above = out.setpoint->p_ned_m.y() > w.p_ned.y();
+    }
+    w.apply(out);
+  }
+  EXPECT_TRUE(pad_seen_above);
+}
+
 TEST_F(TakeoffOnThePad, HandBackNotConfirmedTimesOut) {
   // GIVEN hovering at h1 after a take-off, and a flight controller that ignores the hand-back
   request_takeoff(logic, w);

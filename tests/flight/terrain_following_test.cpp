@@ -158,6 +158,41 @@ TEST(HeightSwitch, ThePreferredSourceWinsOnceHealthyAndAFailingOneIsLeftAtOnce) 
   EXPECT_DOUBLE_EQ(c.height_m, 3.0);
 }
 
+TEST(HeightSwitch, AMapThatContradictsTheLaserIsNotTakenOverItUntilTheyAgree) {
+  // GIVEN the laser in use at 3 m and the vision map healthy but saying 1.5 m (a young map on a
+  // few bad points)
+  HeightSwitchOptions o;
+  o.blend = false;
+  HeightSourceSwitch sw(o);
+  HeightReadings r;
+  r.laser = reading(true, 3.0);
+  HeightChoice c = sw.step(0, r);
+  ASSERT_EQ(c.active, HeightSource::kLaser);
+  r.vision = reading(true, 1.5);
+  TimeUs t = 33'000;
+  // WHEN min_dwell and healthy_after have long passed
+  for (; t < 5 * kUsPerSecond; t += 33'000) c = sw.step(t, r);
+  // THEN the laser stays, and the tick says which source it refused
+  EXPECT_EQ(c.active, HeightSource::kLaser);
+  EXPECT_EQ(c.refused, HeightSource::kVision);
+  EXPECT_DOUBLE_EQ(c.height_m, 3.0);
+  // AND once the map agrees within handover_max_difference (0.5 m) it takes over
+  r.vision = reading(true, 2.6);
+  c = sw.step(t, r);
+  EXPECT_EQ(c.active, HeightSource::kVision);
+  EXPECT_TRUE(c.switched);
+  EXPECT_EQ(c.refused, HeightSource::kNone);
+  // AND a laser that fails is left for the map whatever the map says
+  HeightSourceSwitch sw2(o);
+  r.vision.valid = false;
+  sw2.step(0, r);
+  r.vision = reading(true, 1.5);
+  for (t = 33'000; t < 3 * kUsPerSecond; t += 33'000) sw2.step(t, r);
+  ASSERT_EQ(sw2.active(), HeightSource::kLaser);
+  r.laser.valid = false;
+  EXPECT_EQ(sw2.step(t, r).active, HeightSource::kVision);
+}
+
 TEST(HeightSwitch, AFlickeringSourceDoesNotMakeItChatter) {
   // GIVEN the laser steady and the vision map valid 0.3 s, invalid 0.1 s, over and over
   HeightSwitchOptions o;

@@ -24,14 +24,22 @@ SimConfig px4_config(const std::string& scenario) {
 // circles its setpoint by 0.3-1.2 m (a heading-error toilet bowl, README: What PX4 does), so
 // with our tight bounds one run in five fails by PX4's wander alone (campaign, seeds
 // 3000-3019); the targets are the campaign's figures, these are that wander plus a margin.
+// The tilt net is the judge's too: PX4's climb tilts past the source design's 10° in about one
+// take-off in twenty (13.1°, 14.9° seen), which the campaign counts and this chain test does not.
 constexpr double kPx4WanderBound_m = 1.5;
 constexpr double kPx4TiltBound_deg = 15.0;
+
+JudgeOptions px4_judge() {
+  JudgeOptions judge;
+  judge.max_tilt_deg = kPx4TiltBound_deg;
+  return judge;
+}
 
 RunResult run(const SimConfig& config, const std::string& scenario, std::uint64_t seed,
               std::string* log) {
   RunOutputs outputs;
   outputs.keep_trajectory = false;
-  return run_simulation(config, scenario, 0, seed, outputs, {},
+  return run_simulation(config, scenario, 0, seed, outputs, px4_judge(),
                         [log](const std::string& line) { *log += line + "\n"; });
 }
 

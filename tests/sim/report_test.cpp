@@ -266,11 +266,16 @@ TEST(RunJson, OneRunWithoutTrajectoryParses) {
   r.reason = "touchdown 0.07 m from the pad";
   r.pad_ne_m = Eigen::Vector2d(1.5, -2);
   r.trajectory = straight_line({0, 0, 5}, {0, 0, 0}, 1.0);
+  r.max_tilt_t_s = 12.5;
+  r.max_tilt_state = "ascend";
+  r.max_tilt_height_m = 0.25;
   const std::string json = to_json(r).str();
   EXPECT_TRUE(is_valid_json(json)) << json;
-  for (const char* key : {"\"index\":4", "\"seed\":18446744073709551615", "\"outcome\":\"landed\"",
-                          "\"touchdown_error_m\":0.07", "\"final_drift_m\":null",
-                          "\"pad_ne_m\":[1.5,-2]", "\"samples\":31", "\"retries\":1"}) {
+  for (const char* key :
+       {"\"index\":4", "\"seed\":18446744073709551615", "\"outcome\":\"landed\"",
+        "\"touchdown_error_m\":0.07", "\"final_drift_m\":null", "\"pad_ne_m\":[1.5,-2]",
+        "\"samples\":31", "\"retries\":1", "\"max_tilt_t_s\":12.5", "\"max_tilt_state\":\"ascend\"",
+        "\"max_tilt_height_m\":0.25"}) {
     EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
   }
 }
@@ -381,6 +386,60 @@ TEST(Plots, WritesThreeImagesWithThePadWhereItIs) {
   EXPECT_GT(end_px.x - pad_px.x, 4.9 * px_per_m);  // 5 m east → to the right
   const cv::Vec3b at_end = top.at<cv::Vec3b>(cv::Point(end_px));
   EXPECT_NE(at_end, cv::Vec3b(255, 255, 255));  // the landing's end marker is drawn there
+}
+
+TEST(Plots, ATerrainFollowingRunGetsItsProfileAndMapDrawnWhereTheyAre) {
+  // GIVEN a follow run 20 m north at 3 m over a 1 m bump (ground up 1 m from 8 to 12 m), on
+  // vision then the laser, with map points on the bump; and a landing run before it
+  RunResult landing = run_with(RunOutcome::kLanded, 0.1, 5.0, 0);
+  landing.trajectory = straight_line({0, 0, 5}, {0, 0, 0}, 2.0);
+  RunResult r = run_with(RunOutcome::kReached, std::nullopt, 4.0, 0);
+  r.index = 1;
+  const auto ground = [](double north) { return north >= 8 && north <= 12 ? 1.0 : 0.0; };
+  for (int i = 0; i <= 300; ++i) {
+    TrajectorySample s;
+    s.t_s = i / 15.0;
+    const double north = 20.0 * i / 300;
+    s.height_m = 3.0;
+    s.p_ned_m = Eigen::Vector3d(north, 0, -(ground(north) + 3.0));
+    s.state = "follow";
+    s.height_source = i < 150 ? "vision" : "laser";
+    s.terrain_height_m = 3.0;
+    s.height_target_m = 3.0;
+    s.setpoint_ned_m = s.p_ned_m;
+    r.trajectory.push_back(s);
+  }
+  for (int k = 0; k < 40; ++k) r.terrain_map_ned_m.emplace_back(8 + 0.1 * k, 0.2, -1.0);
+  test::TempDir dir;
+  // WHEN plotted
+  ASSERT_TRUE(write_plots(dir.path(), {landing, r}, 0.75));
+  // THEN both terrain plots are written at their sizes
+  const cv::Mat profile = cv::imread(dir.file("terrain_profile.png"));
+  const cv::Mat map = cv::imread(dir.file("terrain_map.png"));
+  ASSERT_EQ(profile.size(), cv::Size(kProfilePlotWidthPx, kProfilePlotHeightPx));
+  ASSERT_EQ(map.size(), cv::Size(kTopViewWidthPx, kTopViewHeightPx));
+  // AND the source strip under the profile turns from vision green to laser blue half-way
+  int green_u = -1, blue_u = -1;
+  for (int v = 0; v < profile.rows; ++v) {
+    for (int u = 0; u < 830; ++u) {  // left of the legend
+      const cv::Vec3b c = profile.at<cv::Vec3b>(v, u);
+      if (c == cv::Vec3b(0, 160, 0) && v > 480) green_u = std::max(green_u, u);
+      if (c == cv::Vec3b(255, 120, 0) && v > 480 && blue_u < 0) blue_u = u;
+    }
+  }
+  ASSERT_GT(green_u, 0);
+  ASSERT_GT(blue_u, 0);
+  EXPECT_NEAR(0.5 * (green_u + blue_u), 70 + 760 / 2, 6);
+  EXPECT_GT(non_white_pixels(map), map.total() / 200);
+}
+
+TEST(Plots, NoTerrainPlotsWithoutAFollowRun) {
+  test::TempDir dir;
+  RunResult landing = run_with(RunOutcome::kLanded, 0.1, 5.0, 0);
+  landing.trajectory = straight_line({0, 0, 5}, {0, 0, 0}, 2.0);
+  ASSERT_TRUE(write_plots(dir.path(), {landing}, 0.75));
+  EXPECT_TRUE(cv::imread(dir.file("terrain_profile.png")).empty());
+  EXPECT_TRUE(cv::imread(dir.file("terrain_map.png")).empty());
 }
 
 TEST(Plots, EmptyRunSetStillWritesLabelledPlots) {

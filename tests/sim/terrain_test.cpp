@@ -119,6 +119,34 @@ TEST(Terrain, SlopeRisesAtItsGradeAndRaysHitItWhereAlgebraSays) {
   EXPECT_NEAR(*t.ray_range_m(low, level, 100.0), expected_low, Terrain::kRayTolerance_m);
 }
 
+TEST(Terrain, AStartHintInTheAirGivesTheSameCrossingOneUnderTheGroundIsIgnored) {
+  // GIVEN the default hills and rays from 5 m over the pad in every direction of a cone
+  const Terrain t = make(kind("hills"));
+  const Eigen::Vector3d origin(0.5, -0.5, -5.0 - t.pad_height_m());
+  int compared = 0, under = 0;
+  for (int k = 0; k < 200; ++k) {
+    const double off_axis = 1.4 * (k % 20) / 20.0, around = 0.7 * k;
+    const Eigen::Vector3d dir(std::sin(off_axis) * std::cos(around),
+                              std::sin(off_axis) * std::sin(around), std::cos(off_axis));
+    const std::optional<double> plain = t.ray_range_m(origin, dir, 1e4, 0.25, 0.01);
+    if (!plain) continue;
+    ++compared;
+    // WHEN the march starts at a hint short of the crossing THEN it finds the same one
+    const std::optional<double> hinted = t.ray_range_m(origin, dir, 1e4, 0.25, 0.01, 0.9 * *plain);
+    ASSERT_TRUE(hinted);
+    EXPECT_NEAR(*hinted, *plain, 2 * Terrain::kRayTolerance_m);
+    // AND a hint past it under the ground is ignored: the march starts from the camera
+    const Eigen::Vector3d beyond = origin + 1.5 * *plain * dir;
+    if (t.height_m(beyond.head<2>()) <= -beyond.z()) continue;  // out of a hill's far side
+    ++under;
+    const std::optional<double> past = t.ray_range_m(origin, dir, 1e4, 0.25, 0.01, 1.5 * *plain);
+    ASSERT_TRUE(past);
+    EXPECT_NEAR(*past, *plain, 2 * Terrain::kRayTolerance_m);
+  }
+  EXPECT_GT(compared, 150);
+  EXPECT_GT(under, 100);
+}
+
 TEST(Terrain, RidgeHasItsCrestAtItsPositionAndItsWidth) {
   SimTerrainOptions o = kind("ridge");
   o.ridge_height_m = 2.0;

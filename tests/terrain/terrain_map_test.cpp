@@ -295,6 +295,10 @@ TEST(TerrainMap, OldPointsAreIgnoredThenPruned) {
   EXPECT_EQ(map.prune(now_us), 0u);
   for (std::size_t i : map.radius_query(Eigen::Vector2d::Zero(), 100.0))
     EXPECT_EQ(map.point(i).t_us, 20 * kUsPerSecond);
+  // ... and the live points are the young ones, each once
+  const std::vector<TerrainPoint> live = map.live_points();
+  ASSERT_EQ(live.size(), new_points.size());
+  for (const TerrainPoint& p : live) EXPECT_EQ(p.t_us, 20 * kUsPerSecond);
   // ... a point exactly max_age old stays, one a microsecond older goes
   EXPECT_EQ(map.prune(50 * kUsPerSecond), 0u);
   EXPECT_TRUE(map.estimate(Eigen::Vector2d::Zero(), 50 * kUsPerSecond).valid);

@@ -19,7 +19,9 @@
 //   No force-disarm (21196) on the ground: it cuts the motors of a vehicle that may not be down.
 // - Take-off: PX4 OFFBOARD climbs from our position setpoints; ArduPilot ignores position
 //   targets while landed, so after arming in GUIDED we send NAV_TAKEOFF to h1 above home and
-//   withhold the setpoints until it is airborne. On every stack ascend and hover check that
+//   withhold the setpoints until it is airborne. Until it has risen climb_min the horizontal
+//   setpoint is the vehicle's own position (no sideways push on its legs), the pad above that.
+//   On every stack ascend and hover check that
 //   the FC is armed and the vehicle climbs (climb_min within climb_timeout), else abort; a
 //   take-off is reported complete only armed and in the air at h1.
 // An abort or hand-back while armed on the ground asks for the land mode instead of the

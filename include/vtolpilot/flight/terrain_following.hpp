@@ -14,7 +14,10 @@
 //   healthy once valid for `healthy_after` without a gap; the active source stays while valid;
 //   when it is not, the first healthy source in `priority` order takes over at once (any valid
 //   one if none is healthy yet); a healthier source of higher priority takes over only after the
-//   active one has been held for `min_dwell` (no chattering between two sources that come and go).
+//   active one has been held for `min_dwell` (no chattering between two sources that come and go),
+//   and only when it agrees with the active one within handover_max_difference (a map that has
+//   just become valid on a few bad points is not taken over a laser it contradicts; an active
+//   source that goes invalid is left for the first healthy one whatever it says).
 //   Where another healthy source agrees with the active one within blend_max_difference, the two
 //   (or three) are blended by inverse variance; else the active one alone is used.
 //
@@ -150,6 +153,7 @@ struct HeightSwitchOptions {
   TimeUs min_dwell_us = 2 * kUsPerSecond;
   bool blend = true;
   double blend_max_difference_m = 0.3;
+  double handover_max_difference_m = 0.5;
 };
 void describe(config::Schema& s, HeightSwitchOptions& o);
 // The priority list parsed ("vision,laser,sonar"); empty when it names anything else or repeats.
@@ -165,6 +169,9 @@ struct HeightChoice {
   double rate_m_s = 0.0;
   bool rate_known = false;
   bool switched = false;  // the active source changed on this tick
+  // A preferred healthy source was not taken over the valid active one: they disagree by more
+  // than handover_max_difference.
+  HeightSource refused = HeightSource::kNone;
 };
 
 class HeightSourceSwitch {

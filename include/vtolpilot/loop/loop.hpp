@@ -89,6 +89,8 @@ class Loop {
   const Supervisor& supervisor() const { return supervisor_; }
   const FcLink& fc_link() const { return fc_link_; }
   const FlightLogic& flight() const { return flight_; }
+  // The terrain map's estimator (<terrain enabled>), nullptr without one.
+  const TerrainEstimator* terrain() const { return terrain_ ? &*terrain_ : nullptr; }
   // The flight logic's output of the last tick (for the simulator's judge).
   const FlightOutput& last_flight_output() const { return last_flight_; }
   // The pad found in the last tick's frame, if any.

@@ -19,6 +19,7 @@ namespace vtol {
 inline constexpr int kTopViewWidthPx = 1000, kTopViewHeightPx = 800;
 inline constexpr int kHeightPlotWidthPx = 1000, kHeightPlotHeightPx = 500;
 inline constexpr int kHistogramWidthPx = 800, kHistogramHeightPx = 500;
+inline constexpr int kProfilePlotWidthPx = 1100, kProfilePlotHeightPx = 600;
 
 // A plot's data → pixel mapping: x to the right, y up.
 struct PlotAxes {
@@ -36,6 +37,11 @@ PlotAxes top_view_axes(const std::vector<RunResult>& runs, double pad_radius_m);
 //   height.png     true height over time of every run, state changes marked in state colours
 //   error_hist.png touchdown errors of the landed runs (take-off drift of reached runs when
 //                  none landed) with mean/p95/max lines and the 0.10/0.20/0.30 m targets
+//   terrain following (the first run with follow ticks, from those ticks):
+//   terrain_profile.png  along the path: the true ground, the map points within 1 m of the path
+//                  (side view), the ground the height used puts under the vehicle, the
+//                  vehicle, ground + target and the setpoint; below, the source each tick used
+//   terrain_map.png the map's points at the run's end from above, coloured by height, the path
 // Lines are coloured by outcome; red is only ever the pad.
 Status write_plots(const std::string& dir, const std::vector<RunResult>& runs,
                    double pad_radius_m = 0.75);

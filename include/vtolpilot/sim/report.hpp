@@ -46,6 +46,10 @@ struct TrajectorySample {
   // The autopilot's estimate of the vehicle relative to the pad (its local position minus its
   // pad estimate), when it has both; the truth is p_ned_m − RunResult::pad_ne_m.
   std::optional<Eigen::Vector2d> rel_est_ne_m;
+  // Terrain following: the height source used ("vision", "laser", "sonar", "none"; empty outside
+  // the follow state), the height above the terrain it gave, the mission's height target.
+  std::string height_source;
+  std::optional<double> terrain_height_m, height_target_m;
 };
 
 // Terrain following (mission follow): the true height above the terrain against the mission's
@@ -72,12 +76,17 @@ struct RunResult {
   std::optional<double> final_drift_m;      // take-off: horizontal distance from the pad at h1
   double max_tilt_deg = 0;                  // max over the run of max(|roll|, |pitch|) engaged
   double max_roll_deg = 0, max_pitch_deg = 0;
+  // Where the largest tilt was: seconds from the start, the flight state, height over the ground.
+  double max_tilt_t_s = 0, max_tilt_height_m = 0;
+  std::string max_tilt_state;
   std::optional<double> time_to_land_s;  // or to reach h1 for take-off
   int retries = 0;
   double sim_time_s = 0, wall_time_s = 0;  // for the real-time factor
   Eigen::Vector2d pad_ne_m = Eigen::Vector2d::Zero();
   std::optional<FollowFigures> follow;  // mission follow
   std::vector<TrajectorySample> trajectory;
+  // Terrain following, with the trajectory: the terrain map's live points at the run's end.
+  std::vector<Eigen::Vector3d> terrain_map_ned_m;
 };
 
 // p95 is the nearest-rank percentile: the ceil(0.95·n)-th smallest value (n = 20 → the 19th,
@@ -122,7 +131,8 @@ SimSummary summarise(const std::string& scenario, std::uint64_t seed,
 JsonObject to_json(const SimSummary& summary);
 // One run without its trajectory: {"index","seed","scenario","outcome","reason",
 //  "touchdown_error_m","final_drift_m","time_to_land_s" (null when absent),"max_tilt_deg",
-//  "max_roll_deg","max_pitch_deg","retries","sim_time_s","wall_time_s","pad_ne_m":[n,e],
+//  "max_roll_deg","max_pitch_deg","max_tilt_t_s","max_tilt_state","max_tilt_height_m",
+//  "retries","sim_time_s","wall_time_s","pad_ne_m":[n,e],
 //  "samples"[, "follow":{"ticks","error_mean_m","error_rms_m","error_max_m","min_clearance_m",
 //  "vision","sonar","laser","none","vision_valid","completed","touched_ground"}]}.
 JsonObject to_json(const RunResult& run);

@@ -122,10 +122,14 @@ class Terrain {
   // nullopt when none within max_range_m (or the origin is at or under the ground). Ground
   // narrower than the march step, max(march_step_m, march_step_per_range · range) horizontally,
   // can be stepped over by a slanted ray (the renderer grows it with the range, as its pixels).
+  // start_hint_m: where the caller knows the ray is still in the air (the renderer: a little
+  // short of its neighbouring rays' ranges); the march starts there when the ray is above the
+  // ground at that range, from the start otherwise. A crossing before the hint is not looked for.
   std::optional<double> ray_range_m(const Eigen::Vector3d& origin_ned_m,
                                     const Eigen::Vector3d& dir_ned, double max_range_m,
                                     double march_step_m = kMarchStep_m,
-                                    double march_step_per_range = 0.0) const;
+                                    double march_step_per_range = 0.0,
+                                    double start_hint_m = 0.0) const;
   bool feature_poor(const Eigen::Vector2d& ne_m) const { return feature_poor(ne_m.x(), ne_m.y()); }
   bool feature_poor(double north_m, double east_m) const;
 

@@ -116,6 +116,7 @@ class TerrainMap {
   void clear();
 
   std::size_t size() const;  // live points
+  std::vector<TerrainPoint> live_points() const;
   // Indices (for point()) of the live points within radius_m horizontally of ne_m, whatever
   // their age, in no particular order; valid until the next add, prune or clear.
   std::vector<std::size_t> radius_query(const Eigen::Vector2d& ne_m, double radius_m) const;
