@@ -465,19 +465,9 @@ cv::Mat terrain_map_plot(const FollowTrack& track) {
   }
   if (!std::isfinite(h_lo)) h_lo = 0, h_hi = 1;
   h_hi = std::max(h_hi, h_lo + 0.1);
-  PlotAxes axes;
-  axes.area_px = cv::Rect(70, 45, 760, kTopViewHeightPx - 45 - 60);
-  // Equal scale: the larger span fits, the other is centred.
-  const double span =
-      std::max({hi.x() - lo.x(),
-                (hi.y() - lo.y()) * axes.area_px.height / double(axes.area_px.width), 2.0}) +
-      2.0;
-  const Eigen::Vector2d centre = 0.5 * (lo + hi);
-  axes.y_min = centre.x() - span / 2;
-  axes.y_max = centre.x() + span / 2;
-  const double half_e = span / 2 * axes.area_px.width / double(axes.area_px.height);
-  axes.x_min = centre.y() - half_e;
-  axes.x_max = centre.y() + half_e;
+  if (!lo.allFinite()) lo = hi = Eigen::Vector2d::Zero();
+  const PlotAxes axes =
+      equal_scale_ne_axes(lo, hi, cv::Rect(70, 45, 760, kTopViewHeightPx - 45 - 60));
   draw_axes(img, axes, "east [m]", "north [m]",
             "terrain map at the end of run " + std::to_string(track.run->index + 1) + ": " +
                 std::to_string(points.size()) + " points");
@@ -586,6 +576,24 @@ cv::Point2d PlotAxes::to_px(double x, double y) const {
           area_px.y + (y_max - y) / (y_max - y_min) * area_px.height};
 }
 
+PlotAxes equal_scale_ne_axes(const Eigen::Vector2d& lo_ne_m, const Eigen::Vector2d& hi_ne_m,
+                             const cv::Rect& area_px) {
+  // A metre is as long north as east: the box (plus 10 %, at least 2 m) fits the tighter
+  // direction, the other one is widened around the same centre.
+  const double px_ratio = area_px.width / double(area_px.height);
+  const Eigen::Vector2d centre = 0.5 * (lo_ne_m + hi_ne_m);
+  const Eigen::Vector2d span = hi_ne_m - lo_ne_m;
+  const double half_north = std::max(1.0, 0.55 * std::max(span.x(), span.y() / px_ratio));
+  const double half_east = half_north * px_ratio;
+  PlotAxes axes;
+  axes.area_px = area_px;
+  axes.x_min = centre.y() - half_east;
+  axes.x_max = centre.y() + half_east;
+  axes.y_min = centre.x() - half_north;
+  axes.y_max = centre.x() + half_north;
+  return axes;
+}
+
 PlotAxes top_view_axes(const std::vector<RunResult>& runs, double pad_radius_m) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   Eigen::Vector2d lo(kInf, kInf), hi(-kInf, -kInf);  // (north, east)
@@ -600,17 +608,8 @@ PlotAxes top_view_axes(const std::vector<RunResult>& runs, double pad_radius_m) 
     }
   }
   if (runs.empty()) lo = hi = Eigen::Vector2d::Zero();
-  // Square, so that a metre is as long north as east.
-  const Eigen::Vector2d centre = 0.5 * (lo + hi);
-  const double half_span = std::max(1.0, 0.55 * (hi - lo).maxCoeff());
-  PlotAxes axes;
   const int side = kTopViewHeightPx - 50 - 60;
-  axes.area_px = cv::Rect(75, 50, side, side);
-  axes.x_min = centre.y() - half_span;
-  axes.x_max = centre.y() + half_span;
-  axes.y_min = centre.x() - half_span;
-  axes.y_max = centre.x() + half_span;
-  return axes;
+  return equal_scale_ne_axes(lo, hi, cv::Rect(75, 50, side, side));
 }
 
 Status write_plots(const std::string& dir, const std::vector<RunResult>& runs,

@@ -492,5 +492,26 @@ TEST(AnnotatedVideo, WritesFramesThatReadBack) {
   EXPECT_LT(rim_after[2], 90);
 }
 
+TEST(Plots, AnEqualScaleMapFitsATallBoxIntoAWideArea) {
+  // GIVEN a box 10 m north by 2 m east and a plot area twice as wide as it is tall
+  const Eigen::Vector2d lo(-5, 1), hi(5, 3);
+  const cv::Rect area(10, 20, 800, 400);
+  // WHEN mapped
+  const PlotAxes axes = equal_scale_ne_axes(lo, hi, area);
+  // THEN a metre has as many pixels east as north
+  const double px_per_m_east = area.width / (axes.x_max - axes.x_min);
+  EXPECT_NEAR(px_per_m_east, area.height / (axes.y_max - axes.y_min), 1e-9);
+  // AND the box's corners are inside the area with the north span (the tight one) filling 91 %
+  for (const Eigen::Vector2d& c : {lo, hi}) {
+    const cv::Point2d p = axes.to_px(c.y(), c.x());
+    EXPECT_TRUE(p.x > area.x && p.x < area.br().x && p.y > area.y && p.y < area.br().y);
+  }
+  EXPECT_NEAR((axes.to_px(2, -5) - axes.to_px(2, 5)).y, area.height / 1.1, 1e-6);
+  // AND it is centred on the box
+  const cv::Point2d centre = axes.to_px(2, 0);
+  EXPECT_NEAR(centre.x, area.x + area.width / 2.0, 1e-9);
+  EXPECT_NEAR(centre.y, area.y + area.height / 2.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace vtol

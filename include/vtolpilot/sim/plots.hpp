@@ -27,6 +27,10 @@ struct PlotAxes {
   double x_min = 0, x_max = 1, y_min = 0, y_max = 1;
   cv::Point2d to_px(double x, double y) const;
 };
+// North/east box lo..hi (metres) onto area_px with equal scale (x = east, y = north): the box
+// plus a 10 % margin, at least 2 m across, centred.
+PlotAxes equal_scale_ne_axes(const Eigen::Vector2d& lo_ne_m, const Eigen::Vector2d& hi_ne_m,
+                             const cv::Rect& area_px);
 // The top view's mapping (x = east, y = north, metres; equal scale on both): every trajectory
 // and every pad disc plus a margin, at least 2 m across.
 PlotAxes top_view_axes(const std::vector<RunResult>& runs, double pad_radius_m);
