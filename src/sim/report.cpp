@@ -79,6 +79,26 @@ Stats stats_of(std::vector<double> values) {
   return s;
 }
 
+void SourceFractions::add(const SourceFractions& o) {
+  vision += o.vision;
+  sonar += o.sonar;
+  laser += o.laser;
+  none += o.none;
+  vision_valid += o.vision_valid;
+}
+
+void SourceFractions::average(double n) {
+  for (double* f : {&vision, &sonar, &laser, &none, &vision_valid}) *f /= n;
+}
+
+JsonObject& add_fields(JsonObject& o, const SourceFractions& f) {
+  return o.field("vision", f.vision)
+      .field("sonar", f.sonar)
+      .field("laser", f.laser)
+      .field("none", f.none)
+      .field("vision_valid", f.vision_valid);
+}
+
 SimSummary summarise(const std::string& scenario, std::uint64_t seed,
                      const std::vector<RunResult>& runs) {
   SimSummary s;
@@ -96,11 +116,7 @@ SimSummary summarise(const std::string& scenario, std::uint64_t seed,
                                      ? f.min_clearance_m
                                      : std::min(s.follow_min_clearance_m, f.min_clearance_m);
       ++s.followed;
-      s.vision_fraction += f.vision_fraction;
-      s.sonar_fraction += f.sonar_fraction;
-      s.laser_fraction += f.laser_fraction;
-      s.none_fraction += f.none_fraction;
-      s.vision_valid_fraction += f.vision_valid_fraction;
+      s.sources.add(f.sources);
     }
     switch (r.outcome) {
       case RunOutcome::kLanded:
@@ -133,12 +149,7 @@ SimSummary summarise(const std::string& scenario, std::uint64_t seed,
   s.time_to_land_s = stats_of(std::move(times));
   s.follow_rms_m = stats_of(std::move(follow_rms));
   s.follow_max_m = stats_of(std::move(follow_max));
-  if (s.followed > 0) {
-    for (double* f : {&s.vision_fraction, &s.sonar_fraction, &s.laser_fraction, &s.none_fraction,
-                      &s.vision_valid_fraction}) {
-      *f /= s.followed;
-    }
-  }
+  if (s.followed > 0) s.sources.average(s.followed);
   s.real_time_factor = wall_s > 0 ? sim_s / wall_s : 0.0;
   return s;
 }
@@ -165,12 +176,8 @@ JsonObject to_json(const SimSummary& s) {
     f.field("runs", s.followed)
         .field("rms_m", stats_json(s.follow_rms_m))
         .field("max_m", stats_json(s.follow_max_m))
-        .field("min_clearance_m", s.follow_min_clearance_m)
-        .field("vision", s.vision_fraction)
-        .field("sonar", s.sonar_fraction)
-        .field("laser", s.laser_fraction)
-        .field("none", s.none_fraction)
-        .field("vision_valid", s.vision_valid_fraction);
+        .field("min_clearance_m", s.follow_min_clearance_m);
+    add_fields(f, s.sources);
     o.field("follow", f);
   }
   return s.real_time_factor > 0 ? o.field("real_time_factor", s.real_time_factor)
@@ -205,12 +212,8 @@ JsonObject to_json(const RunResult& r) {
         .field("error_mean_m", f.error_mean_m)
         .field("error_rms_m", f.error_rms_m)
         .field("error_max_m", f.error_max_m)
-        .field("min_clearance_m", f.min_clearance_m)
-        .field("vision", f.vision_fraction)
-        .field("sonar", f.sonar_fraction)
-        .field("laser", f.laser_fraction)
-        .field("none", f.none_fraction)
-        .field("vision_valid", f.vision_valid_fraction)
+        .field("min_clearance_m", f.min_clearance_m);
+    add_fields(j, f.sources)
         .field("completed", f.completed)
         .field("touched_ground", f.touched_ground);
     o.field("follow", j);
@@ -231,7 +234,7 @@ std::string progress_line(const RunResult& r, int runs_total) {
         line += format("followed: height error rms %.3f m", r.follow->error_rms_m) +
                 format(", max %.3f m", r.follow->error_max_m) +
                 format(", clearance %.2f m", r.follow->min_clearance_m);
-        line += format(" (vision %.0f%%)", 100 * r.follow->vision_fraction);
+        line += format(" (vision %.0f%%)", 100 * r.follow->sources.vision);
         break;
       }
       line += "reached h1";
@@ -272,11 +275,11 @@ std::string summary_text(const SimSummary& s) {
   stats_line("height above terrain error max", s.follow_max_m, "m", "runs following");
   if (s.followed > 0) {
     out += format("lowest clearance %.2f m", s.follow_min_clearance_m) +
-           format("; ticks on vision %.1f%%", 100 * s.vision_fraction) +
-           format(", sonar %.1f%%", 100 * s.sonar_fraction) +
-           format(", laser %.1f%%", 100 * s.laser_fraction) +
-           format(", none %.1f%%", 100 * s.none_fraction) +
-           format("; vision map valid on %.1f%%\n", 100 * s.vision_valid_fraction);
+           format("; ticks on vision %.1f%%", 100 * s.sources.vision) +
+           format(", sonar %.1f%%", 100 * s.sources.sonar) +
+           format(", laser %.1f%%", 100 * s.sources.laser) +
+           format(", none %.1f%%", 100 * s.sources.none) +
+           format("; vision map valid on %.1f%%\n", 100 * s.sources.vision_valid);
   }
   stats_line(s.reached > 0 && s.landed == 0 ? "time to h1" : "time to land", s.time_to_land_s, "s",
              "runs");

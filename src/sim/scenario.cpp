@@ -291,7 +291,6 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
   std::optional<TimeUs> follow_since_us;
   FollowFigures ff;
   double follow_sum_m = 0, follow_sum2_m2 = 0;
-  int on_vision = 0, on_sonar = 0, on_laser = 0, on_none = 0, vision_valid = 0;
   ff.min_clearance_m = std::numeric_limits<double>::infinity();
   while (world.now_us() < end_us) {
     if (!loop.tick()) break;
@@ -335,11 +334,11 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
         const HeightSource src = f.terrain_height && f.terrain_height->valid
                                      ? f.terrain_height->active
                                      : HeightSource::kNone;
-        on_vision += src == HeightSource::kVision;
-        on_sonar += src == HeightSource::kSonar;
-        on_laser += src == HeightSource::kLaser;
-        on_none += src == HeightSource::kNone;
-        vision_valid += f.terrain_readings && f.terrain_readings->vision.valid;
+        ff.sources.vision += src == HeightSource::kVision;
+        ff.sources.sonar += src == HeightSource::kSonar;
+        ff.sources.laser += src == HeightSource::kLaser;
+        ff.sources.none += src == HeightSource::kNone;
+        ff.sources.vision_valid += f.terrain_readings && f.terrain_readings->vision.valid;
       }
     }
     if (following && last_state == FlightState::kFollow &&
@@ -411,11 +410,7 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
       const double n = ff.ticks;
       ff.error_mean_m = follow_sum_m / n;
       ff.error_rms_m = std::sqrt(follow_sum2_m2 / n);
-      ff.vision_fraction = on_vision / n;
-      ff.sonar_fraction = on_sonar / n;
-      ff.laser_fraction = on_laser / n;
-      ff.none_fraction = on_none / n;
-      ff.vision_valid_fraction = vision_valid / n;
+      ff.sources.average(n);
     }
     if (!std::isfinite(ff.min_clearance_m)) ff.min_clearance_m = 0.0;
     r.follow = ff;

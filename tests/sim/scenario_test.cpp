@@ -63,8 +63,8 @@ TEST(Scenario, FollowingTheTerrainOnTheVisionMapFliesTheLineAtItsHeight) {
   EXPECT_TRUE(r.follow->completed);
   EXPECT_LE(r.follow->error_rms_m, 0.15);
   EXPECT_LE(r.follow->error_max_m, 0.5);
-  EXPECT_GE(r.follow->vision_valid_fraction, 0.9);
-  EXPECT_GE(r.follow->vision_fraction, 0.9);
+  EXPECT_GE(r.follow->sources.vision_valid, 0.9);
+  EXPECT_GE(r.follow->sources.vision, 0.9);
   EXPECT_LE(r.max_tilt_deg, 10.0);
 }
 

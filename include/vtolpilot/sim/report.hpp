@@ -52,6 +52,16 @@ struct TrajectorySample {
   std::optional<double> terrain_height_m, height_target_m;
 };
 
+// Terrain following: the fraction of the ticks on each height source, and with the vision map
+// valid. Counted as ticks (add), then divided by their number (average).
+struct SourceFractions {
+  double vision = 0, sonar = 0, laser = 0, none = 0, vision_valid = 0;
+  void add(const SourceFractions& other);
+  void average(double n);  // divides every field by n > 0
+};
+// Adds "vision","sonar","laser","none","vision_valid" to o.
+JsonObject& add_fields(JsonObject& o, const SourceFractions& f);
+
 // Terrain following (mission follow): the true height above the terrain against the mission's
 // height, over the ticks in the follow state after its first settle_time (the start's
 // transient), and which height source the autopilot used on those ticks.
@@ -59,9 +69,7 @@ struct FollowFigures {
   int ticks = 0;
   double error_mean_m = 0, error_rms_m = 0, error_max_m = 0;  // |true − wanted| max
   double min_clearance_m = 0;  // the lowest true height above the terrain while following
-  // Fractions of the ticks: on each source, with the vision map valid.
-  double vision_fraction = 0, sonar_fraction = 0, laser_fraction = 0, none_fraction = 0;
-  double vision_valid_fraction = 0;
+  SourceFractions sources;
   bool completed = false;  // the mission's end reached (handed back or landing)
   bool touched_ground = false;
 };
@@ -116,8 +124,7 @@ struct SimSummary {
   int followed = 0;
   Stats follow_rms_m, follow_max_m;
   double follow_min_clearance_m = 0;
-  double vision_fraction = 0, sonar_fraction = 0, laser_fraction = 0, none_fraction = 0;
-  double vision_valid_fraction = 0;
+  SourceFractions sources;
 };
 SimSummary summarise(const std::string& scenario, std::uint64_t seed,
                      const std::vector<RunResult>& runs);
