@@ -14,27 +14,15 @@
 # Default: landing, 20 runs from seed 4000, the model, --jobs 2, build/, out/evaluate-campaign.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-runs=20 seed=4000 fc=model build=build out=out/evaluate-campaign jobs=2 fly=1 config=config/sim.xml
+. tools/lib/campaign.sh
+runs=20 seed=4000 fc=model build=build out=out/evaluate-campaign jobs=2 no_fly=0 config=config/sim.xml
 scenarios="landing"
-while [ $# -gt 0 ]; do
-  case "$1" in
-    --runs) runs=$2; shift 2 ;;
-    --seed) seed=$2; shift 2 ;;
-    --fc) fc=$2; shift 2 ;;
-    --build) build=$2; shift 2 ;;
-    --out) out=$2; shift 2 ;;
-    --scenarios) scenarios=$2; shift 2 ;;
-    --jobs) jobs=$2; shift 2 ;;
-    --no-fly) fly=0; shift ;;
-    --config) config=$2; shift 2 ;;
-    *) sed -n '2,14p' "$0"; exit 2 ;;
-  esac
-done
+campaign_parse "runs seed fc build out scenarios jobs flag:no-fly config" 14 "$@"
 bin="$build/vtolpilot"
 mkdir -p "$out"
 for s in $scenarios; do
   dir="$out/$s"
-  if [ "$fly" = 1 ]; then
+  if [ "$no_fly" = 0 ]; then
     rm -rf "$dir"
     echo "== $s: $runs runs from seed $seed on $fc" >&2
     "$bin" sim --config "$config" --scenario "$s" --runs "$runs" --seed "$seed" --fc "$fc" \
@@ -53,11 +41,12 @@ for s in $scenarios; do
       echo '{}' >"$dir/eval/$run-height.json"
   done
 done
-/usr/bin/python3 - "$out" "$runs" "$seed" "$fc" $scenarios <<'PY' | tee "$out/table.md"
+campaign_table "$out" "$runs" "$seed" "$fc" $scenarios <<'PY'
 import glob, json, math, os, sys
 out, runs, seed, fc, scenarios = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4], sys.argv[5:]
-print(f"| scenario | estimate | runs | pairs | RMSE m | mean m | max m | per-run RMSE p95 m | RPE 1 m RMSE m |")
-print("|---|---|---|---|---|---|---|---|---|")
+from campaign import header
+header("scenario", "estimate", "runs", "pairs", "RMSE m", "mean m", "max m", "per-run RMSE p95 m",
+       "RPE 1 m RMSE m")
 pooled = {}
 for s in scenarios:
     for what in ("pad", "height"):

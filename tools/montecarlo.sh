@@ -12,58 +12,35 @@
 # out/montecarlo.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+. tools/lib/campaign.sh
 runs=100 seed=10000 jobs=2 config=config/sim.xml build=build out=out/montecarlo
 scenarios="landing landing-gusts takeoff takeoff-wind occlusion no-pad sonar-failure camera-stall link-loss distractors search-fast"
-while [ $# -gt 0 ]; do
-  case "$1" in
-    --runs) runs=$2; shift 2 ;;
-    --seed) seed=$2; shift 2 ;;
-    --jobs) jobs=$2; shift 2 ;;
-    --scenarios) scenarios=$2; shift 2 ;;
-    --config) config=$2; shift 2 ;;
-    --build) build=$2; shift 2 ;;
-    --out) out=$2; shift 2 ;;
-    *) sed -n '2,12p' "$0"; exit 2 ;;
-  esac
-done
+campaign_parse "runs seed jobs scenarios config build out" 12 "$@"
 mkdir -p "$out"
 for scenario in $scenarios; do
-  echo "== $scenario: $runs runs from seed $seed" >&2
-  start=$(date +%s)
-  "$build/vtolpilot" sim --config "$config" --scenario "$scenario" --runs "$runs" --seed "$seed" \
-    --jobs "$jobs" --json --out "$out/$scenario" >"$out/$scenario.json" || true  # unsafe exits 1
-  echo "$(($(date +%s) - start))" >"$out/$scenario.wall_s"
+  campaign_sim "$scenario" --config "$config" --scenario "$scenario" --runs "$runs" \
+    --seed "$seed" --jobs "$jobs"
 done
-/usr/bin/python3 - "$out" "$runs" "$seed" "$config" $scenarios <<'PY' | tee "$out/table.md"
-import json, sys
+campaign_table "$out" "$runs" "$seed" "$config" $scenarios <<'PY'
+import sys
+from campaign import header, load, missing_row, number, row, seeds, stats, wall
 out, runs, seed, config, scenarios = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4], sys.argv[5:]
-def stats(s):
-    if not s or s.get("n", 0) == 0 or s.get("mean") is None:
-        return "–"
-    return "%.3f / %.3f / %.3f" % (s["mean"], s["p95"], s["max"])
-print("| scenario | runs | landed / reached | aborted safely | unsafe | touchdown error or drift "
-      "mean / p95 / max (m) | max tilt (°) | time mean (s) | retries (total / max) | wall (s) |")
-print("|---|---|---|---|---|---|---|---|---|---|")
+columns = ("scenario", "runs", "landed / reached", "aborted safely", "unsafe",
+           "touchdown error or drift mean / p95 / max (m)", "max tilt (°)", "time mean (s)",
+           "retries (total / max)", "wall (s)")
+header(*columns)
 for scenario in scenarios:
-    try:
-        d = json.load(open("%s/%s.json" % (out, scenario)))
-    except Exception as e:
-        print("| %s | – | (no summary: %s) | | | | | | | |" % (scenario, e))
+    d, why = load("%s/%s.json" % (out, scenario))
+    if d is None:
+        missing_row(len(columns), scenario, "–", reason=why)
         continue
     takeoff = scenario.startswith("takeoff")
-    ok = d["reached"] if takeoff else d["landed"]
-    error = d.get("final_drift_m" if takeoff else "touchdown_error_m")
-    t = d.get("time_to_land_s") or {}
-    try:
-        wall = open("%s/%s.wall_s" % (out, scenario)).read().strip()
-    except OSError:
-        wall = "–"
-    print("| %s | %d | %d | %d | %d | %s | %.1f | %s | %d / %d | %s |" % (
-        scenario, d["runs"], ok, d["aborted_safely"], d["unsafe"], stats(error),
-        d.get("max_tilt_deg") or 0.0,
-        "%.1f" % t["mean"] if t.get("mean") is not None else "–",
-        d.get("retries", 0), d.get("retries_max", 0), wall))
-print("\nSeeds %s–%d, %s, our FC model; error: touchdown from the pad's centre over the landed "
-      "runs, drift from above the pad at h1 over the take-offs that reached it." %
-      (seed, int(seed) + int(runs) - 1, config))
+    row(scenario, d["runs"], d["reached"] if takeoff else d["landed"], d["aborted_safely"],
+        d["unsafe"], stats(d.get("final_drift_m" if takeoff else "touchdown_error_m")),
+        number(d.get("max_tilt_deg")), number((d.get("time_to_land_s") or {}).get("mean")),
+        "%d / %d" % (d.get("retries", 0), d.get("retries_max", 0)),
+        wall("%s/%s.wall_s" % (out, scenario)))
+print("\n%s, %s, our FC model; error: touchdown from the pad's centre over the landed runs, "
+      "drift from above the pad at h1 over the take-offs that reached it." %
+      (seeds(seed, runs), config))
 PY
