@@ -71,6 +71,26 @@ TimeUs fill(TerrainMap& map, std::mt19937& rng) {
   return t_us;
 }
 
+// 256 batches made before the timed loop, handed out in turn restamped to the tick's time with
+// the timer paused, so that only the map's work is timed.
+class TickBatches {
+ public:
+  explicit TickBatches(std::mt19937& rng) {
+    for (int k = 0; k < 256; ++k) batches_.push_back(batch(rng, 0));
+  }
+  std::vector<TerrainPoint> next(benchmark::State& state, TimeUs t_us) {
+    state.PauseTiming();
+    std::vector<TerrainPoint> b = batches_[k_++ % batches_.size()];
+    for (TerrainPoint& p : b) p.t_us = t_us;
+    state.ResumeTiming();
+    return b;
+  }
+
+ private:
+  std::vector<std::vector<TerrainPoint>> batches_;
+  std::size_t k_ = 0;
+};
+
 std::vector<Eigen::Vector2d> queries(std::mt19937& rng) {
   std::uniform_real_distribution<double> pos(5.0, kSideM - 5.0);
   std::vector<Eigen::Vector2d> out(1024);
@@ -113,16 +133,10 @@ void BM_AddBatchAndPrune(benchmark::State& state) {
   std::mt19937 rng(1);
   TerrainMap map(options("plane"));
   TimeUs t_us = fill(map, rng);
-  std::vector<std::vector<TerrainPoint>> batches;
-  for (int k = 0; k < 256; ++k) batches.push_back(batch(rng, 0));
-  std::size_t k = 0;
+  TickBatches batches(rng);
   for (auto _ : state) {
     t_us += kTickUs;
-    state.PauseTiming();
-    auto b = batches[k++ % batches.size()];
-    for (TerrainPoint& p : b) p.t_us = t_us;
-    state.ResumeTiming();
-    map.add(b);
+    map.add(batches.next(state, t_us));
     map.prune(t_us);
   }
   state.counters["size"] = static_cast<double>(map.size());
@@ -134,17 +148,12 @@ void BM_IncrementalTick(benchmark::State& state, const char* method) {
   std::mt19937 rng(1);
   TerrainMap map(options(method));
   TimeUs t_us = fill(map, rng);
-  std::vector<std::vector<TerrainPoint>> batches;
-  for (int k = 0; k < 256; ++k) batches.push_back(batch(rng, 0));
+  TickBatches batches(rng);
   const auto qs = queries(rng);
   std::size_t k = 0;
   for (auto _ : state) {
     t_us += kTickUs;
-    state.PauseTiming();
-    auto b = batches[k % batches.size()];
-    for (TerrainPoint& p : b) p.t_us = t_us;
-    state.ResumeTiming();
-    map.add(b);
+    map.add(batches.next(state, t_us));
     map.prune(t_us);
     const vtol::TerrainHeight h = map.estimate(qs[k++ % qs.size()], t_us);
     benchmark::DoNotOptimize(h.ground_z_ned_m);
@@ -178,18 +187,13 @@ void BM_BaselineRebuildTick(benchmark::State& state) {
     t_us += kTickUs;
     for (const TerrainPoint& p : batch(rng, t_us)) cloud.points.push_back(p);
   }
-  std::vector<std::vector<TerrainPoint>> batches;
-  for (int k = 0; k < 256; ++k) batches.push_back(batch(rng, 0));
+  TickBatches batches(rng);
   const auto qs = queries(rng);
   std::vector<std::pair<std::uint32_t, double>> matches;
   std::size_t k = 0;
   for (auto _ : state) {
     t_us += kTickUs;
-    state.PauseTiming();
-    auto b = batches[k % batches.size()];
-    for (TerrainPoint& p : b) p.t_us = t_us;
-    state.ResumeTiming();
-    for (const TerrainPoint& p : b) cloud.points.push_back(p);
+    for (const TerrainPoint& p : batches.next(state, t_us)) cloud.points.push_back(p);
     while (!cloud.points.empty() && cloud.points.front().t_us < t_us - kMaxAgeUs)
       cloud.points.pop_front();
     StaticTree tree(2, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
