@@ -31,6 +31,12 @@ void describe(config::Schema& s, ControllerOptions& o) {
   s.number("max_tilt", o.max_tilt_rad, Dimension::kAngle, 1 * M_PI / 180, 45 * M_PI / 180,
            "Tilt limit: desired positions never imply more (acceleration g*tan(max_tilt)), and "
            "correction stops while the measured tilt exceeds it");
+  s.number("disturbance_reserve", o.disturbance_reserve_m_s2, Dimension::kRatio, 0, 10,
+           "Acceleration (m/s^2) kept back from the tilt limit's g*tan(max_tilt) for the flight "
+           "controller to reject gusts with: the setpoint trajectory accelerates at most "
+           "g*tan(max_tilt) - disturbance_reserve. The drag of the worst air speed per kg: "
+           "0.95 m/s^2 is a 3 m/s gust against a 2.5 kg quad flying at 1 m/s with the flight "
+           "controller overshooting the trajectory's acceleration by 5 %");
   s.number("fc_bandwidth", o.fc_bandwidth_rad_s, Dimension::kRatio, 0.1, 20,
            "Natural frequency of the flight controller's position loop, rad/s (its acceleration "
            "per metre of position error is its square): bounds the horizontal correction to "
@@ -47,9 +53,12 @@ void describe(config::Schema& s, ControllerOptions& o) {
            "Largest downward change of the desired position per second");
   s.number("max_vertical_correction", o.max_vertical_correction_m, Dimension::kLength, 0.01, 10,
            "Largest distance of the desired position above or below the vehicle");
+  s.require(o.max_accel_m_s2() >= 0.2 * kGravity_m_s2 * std::tan(o.max_tilt_rad),
+            "disturbance_reserve must leave the trajectory at least a fifth of "
+            "g*tan(max_tilt)");
   s.require(o.max_speed_m_s <= 2.0 * std::sqrt(o.max_step_m * o.max_accel_m_s2()),
-            "max_speed must not exceed 2*sqrt(max_step*g*tan(max_tilt)), or a long tick could "
-            "force a harder stop than max_tilt allows");
+            "max_speed must not exceed 2*sqrt(max_step*(g*tan(max_tilt) - disturbance_reserve)), "
+            "or a long tick could force a harder stop than max_tilt allows");
 }
 
 void Controller::start(TimeUs t_us, const LocalPositionSample& now, double yaw_rad) {
@@ -59,7 +68,18 @@ void Controller::start(TimeUs t_us, const LocalPositionSample& now, double yaw_r
   v_xy_ = now.v_ned_m_s.head<2>();
   const double speed = v_xy_.norm();
   if (speed > options_.max_speed_m_s) v_xy_ *= options_.max_speed_m_s / speed;
+  a_xy_.setZero();
+  v_z_ = 0.0;
   yaw_rad_ = yaw_rad;
+}
+
+Setpoint Controller::setpoint() const {
+  Setpoint s;
+  s.p_ned_m = sp_;
+  s.v_ned_m_s << v_xy_, v_z_;
+  s.a_ned_m_s2 << a_xy_, 0.0;
+  s.yaw_rad = yaw_rad_;
+  return s;
 }
 
 namespace {
@@ -201,7 +221,8 @@ Setpoint Controller::step(TimeUs t_us, const LocalPositionSample& now,
     // acceleration bound (around the last velocity).
     const Eigen::Vector2d v = nearest_in_discs(v_want, speed_cap, v_xy_, a_max * dt_s,
                                                &r.speed_limited, &r.accel_limited);
-    r.implied_accel_m_s2 = (v - v_xy_).norm() / dt_s;
+    a_xy_ = (v - v_xy_) / dt_s;
+    r.implied_accel_m_s2 = a_xy_.norm();
     sp_.head<2>() += v * dt_s;
     v_xy_ = v;
 
@@ -222,11 +243,12 @@ Setpoint Controller::step(TimeUs t_us, const LocalPositionSample& now,
         r.floor_limited = true;
       }
     }
+    v_z_ = (z - sp_.z()) / dt_s;
     sp_.z() = z;
     t_us_ = t_us;
   }
   if (report) *report = r;
-  return Setpoint{sp_, yaw_rad_};
+  return setpoint();
 }
 
 Setpoint Controller::brake(TimeUs t_us, ControllerReport* report) {

@@ -5,8 +5,10 @@
 // min_fixes fixes in a row resume the state that lost the pad, or lost_timeout sends it back to
 // the start (return, at most max_retries times, then abort); return climbs to h1 over the start
 // point and searches again (landing) or hovers (take-off); abort and the take-off's hand-back
-// wait for the FC to leave the mode that takes our setpoints, repeating the hand-back (the land
-// mode instead while armed on the ground).
+// first brake to rest (hand_back_max_speed, at most hand_back_brake_time: the FC's own hold
+// would stop a moving vehicle as hard as it can), then wait for the FC to leave the mode that
+// takes our setpoints, repeating the hand-back (the land mode instead while armed on the
+// ground).
 #include "vtolpilot/flight/flight_logic.hpp"
 
 #include <cmath>
@@ -117,7 +119,9 @@ void FlightLogic::failsafe(Tick& k) {
       if (!guided_seen_) {
         // We never had control: the flight controller is in the pilot's mode already.
         enter(FlightState::kStandby, k, "control with the flight controller");
-      } else if (k.in_state_us >= fo.hand_back_timeout_us) {
+      } else if (!hand_back_us_) {
+        if (braked(k)) hand_back(k);  // still braking otherwise: the freeze demand's setpoints
+      } else if (k.in.t_us - *hand_back_us_ >= fo.hand_back_timeout_us) {
         enter(FlightState::kStandby, k, "hand-back not confirmed", kSeverityWarning);
       } else if (k.retry_due) {
         hand_back(k);

@@ -175,7 +175,15 @@ void FlightLogic::enter(FlightState next, Tick& k, const std::string& reason, Se
       break;
     case FlightState::kHandBack:
     case FlightState::kAbort:
-      hand_back(k);
+      hand_back_us_.reset();
+      if (braked(k)) {
+        hand_back(k);
+      } else {
+        k.out.events.push_back(
+            {kSeverityInfo, "flight braking before the hand-back: " +
+                                flight_text::metres(k.in.local->v_ned_m_s.head<2>().norm()) +
+                                "/s"});
+      }
       break;
     case FlightState::kLost:
       if (have_local) hold_xy_ = k.p_xy();
@@ -215,7 +223,17 @@ bool FlightLogic::armed_on_ground(const Tick& k) const {
          (k.h && *k.h <= options_.landing.landed_height_m);
 }
 
+bool FlightLogic::braked(const Tick& k) const {
+  const FailsafeOptions& fo = options_.failsafe;
+  if (!k.in.local || !guided_seen_ || armed_on_ground(k)) return true;
+  if (k.in.t_us - entered_us_ >= fo.hand_back_brake_time_us) return true;
+  // The setpoint at rest too: the vehicle would otherwise follow it on into the FC's hold.
+  return k.in.local->v_ned_m_s.head<2>().norm() <= fo.hand_back_max_speed_m_s &&
+         controller_.setpoint_velocity().norm() <= fo.hand_back_max_speed_m_s;
+}
+
 void FlightLogic::hand_back(Tick& k) {
+  if (!hand_back_us_) hand_back_us_ = k.in.t_us;
   if (armed_on_ground(k)) {
     land_mode(k);  // a hold armed on the ground could sit there armed: the land mode disarms
   } else {

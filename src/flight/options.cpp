@@ -105,7 +105,15 @@ void describe(config::Schema& s, FailsafeOptions& o) {
   s.duration("command_retry", o.command_retry_us, 100'000, 60 * kUsPerSecond,
              "Arm, disarm and hand-back requests are repeated this often until they take");
   s.duration("hand_back_timeout", o.hand_back_timeout_us, 100'000, 60 * kUsPerSecond,
-             "Stop waiting for the flight controller to leave our mode after a hand-back");
+             "Stop waiting for the flight controller to leave our mode this long after the first "
+             "hand-back request");
+  s.number("hand_back_max_speed", o.hand_back_max_speed_m_s, Dimension::kSpeed, 0.01, 10,
+           "Abort and the take-off's end keep sending braking setpoints and hand control back "
+           "only below this horizontal speed: the flight controller's own hold stops a moving "
+           "vehicle as hard as its tilt limit allows");
+  s.duration("hand_back_brake_time", o.hand_back_brake_time_us, 0, 60 * kUsPerSecond,
+             "Hand back after braking this long even if the speed is still above "
+             "hand_back_max_speed (gusts); 0: hand back at once");
 }
 
 void describe(config::Schema& s, FlightOptions& o) {
@@ -141,8 +149,8 @@ void describe(config::Schema& s, FlightOptions& o) {
             "controller's");
   s.require(o.terrain.mission.speed_m_s <= 2.0 * std::sqrt(c.max_step_m * c.max_accel_m_s2()),
             "terrain_following mission speed must not exceed 2*sqrt(controller "
-            "max_step*g*tan(max_tilt)) (the controller's bound on any speed): raise max_step for "
-            "faster legs");
+            "max_step*(g*tan(max_tilt) - disturbance_reserve)) (the controller's bound on any "
+            "speed): raise max_step for faster legs");
 }
 
 }  // namespace vtol

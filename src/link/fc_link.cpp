@@ -428,21 +428,39 @@ void FcLink::queue_distance_sensor(double height_m, double min_m, double max_m, 
   queue(m);
 }
 
-void FcLink::queue_setpoint(const Eigen::Vector3d& p_ned_m, double yaw_rad, TimeUs now_us) {
+void FcLink::queue_setpoint(const Eigen::Vector3d& p_ned_m, const Eigen::Vector3d& v_ned_m_s,
+                            const Eigen::Vector3d& a_ned_m_s2, double yaw_rad, TimeUs now_us) {
   if (!options_.setpoints) return;
   mavlink::SetPositionTargetLocalNed m;
   m.time_boot_ms = fc_time_boot_ms(now_us);
   m.target_system = static_cast<std::uint8_t>(options_.fc_system_id);
   m.target_component = static_cast<std::uint8_t>(options_.fc_component_id);
   m.coordinate_frame = mavlink::kMavFrameLocalNed;
-  // Position and yaw only: everything else is to be ignored by the position controller.
-  m.type_mask = mavlink::kTypeMaskVxIgnore | mavlink::kTypeMaskVyIgnore |
-                mavlink::kTypeMaskVzIgnore | mavlink::kTypeMaskAxIgnore |
-                mavlink::kTypeMaskAyIgnore | mavlink::kTypeMaskAzIgnore |
-                mavlink::kTypeMaskYawRateIgnore;
+  const bool velocity = options_.setpoint_feedforward != "none";
+  const bool acceleration = options_.setpoint_feedforward == "acceleration";
+  // Position and yaw always; the feed-forward the options name; the rest ignored.
+  m.type_mask = mavlink::kTypeMaskYawRateIgnore;
+  if (!velocity) {
+    m.type_mask |=
+        mavlink::kTypeMaskVxIgnore | mavlink::kTypeMaskVyIgnore | mavlink::kTypeMaskVzIgnore;
+  }
+  if (!acceleration) {
+    m.type_mask |=
+        mavlink::kTypeMaskAxIgnore | mavlink::kTypeMaskAyIgnore | mavlink::kTypeMaskAzIgnore;
+  }
   m.x_m = static_cast<float>(p_ned_m.x());
   m.y_m = static_cast<float>(p_ned_m.y());
   m.z_m = static_cast<float>(p_ned_m.z());
+  if (velocity) {
+    m.vx_m_s = static_cast<float>(v_ned_m_s.x());
+    m.vy_m_s = static_cast<float>(v_ned_m_s.y());
+    m.vz_m_s = static_cast<float>(v_ned_m_s.z());
+  }
+  if (acceleration) {
+    m.afx_m_s2 = static_cast<float>(a_ned_m_s2.x());
+    m.afy_m_s2 = static_cast<float>(a_ned_m_s2.y());
+    m.afz_m_s2 = static_cast<float>(a_ned_m_s2.z());
+  }
   m.yaw_rad = static_cast<float>(yaw_rad);
   queue(m);
 }

@@ -29,6 +29,11 @@ void describe(config::Schema& s, MavlinkOptions& o) {
   s.flag("distance_sensor", o.distance_sensor, "Send DISTANCE_SENSOR with the fused height");
   s.flag("setpoints", o.setpoints,
          "Send SET_POSITION_TARGET_LOCAL_NED when the flight logic gives a desired position");
+  s.choice("setpoint_feedforward", o.setpoint_feedforward, {"none", "velocity", "acceleration"},
+           "What a setpoint carries besides position and yaw, for the flight controller's "
+           "position loop to feed forward: none, velocity (the desired position's rate of "
+           "change), or acceleration (velocity and the horizontal acceleration); PX4 OFFBOARD "
+           "and ArduPilot GUIDED take both");
   s.flag("commands", o.commands,
          "Send COMMAND_LONG arm/disarm, mode and (ArduPilot) take-off requests");
   s.child("clock_sync",

@@ -363,8 +363,9 @@ void Loop::fly(Tick& k) {
     fc_link_.answer(*pending_request_, taken ? RequestAnswer::kAccepted : RequestAnswer::kDenied);
     pending_request_.reset();
   }
-  if (k.flight.setpoint)
-    fc_link_.queue_setpoint(k.flight.setpoint->p_ned_m, k.flight.setpoint->yaw_rad, now_us);
+  if (const std::optional<Setpoint>& sp = k.flight.setpoint) {
+    fc_link_.queue_setpoint(sp->p_ned_m, sp->v_ned_m_s, sp->a_ned_m_s2, sp->yaw_rad, now_us);
+  }
   send_commands(k.flight);
   if (k.flight.changed) k.events.push_back(std::string("flight ") + to_string(k.flight.state));
   for (const FlightEvent& e : k.flight.events) {

@@ -571,7 +571,7 @@ std::array<double, 4> FcSim::control(double dt_s) {
   // Where to go.
   target_ned_m_ = hold_ned_m_;
   target_yaw_rad_ = hold_yaw_rad_;
-  Eigen::Vector3d v_ff = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_ff = Eigen::Vector3d::Zero(), a_ff = Eigen::Vector3d::Zero();
   if (takeoff_active_) {
     target_ned_m_ = takeoff_ned_m_;
   } else if (mode_ == mavlink::FlightMode::kGuided && setpoint_) {
@@ -583,6 +583,10 @@ std::array<double, 4> FcSim::control(double dt_s) {
         mavlink::kTypeMaskVxIgnore | mavlink::kTypeMaskVyIgnore | mavlink::kTypeMaskVzIgnore;
     if ((sp.type_mask & kVelocityBits) == 0)
       v_ff = Eigen::Vector3d(sp.vx_m_s, sp.vy_m_s, sp.vz_m_s);
+    constexpr std::uint16_t kAccelerationBits =
+        mavlink::kTypeMaskAxIgnore | mavlink::kTypeMaskAyIgnore | mavlink::kTypeMaskAzIgnore;
+    if ((sp.type_mask & (kAccelerationBits | mavlink::kTypeMaskForceSet)) == 0)
+      a_ff = Eigen::Vector3d(sp.afx_m_s2, sp.afy_m_s2, sp.afz_m_s2);
   }
 
   // Position → velocity, limited.
@@ -625,7 +629,7 @@ std::array<double, 4> FcSim::control(double dt_s) {
   const Eigen::Vector3d a_sp =
       Eigen::Vector3d(options_.velocity_p_xy * v_err.x(), options_.velocity_p_xy * v_err.y(),
                       options_.velocity_p_z * v_err.z()) +
-      velocity_integral_;
+      velocity_integral_ + a_ff;
 
   // Acceleration → thrust vector, vertical first, then the tilt limit on the horizontal part.
   Eigen::Vector3d force_n = m * (a_sp - Eigen::Vector3d(0, 0, g));

@@ -93,7 +93,7 @@ void search_fast(SimConfig& c) {
 // Terrain following (issue 13's runs): a 40 m line north from near the pad at `speed` and
 // `height` above the terrain, the vision map on, the FC's laser rangefinder streaming; the
 // vehicle starts at the mission's height over the ground. Faster legs need a larger per-tick
-// step bound (the controller's speed bound 2·√(max_step·g·tan θ)).
+// step bound (the controller's speed bound 2·√(max_step·a_max): 1.3 m for 2 m/s).
 void follow(SimConfig& c, double speed_m_s, double height_m) {
   SimOptions& s = c.sim;
   s.mission = "follow";
@@ -105,7 +105,7 @@ void follow(SimConfig& c, double speed_m_s, double height_m) {
   t.mission.length_m = 40.0;
   t.mission.speed_m_s = speed_m_s;
   t.mission.height_m = height_m;
-  c.flight.controller.max_step_m = std::max(c.flight.controller.max_step_m, 0.75);
+  c.flight.controller.max_step_m = std::max(c.flight.controller.max_step_m, 1.3);
   s.time_limit_us = s_to_us(t.mission.length_m / speed_m_s + 40.0);
 }
 // Hills over the line's first 20-odd metres.

@@ -38,12 +38,16 @@ Demand point_at(double n, double e) {
 }
 
 TEST(Controller, TiltBoundsFollowFromTheLaw) {
-  // GIVEN the defaults: 10°, ω = 1 rad/s THEN a_max = g·tan 10° and the correction a_max/ω²
+  // GIVEN the defaults: 10°, 0.95 m/s² kept for the FC's disturbance rejection, ω = 1 rad/s
+  // THEN a_max = g·tan 10° − 0.95 and the correction g·tan 10°/ω²
   ControllerOptions o;
-  EXPECT_NEAR(o.max_accel_m_s2(), 9.80665 * 0.17632698, 1e-6);
+  EXPECT_NEAR(o.max_accel_m_s2(), 9.80665 * 0.17632698 - 0.95, 1e-6);
   EXPECT_NEAR(o.max_correction_m(), 1.729177, 1e-5);
   o.fc_bandwidth_rad_s = 2.0;
   EXPECT_NEAR(o.max_correction_m(), 1.729177 / 4, 1e-5);
+  // AND without a reserve the trajectory may use the whole tilt
+  o.disturbance_reserve_m_s2 = 0.0;
+  EXPECT_NEAR(o.max_accel_m_s2(), 1.729177, 1e-5);
 }
 
 TEST(Controller, PadGainsApplyAlongAndAcrossTheHeading) {
@@ -127,13 +131,13 @@ TEST(Controller, SetpointAcceleratesWithinTheTiltAndCapsAtTheSpeed) {
   for (int k = 1; k <= 30; ++k) {
     const Setpoint sp = c.step(k * 100'000, at(p.x(), p.y(), p.z()), level(), point_at(20, 0));
     const double v = (sp.p_ned_m.x() - p.x()) / 0.1;
-    // THEN each tick adds at most a_max·dt = 0.173 m/s, and the speed stops at 1 m/s
+    // THEN each tick adds at most a_max·dt = 0.078 m/s, and the speed stops at 1 m/s
     EXPECT_LE(v - v_prev, o.max_accel_m_s2() * 0.1 + 1e-12) << k;
     EXPECT_LE(v, o.max_speed_m_s + 1e-12);
     if (k <= 5) {
       EXPECT_NEAR(v, k * o.max_accel_m_s2() * 0.1, 1e-9);
     }
-    if (k >= 7) {
+    if (k >= 13) {
       EXPECT_NEAR(v, 1.0, 1e-9);
     }
     v_prev = v;

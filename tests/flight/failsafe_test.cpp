@@ -325,6 +325,83 @@ TEST_F(FailsafeWhileAligning, AbortRequestHoldsAndHandsBack) {
   EXPECT_TRUE(test::has_command(test::run_ticks(logic, w, 1), FlightCommand::kHandBack));
 }
 
+// Aligning, then the vehicle moves at v_ned on its own (the test flies it, not the world).
+World moving_while_aligning(FlightLogic& logic, const Eigen::Vector3d& v_ned) {
+  World w;
+  aligning(logic, w);
+  w.follow = false;
+  w.v_ned = v_ned;
+  return w;
+}
+
+TEST(Failsafe, AnAbortAtSpeedBrakesToRestBeforeHandingBack) {
+  // GIVEN a vehicle flying north at 1.2 m/s whose velocity follows 1/s times its distance from
+  // the setpoint with a 0.5 s lag (a position loop over a velocity loop)
+  const FlightOptions o = quick_options();
+  FlightLogic logic(o);
+  World w = moving_while_aligning(logic, Eigen::Vector3d(1.2, 0, 0));
+  const auto fly = [&](const FlightOutput& out) {
+    if (out.setpoint) {
+      const Eigen::Vector3d v = 1.0 * (out.setpoint->p_ned_m - w.p_ned);
+      w.v_ned.head<2>() += (v.head<2>() - w.v_ned.head<2>()) * (us_to_s(w.dt_us) / 0.5);
+    }
+    w.p_ned += w.v_ned * us_to_s(w.dt_us);
+  };
+  // WHEN an abort is requested
+  w.request = FlightRequest::kAbort;
+  FlightOutput out = logic.step(w.input());
+  fly(out);
+  w.apply(out);
+  // THEN no hand-back yet: braking, said so, setpoints still sent
+  EXPECT_EQ(out.state, FlightState::kAbort);
+  EXPECT_FALSE(test::has_command(out, FlightCommand::kHandBack));
+  EXPECT_TRUE(test::has_event(out, "flight braking before the hand-back: 1.20 m/s"));
+  // AND the hand-back goes on the first tick the vehicle and the setpoint are both below
+  // hand_back_max_speed, the setpoint having decelerated within the tilt bound all along
+  int ticks = 0;
+  double v_at_hand_back = -1;
+  for (; ticks < 100 && v_at_hand_back < 0; ++ticks) {
+    const double v_before = w.v_ned.head<2>().norm();
+    out = logic.step(w.input());
+    ASSERT_TRUE(out.setpoint);
+    EXPECT_LE(out.controller.implied_accel_m_s2, o.controller.max_accel_m_s2() + 1e-9);
+    if (test::has_command(out, FlightCommand::kHandBack)) v_at_hand_back = v_before;
+    fly(out);
+    w.apply(out);
+  }
+  EXPECT_GE(v_at_hand_back, 0);
+  EXPECT_LE(v_at_hand_back, o.failsafe.hand_back_max_speed_m_s);
+  EXPECT_GE(ticks, 4);  // 1.2 → 0.3 m/s with the 0.5 s lag: six ticks in all
+  EXPECT_LT(us_to_s(ticks * w.dt_us), us_to_s(o.failsafe.hand_back_brake_time_us));
+}
+
+TEST(Failsafe, AnAbortThatCannotStopHandsBackAfterTheBrakeTime) {
+  // GIVEN a vehicle that keeps drifting at 1 m/s whatever the setpoint says (a gust it cannot
+  // beat)
+  const FlightOptions o = quick_options();
+  FlightLogic logic(o);
+  World w = moving_while_aligning(logic, Eigen::Vector3d(0, 1.0, 0));
+  // WHEN an abort is requested
+  w.request = FlightRequest::kAbort;
+  FlightOutput out;
+  int hand_back_tick = -1;
+  for (int i = 0; i < 100 && hand_back_tick < 0; ++i) {
+    out = logic.step(w.input());
+    if (test::has_command(out, FlightCommand::kHandBack)) hand_back_tick = i;
+    w.p_ned += w.v_ned * us_to_s(w.dt_us);
+    w.apply(out);
+  }
+  // THEN control goes back after hand_back_brake_time, not never
+  EXPECT_EQ(hand_back_tick, o.failsafe.hand_back_brake_time_us / w.dt_us);
+  // AND hand_back_timeout counts from that request
+  w.fc.guided = true;
+  out = test::run_ticks(logic, w, o.failsafe.hand_back_timeout_us / w.dt_us - 1);
+  EXPECT_EQ(out.state, FlightState::kAbort);
+  out = test::run_ticks(logic, w, 1);
+  EXPECT_EQ(out.state, FlightState::kStandby);
+  EXPECT_TRUE(test::has_event(out, "hand-back not confirmed"));
+}
+
 TEST(Failsafe, AttitudeBeyondTheLimitStopsCorrecting) {
   // GIVEN aligning towards a pad 1 m away
   FlightLogic logic(quick_options());

@@ -103,10 +103,11 @@ TEST(Landing, SearchFlysTheBoxPatternAtH1) {
     }
   }
   // THEN it climbed to h1 and went L north, L east, 2L south (L = 3 m), through each corner
-  // within the turn the acceleration bound allows (v²/2a = 0.29 m at 1 m/s)
+  // within the turn the acceleration bound allows (v²/2a = 0.60 m at 1 m/s)
   EXPECT_NEAR(w.height(), 5.0, 0.01);
+  const double v = o.landing.search.speed_m_s;
   for (std::size_t c = 0; c < corners.size(); ++c) {
-    EXPECT_LT(closest[c], 0.29) << "corner " << c;
+    EXPECT_LT(closest[c], v * v / (2 * o.controller.max_accel_m_s2())) << "corner " << c;
   }
   EXPECT_EQ(logic.state(), FlightState::kSearch);
 }

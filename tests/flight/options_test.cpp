@@ -19,7 +19,7 @@ TEST(FlightOptions, LoadsEveryBlockWithUnits) {
   const std::string xml = R"(<flight>
   <pad_filter los_sigma="0.3deg" coast_timeout="1500ms" gate="9.2"/>
   <controller gain_forward="0.6" gain_right="0.7" max_tilt="8deg" fc_bandwidth="1.2"
-              max_step="20cm" max_speed="0.8m/s" feedforward="0.4s"/>
+              max_step="20cm" max_speed="0.8m/s" feedforward="0.4s" disturbance_reserve="0.1"/>
   <landing h1="6m" h2="2.5m" align_dwell="3s" descent_rate="40cm/s">
     <search leg_length="4m" speed="0.7m/s" legs="12"/>
   </landing>
@@ -33,6 +33,7 @@ TEST(FlightOptions, LoadsEveryBlockWithUnits) {
   EXPECT_EQ(o.pad_filter.coast_timeout_us, 1'500'000);
   EXPECT_DOUBLE_EQ(o.controller.gain_right, 0.7);
   EXPECT_NEAR(o.controller.max_tilt_rad, 8 * M_PI / 180, 1e-12);
+  EXPECT_DOUBLE_EQ(o.controller.disturbance_reserve_m_s2, 0.1);
   EXPECT_DOUBLE_EQ(o.controller.max_step_m, 0.2);
   EXPECT_EQ(o.controller.feedforward_us, 400'000);
   EXPECT_DOUBLE_EQ(o.landing.h2_m, 2.5);

@@ -1,7 +1,8 @@
 // Property: whatever the inputs — random requests, flags, dropouts, outliers, position jumps,
 // excessive attitudes, stalled and irregular ticks — every desired position the flight logic
-// emits is finite, changes within the per-tick and per-second bounds, implies no more than the
-// tilt limit, and never moves below h2 without a valid height. Fixed seeds: deterministic.
+// emits is finite, changes within the per-tick and per-second bounds, accelerates by no more than
+// the trajectory's bound (the tilt limit's acceleration less the disturbance reserve), and never
+// moves below h2 without a valid height. Fixed seeds: deterministic.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -18,7 +19,7 @@ struct Stats {
   int engaged = 0;
   int checked = 0;
   std::set<FlightState> states;
-  double max_tilt_rad = 0;
+  double max_accel_m_s2 = 0;
   double max_step_m = 0;
 };
 
@@ -187,16 +188,18 @@ void random_flight(const FlightOptions& o, unsigned seed, double hostility, int 
       EXPECT_LE(std::abs(d.z()), c.max_vertical_step_m + eps) << "step " << i;
       EXPECT_LE(d.z(), c.max_descent_rate_m_s * dt_s + eps) << "step " << i;
       EXPECT_GE(d.z(), -c.max_climb_rate_m_s * dt_s - eps) << "step " << i;
-      // The setpoint's own acceleration: within g·tan(max_tilt).
+      // The setpoint's own acceleration: within g·tan(max_tilt) − disturbance_reserve, and
+      // the one it says it has (what it feeds forward).
       const Eigen::Vector2d vel = d.head<2>() / dt_s;
       if (have_prev_v) {
         const double accel = (vel - prev_v).norm() / dt_s;
-        const double tilt = std::atan(accel / kGravity_m_s2);
-        stats.max_tilt_rad = std::max(stats.max_tilt_rad, tilt);
-        EXPECT_LE(tilt, c.max_tilt_rad + 1e-9)
+        stats.max_accel_m_s2 = std::max(stats.max_accel_m_s2, accel);
+        EXPECT_LE(accel, c.max_accel_m_s2() + 1e-9)
             << "step " << i << " " << to_string(out.state) << " dt " << dt_s << " local "
             << in.local.has_value() << " changed " << out.changed;
       }
+      // The velocity it feeds forward is the one it moves at.
+      EXPECT_LE((out.setpoint->v_ned_m_s.head<2>() - vel).norm(), 1e-6) << "step " << i;
       prev_v = vel;
       have_prev_v = true;
       // The correction the flight controller is asked for: within the tilt too.
@@ -260,15 +263,15 @@ void run_property(const FlightOptions& o, const char* name) {
   }
   std::printf(
       "%s: %d steps, %d engaged, %d step pairs checked, %zu states visited, largest step %.3f m, "
-      "largest implied tilt %.2f deg\n",
+      "largest acceleration %.3f m/s2 (bound %.3f)\n",
       name, stats.steps, stats.engaged, stats.checked, stats.states.size(), stats.max_step_m,
-      stats.max_tilt_rad * 180 / M_PI);
+      stats.max_accel_m_s2, o.controller.max_accel_m_s2());
   // The random inputs do exercise the logic: engaged a good part of the time, through every
   // state, and the bounds are reached (not trivially met by a setpoint that never moves).
   EXPECT_GT(stats.engaged, stats.steps / 8);
   EXPECT_EQ(stats.states.size(), 15u);
   EXPECT_GT(stats.max_step_m, 0.9 * o.controller.max_step_m);
-  EXPECT_GT(stats.max_tilt_rad, 0.9 * o.controller.max_tilt_rad);
+  EXPECT_GT(stats.max_accel_m_s2, 0.9 * o.controller.max_accel_m_s2());
 }
 
 TEST(FlightProperty, RandomInputsNeverGiveAnUnboundedOrTiltingSetpoint) {
@@ -281,7 +284,8 @@ TEST(FlightProperty, TheBoundsHoldForOtherLimitsToo) {
   o.controller.feedforward_us = 1'000'000;
   o.controller.max_tilt_rad = 5 * M_PI / 180;
   o.controller.fc_bandwidth_rad_s = 2.0;
-  o.controller.max_step_m = 0.1;
+  o.controller.disturbance_reserve_m_s2 = 0.3;
+  o.controller.max_step_m = 0.15;
   o.controller.max_speed_m_s = 0.5;
   o.controller.max_vertical_step_m = 0.05;
   o.controller.max_climb_rate_m_s = 0.6;

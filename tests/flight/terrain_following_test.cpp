@@ -312,7 +312,7 @@ FlightOptions follow_options(double speed_m_s, double height_m) {
   o.terrain.mission.length_m = 60;
   o.terrain.mission.speed_m_s = speed_m_s;
   o.terrain.mission.height_m = height_m;
-  o.controller.max_step_m = 0.75;
+  o.controller.max_step_m = 1.3;  // 2 m/s needs 2·√(max_step·a_max) ≥ 2
   o.controller.fc_bandwidth_rad_s = 1.0;
   return o;
 }
@@ -419,13 +419,15 @@ TEST(FollowTerrain, RefusedWithoutAHeightHoldsThenAbortsWhenItIsLost) {
   ASSERT_EQ(out.state, FlightState::kFollow);
   for (int i = 0; i < 30; ++i) w.apply(out = logic.step(w.input()));
   w.height_valid = false;
-  // THEN after height_timeout the setpoint freezes, after height_abort it aborts
+  // THEN after height_timeout the setpoint freezes (braking first, along the acceleration
+  // bound), after height_abort it aborts
   std::optional<Eigen::Vector3d> frozen;
   for (int i = 0; i < 400 && out.state == FlightState::kFollow; ++i) {
     out = logic.step(w.input());
     w.apply(out);
     const double lost_s = (i + 1) * us_to_s(w.dt_us);
-    if (lost_s > us_to_s(o.terrain.height_timeout_us) + 0.1 && out.setpoint) {
+    const double braking_s = o.terrain.mission.speed_m_s / o.controller.max_accel_m_s2();
+    if (lost_s > us_to_s(o.terrain.height_timeout_us) + braking_s + 0.1 && out.setpoint) {
       if (frozen) {
         EXPECT_NEAR((*frozen - out.setpoint->p_ned_m).norm(), 0.0, 1e-9);
       }

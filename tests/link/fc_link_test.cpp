@@ -334,16 +334,47 @@ TEST(FcLink, DeselectedMessagesAreNotSent) {
   FcLink link(options);
   link.queue_landing_target(target_at(0, 0, 1), 0, 0);
   link.queue_distance_sensor(1.0, 0.2, 7.0, 0, 0);
-  link.queue_setpoint(Eigen::Vector3d(1, 2, -3), 0, 0);
+  link.queue_setpoint(Eigen::Vector3d(1, 2, -3), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                      0, 0);
   link.queue_command(mavlink::kMavCmdComponentArmDisarm, {1, 0, 0, 0, 0, 0, 0});
   const auto frames = poll_frames(link, 0);
   ASSERT_EQ(frames.size(), 1u);  // the heartbeat only
   EXPECT_TRUE(mavlink::unpack_heartbeat(frames[0]));
 }
 
+TEST(FcLink, SetpointCarriesTheFeedForwardItIsToldTo) {
+  for (const std::string ff : {"velocity", "acceleration"}) {
+    // GIVEN a link told to send velocity, or velocity and acceleration
+    MavlinkOptions options;
+    options.setpoint_feedforward = ff;
+    FcLink link(options);
+    // WHEN a setpoint with rates is queued
+    link.queue_setpoint(Eigen::Vector3d(1.5, -2.0, -5.0), Eigen::Vector3d(0.5, 0.25, 0.1),
+                        Eigen::Vector3d(1, 2, 0), 0.7, 0);
+    std::optional<mavlink::SetPositionTargetLocalNed> sp;
+    for (const mavlink::Frame& f : poll_frames(link, 0)) {
+      if (auto m = mavlink::unpack_set_position_target_local_ned(f)) sp = m;
+    }
+    ASSERT_TRUE(sp);
+    // THEN the rates named are in the message and not masked; the others masked and zero
+    EXPECT_FLOAT_EQ(sp->vx_m_s, 0.5f);
+    EXPECT_FLOAT_EQ(sp->vy_m_s, 0.25f);
+    EXPECT_FLOAT_EQ(sp->vz_m_s, 0.1f);
+    if (ff == "velocity") {
+      EXPECT_EQ(sp->type_mask, 0x09C0);  // acceleration (bits 6–8) and yaw rate (11) ignored
+      EXPECT_EQ(sp->afx_m_s2, 0.0f);
+    } else {
+      EXPECT_EQ(sp->type_mask, 0x0800);  // only the yaw rate ignored
+      EXPECT_FLOAT_EQ(sp->afx_m_s2, 1.0f);
+      EXPECT_FLOAT_EQ(sp->afy_m_s2, 2.0f);
+    }
+  }
+}
+
 TEST(FcLink, SetpointIgnoresAllButPositionAndYaw) {
   FcLink link(MavlinkOptions{});
-  link.queue_setpoint(Eigen::Vector3d(1.5, -2.0, -5.0), 0.7, 0);
+  link.queue_setpoint(Eigen::Vector3d(1.5, -2.0, -5.0), Eigen::Vector3d(0.5, 0.25, 0.1),
+                      Eigen::Vector3d(1, 2, 3), 0.7, 0);
   link.queue_command(mavlink::kMavCmdComponentArmDisarm, {1, 0, 0, 0, 0, 0, 0});
   link.queue_distance_sensor(1.234, 0.2, 7.0, 0, 0);
   std::optional<mavlink::SetPositionTargetLocalNed> sp;
@@ -357,6 +388,8 @@ TEST(FcLink, SetpointIgnoresAllButPositionAndYaw) {
   ASSERT_TRUE(sp && cmd && ds);
   // 0b0000_1001_1111_1000: velocity (bits 3–5), acceleration (6–8) and yaw rate (11) ignored
   EXPECT_EQ(sp->type_mask, 0x09F8);
+  EXPECT_EQ(sp->vx_m_s, 0.0f);  // the rates given are not sent without setpoint_feedforward
+  EXPECT_EQ(sp->afx_m_s2, 0.0f);
   EXPECT_EQ(sp->coordinate_frame, mavlink::kMavFrameLocalNed);
   EXPECT_EQ(sp->target_system, 1);
   EXPECT_EQ(sp->target_component, 1);

@@ -45,13 +45,23 @@ class Loop {
     c.target_component = 1;
     send(c);
   }
-  void send_setpoint(const Eigen::Vector3d& p_ned_m, double yaw_rad = 0.0) {
+  // Position and yaw (mask 0x09F8), or with the velocity (0x09C0) and acceleration (0x0800).
+  void send_setpoint(const Eigen::Vector3d& p_ned_m, double yaw_rad = 0.0,
+                     std::uint16_t type_mask = 0x09F8,
+                     const Eigen::Vector3d& v_ned_m_s = Eigen::Vector3d::Zero(),
+                     const Eigen::Vector3d& a_ned_m_s2 = Eigen::Vector3d::Zero()) {
     mavlink::SetPositionTargetLocalNed sp;
     sp.x_m = static_cast<float>(p_ned_m.x());
     sp.y_m = static_cast<float>(p_ned_m.y());
     sp.z_m = static_cast<float>(p_ned_m.z());
+    sp.vx_m_s = static_cast<float>(v_ned_m_s.x());
+    sp.vy_m_s = static_cast<float>(v_ned_m_s.y());
+    sp.vz_m_s = static_cast<float>(v_ned_m_s.z());
+    sp.afx_m_s2 = static_cast<float>(a_ned_m_s2.x());
+    sp.afy_m_s2 = static_cast<float>(a_ned_m_s2.y());
+    sp.afz_m_s2 = static_cast<float>(a_ned_m_s2.z());
     sp.yaw_rad = static_cast<float>(yaw_rad);
-    sp.type_mask = 0x09F8;
+    sp.type_mask = type_mask;
     sp.coordinate_frame = mavlink::kMavFrameLocalNed;
     sp.target_system = 1;
     sp.target_component = 1;
@@ -240,6 +250,42 @@ TEST(FcSim, Px4OffboardNeedsASetpointStreamThenTracksAStepWithinItsTiltLimit) {
   EXPECT_LT(worst_z, 0.3);
   EXPECT_LE(loop.max_tilt_rad, 20 * kDeg);
   EXPECT_GT(loop.max_tilt_rad, 10 * kDeg);  // the step is aggressive enough to reach it
+}
+
+TEST(FcSim, FeedsTheSetpointsVelocityAndAccelerationForward) {
+  // GIVEN an ArduPilot in GUIDED (no stream needed first), and a setpoint that accelerates north
+  // at 1 m/s² for 1 s, then moves on at 1 m/s for 6 s, at 20 Hz
+  struct Lag {
+    double cruise_m = 0, accel_m = 0;  // |estimate − setpoint| at the end, and at 1 s
+  };
+  const auto fly = [](std::uint16_t mask) {
+    FcSimOptions options;
+    options.flavour = "ardupilot";
+    Loop loop(options, hover5(), mavlink::FlightMode::kGuided, true);
+    const Eigen::Vector3d start = loop.fc.target_ned_m();
+    const TimeUs t0_us = loop.t_us;
+    Lag lag;
+    Eigen::Vector3d p = start, v = Eigen::Vector3d::Zero(), a = Eigen::Vector3d::Zero();
+    loop.run(7.0, [&] {
+      const double t = us_to_s(loop.t_us - t0_us);
+      a = Eigen::Vector3d(t < 1.0 ? 1.0 : 0.0, 0, 0);
+      v = Eigen::Vector3d(std::min(t, 1.0), 0, 0);
+      p = start + Eigen::Vector3d(t < 1.0 ? 0.5 * t * t : t - 0.5, 0, 0);
+      if (loop.t_us % 50'000 == 0) loop.send_setpoint(p, 0.0, mask, v, a);
+      if (loop.t_us - t0_us == kUsPerSecond) lag.accel_m = (loop.fc.estimate().p_ned_m - p).norm();
+    });
+    lag.cruise_m = (loop.fc.estimate().p_ned_m - p).norm();
+    return lag;
+  };
+  // WHEN flown on position alone, with the velocity, and with velocity and acceleration
+  const Lag position = fly(0x09F8), velocity = fly(0x09C0), acceleration = fly(0x0800);
+  // THEN position alone lags v/K_p (≈ 1 m at 1 m/s, K_p 0.95), the velocity removes most of
+  // that (what is left: the drag the velocity loop's integral trims, a setpoint up to 50 ms
+  // old), and the acceleration shortens the lag while accelerating too
+  EXPECT_GT(position.cruise_m, 0.8);
+  EXPECT_LT(velocity.cruise_m, 0.25 * position.cruise_m);
+  EXPECT_LT(acceleration.cruise_m, 0.25 * position.cruise_m);
+  EXPECT_LT(acceleration.accel_m, 0.7 * velocity.accel_m);
 }
 
 TEST(FcSim, Px4FallsBackToHoldWhenTheSetpointStreamStops) {

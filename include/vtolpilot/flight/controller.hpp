@@ -12,17 +12,22 @@
 //   height   d_z  = p_z + k_z·(h − h_target)          (NED z is down, h up)
 //   z        d_z  = the given z
 // Bounds, in this order:
+//   a_max = g·tan(θ_max) − a_reserve: the tilt that accelerates a hovering multicopter
+//   horizontally by a = g·tan θ, less what the FC needs to reject gusts (the drag of the worst
+//   air speed, disturbance_reserve): the FC tracking the trajectory, fed forward or not, then
+//   tilts at most atan((a_max + a_reserve)/g) = θ_max.
 //   1. correction: |d_xy − p_xy| ≤ g·tan(θ_max)/ω², |d_z − p_z| ≤ max_vertical_correction.
 //      A position controller of natural frequency ω asked, from rest, to move by e accelerates
-//      at ω²·e; bounding e bounds that acceleration by g·tan(θ_max), the tilt that accelerates a
-//      hovering multicopter horizontally by a = g·tan θ.
+//      at ω²·e; bounding e bounds that acceleration by the tilt's. The setpoint moves towards
+//      d only along bound 3's trajectory, so this bounds how far the desired position runs
+//      ahead (a position-only FC cruising at v lags v/K_p), not the acceleration asked for.
 //   2. attitude: while the measured tilt (angle of body z from the vertical) exceeds θ_max, or
 //      the attitude is unknown, d = the previous setpoint: stop correcting and hold.
 //   3. the emitted setpoint's horizontal velocity v = Δsp/dt towards d is bounded by
 //      max_speed (per second), max_step/dt (per tick), the speed from which braking stops at d
 //      (≈ √(2·a_max·|d − sp|); exactly, n ticks of braking by a_max·dt cover a_max·dt²·n(n+1)/2),
-//      and changes by at most a_max·dt per tick, a_max = g·tan(θ_max): the setpoint trajectory
-//      itself never needs more than θ_max of tilt to follow. The velocity taken is the one
+//      and changes by at most a_max·dt per tick: the setpoint trajectory itself never needs
+//      more than a_max to follow. The velocity taken is the one
 //      nearest the wanted one inside both the speed disc and the acceleration disc;
 //      max_speed ≤ 2√(max_step·a_max) makes them intersect for any dt (a long tick shrinks the
 //      speed disc to max_step/dt), and the configuration requires it.
@@ -53,7 +58,7 @@ struct ControllerOptions {
   TimeUs feedforward_us = 0;
   double max_tilt_rad = 10.0 * M_PI / 180.0;
   double fc_bandwidth_rad_s = 1.0;  // ω: natural frequency of the FC's position loop
-  double max_step_m = 0.25;         // horizontal setpoint change per tick
+  double max_step_m = 0.35;         // horizontal setpoint change per tick
   double max_speed_m_s = 1.0;       // ... per second
   double max_vertical_step_m = 0.15;
   double max_climb_rate_m_s = 1.0;
@@ -64,9 +69,21 @@ struct ControllerOptions {
   TimeUs bias_lead_us = 0;
   double max_bias_correction_m = 0.75;
 
-  double max_accel_m_s2() const { return kGravity_m_s2 * std::tan(max_tilt_rad); }
+  // Kept back from the tilt's acceleration for the FC to reject disturbances with: the drag of
+  // a 3 m/s gust against the vehicle at 1 m/s on the simulator's 2.5 kg airframe,
+  // (0.25 + 0.08·4 m/s)·4 m/s / 2.5 kg = 0.91 m/s², with the FC's 5 % overshoot of the
+  // trajectory's acceleration (PX4-like gains): r = (0.05·g·tan 10° + 0.91)/1.05 = 0.95 m/s²,
+  // so that 1.05·(g·tan θ − r) + 0.91 = g·tan θ (the README's derivation).
+  double disturbance_reserve_m_s2 = 0.95;
+
+  // The trajectory's acceleration bound: what the tilt limit gives, less the reserve.
+  double max_accel_m_s2() const {
+    return kGravity_m_s2 * std::tan(max_tilt_rad) - disturbance_reserve_m_s2;
+  }
+  // Bound 1, on the whole tilt: it is the lag a moving setpoint may have ahead of the vehicle
+  // (v/K_p cruising), whose acceleration bound 3 already shapes.
   double max_correction_m() const {
-    return max_accel_m_s2() / (fc_bandwidth_rad_s * fc_bandwidth_rad_s);
+    return kGravity_m_s2 * std::tan(max_tilt_rad) / (fc_bandwidth_rad_s * fc_bandwidth_rad_s);
   }
 };
 void describe(config::Schema& s, ControllerOptions& o);
@@ -89,8 +106,13 @@ struct Demand {
   std::optional<double> max_speed_m_s;
 };
 
+// The desired position with its rates, for a flight controller that feeds them forward: the
+// horizontal velocity and acceleration of bound 3's trajectory (|a| ≤ g·tan θ_max), the vertical
+// rate of the z steps (their acceleration is not shaped: a_z = 0).
 struct Setpoint {
   Eigen::Vector3d p_ned_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_ned_m_s = Eigen::Vector3d::Zero();
+  Eigen::Vector3d a_ned_m_s2 = Eigen::Vector3d::Zero();
   double yaw_rad = 0.0;
 };
 
@@ -126,17 +148,21 @@ class Controller {
   // within the same bounds, as a freeze demand would.
   Setpoint brake(TimeUs t_us, ControllerReport* report = nullptr);
   // The last setpoint.
-  Setpoint hold() const { return Setpoint{sp_, yaw_rad_}; }
+  Setpoint hold() const { return setpoint(); }
   const Eigen::Vector2d& setpoint_velocity() const { return v_xy_; }
 
   const ControllerOptions& options() const { return options_; }
 
  private:
+  Setpoint setpoint() const;
+
   ControllerOptions options_;
   bool started_ = false;
   TimeUs t_us_ = 0;
   Eigen::Vector3d sp_ = Eigen::Vector3d::Zero();
   Eigen::Vector2d v_xy_ = Eigen::Vector2d::Zero();
+  Eigen::Vector2d a_xy_ = Eigen::Vector2d::Zero();
+  double v_z_ = 0.0;
   double yaw_rad_ = 0.0;
 };
 

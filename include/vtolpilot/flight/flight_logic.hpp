@@ -185,6 +185,9 @@ class FlightLogic {
   bool armed_on_ground(const Tick& k) const;
   // The hand-back, or the land mode when armed on the ground (never hold there).
   void hand_back(Tick& k);
+  // Abort and the take-off's end: braking is over (slow enough, braked long enough, nothing to
+  // brake with, or on the ground), so the hand-back may go.
+  bool braked(const Tick& k) const;
   void land_mode(Tick& k);
   // ArduPilot before it is airborne: no position targets (they would cancel NAV_TAKEOFF).
   bool withhold_setpoints(const Tick& k) const;
@@ -226,6 +229,7 @@ class FlightLogic {
   bool climbed_ = false;                   // risen climb_min since
   bool withheld_ = false;                  // no setpoint sent last tick (ArduPilot before airborne)
   std::optional<TimeUs> last_command_us_;  // of the state's repeated command
+  std::optional<TimeUs> hand_back_us_;     // the first hand-back request of this abort
   // Terrain following.
   std::vector<MissionWaypoint> follow_waypoints_;  // as requested (empty: the pattern)
   MissionTracker mission_tracker_;

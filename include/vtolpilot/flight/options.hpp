@@ -69,9 +69,14 @@ struct FailsafeOptions {
   TimeUs height_timeout_us = 5 * kUsPerSecond;  // at h2 without a valid height: abort
   // PX4 accepts OFFBOARD only after a setpoint stream: stream this long before asking.
   TimeUs control_request_delay_us = 500'000;
-  TimeUs control_timeout_us = 3 * kUsPerSecond;  // the FC must be in our mode by then
-  TimeUs command_retry_us = 1 * kUsPerSecond;    // arm, disarm, hand-back re-sent this often
-  TimeUs hand_back_timeout_us = 3 * kUsPerSecond;
+  TimeUs control_timeout_us = 3 * kUsPerSecond;    // the FC must be in our mode by then
+  TimeUs command_retry_us = 1 * kUsPerSecond;      // arm, disarm, hand-back re-sent this often
+  TimeUs hand_back_timeout_us = 3 * kUsPerSecond;  // from the first hand-back request
+  // Abort and the take-off's end brake first: the hand-back waits until the vehicle's
+  // horizontal speed is below this (the FC's own hold stops a moving vehicle as hard as it
+  // can), or hand_back_brake_time has passed.
+  double hand_back_max_speed_m_s = 0.3;
+  TimeUs hand_back_brake_time_us = 5 * kUsPerSecond;
 };
 void describe(config::Schema& s, FailsafeOptions& o);
 

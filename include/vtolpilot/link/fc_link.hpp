@@ -194,7 +194,9 @@ class FcLink {
   void queue_distance_sensor(double height_m, double min_m, double max_m, TimeUs t_us,
                              TimeUs now_us);
   // A desired position (and heading) in local NED: velocity, acceleration and yaw rate ignored.
-  void queue_setpoint(const Eigen::Vector3d& p_ned_m, double yaw_rad, TimeUs now_us);
+  // v and a are sent as the options' setpoint_feedforward says (else marked ignored).
+  void queue_setpoint(const Eigen::Vector3d& p_ned_m, const Eigen::Vector3d& v_ned_m_s,
+                      const Eigen::Vector3d& a_ned_m_s2, double yaw_rad, TimeUs now_us);
   void queue_command(std::uint16_t command, const std::array<float, 7>& params);
 
   // Encoded frames due now: our HEARTBEAT (reporting mav_state) at its rate, a TIMESYNC request

@@ -34,6 +34,10 @@ struct MavlinkOptions {
   std::string landing_target = "auto";  // auto | none | px4 | ardupilot
   bool distance_sensor = true;
   bool setpoints = true;
+  // What a setpoint carries besides position and yaw: none, velocity (the setpoint's velocity as
+  // the FC position loop's feed-forward), acceleration (velocity and the horizontal
+  // acceleration; PX4 and ArduPilot take both as feed-forward).
+  std::string setpoint_feedforward = "none";  // none | velocity | acceleration
   bool commands = true;
 };
 void describe(config::Schema& s, MavlinkOptions& o);

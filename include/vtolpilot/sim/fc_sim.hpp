@@ -125,7 +125,7 @@ struct FcSimOptions {
   // old value, 5 cm of white noise between two frames 33 ms apart left no parallax check
   // standing for the terrain map's triangulation, a disagreement no real EKF shows.
   TimeUs noise_correlation_us = 1 * kUsPerSecond;
-  double altitude_bias_m = 0.0;          // extra (baro) offset of ALTITUDE.altitude_local
+  double altitude_bias_m = 0.0;  // extra (baro) offset of ALTITUDE.altitude_local
 
   // Controller (cascade: position P → velocity PI → acceleration → tilt and collective →
   // attitude P → rate P → torque).
