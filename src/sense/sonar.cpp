@@ -107,11 +107,10 @@ std::vector<SonarRange> sonar_ranges(const SonarOptions& options, const AdcSampl
       // came back (nothing in range, the beam tilted off the ground, the transducer against
       // it): a reading at the maximum is no range either — as a height it would be 7 m while
       // standing on the ground (seen against PX4 SITL).
-      r.status = r.range_m <= options.min_range_m + 0.5 * options.m_per_count
-                     ? SonarStatus::kBelowRange
-                 : r.range_m >= options.max_range_m - 0.5 * options.m_per_count
-                     ? SonarStatus::kAboveRange
-                     : SonarStatus::kOk;
+      r.status =
+          r.range_m <= options.min_range_m + 0.5 * options.m_per_count   ? SonarStatus::kBelowRange
+          : r.range_m >= options.max_range_m - 0.5 * options.m_per_count ? SonarStatus::kAboveRange
+                                                                         : SonarStatus::kOk;
     }
     ranges.push_back(r);
   }

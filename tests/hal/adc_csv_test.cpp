@@ -146,14 +146,15 @@ TEST_P(CsvAdcBadFile, FailsToOpenSayingWhere) {
 
 INSTANTIATE_TEST_SUITE_P(
     Cases, CsvAdcBadFile,
-    ::testing::Values(
-        BadCsvCase{"", "empty"}, BadCsvCase{"t_us,ch0,ch1,ch2,ch3\n1,2,3,4,5\n", ":1: "},
-        BadCsvCase{"t_us,ch0,ch1,ch2,ch3,ch4,ch5,ch6,ch7\n1,2,3\n", ":2: expected 9"},
-        BadCsvCase{"t_us,ch0,ch1,ch2,ch3,ch4,ch5,ch6,ch7\n1,1024,,,,,,,\n", "ch0"},
-        BadCsvCase{"t_us,ch0,ch1,ch2,ch3,ch4,ch5,ch6,ch7\n1,,-1,,,,,,\n", "ch1"},
-        BadCsvCase{"t_us,ch0,ch1,ch2,ch3,ch4,ch5,ch6,ch7\n1,,,x,,,,,\n", "ch2"},
-        BadCsvCase{"t_us,ch0,ch1,ch2,ch3,ch4,ch5,ch6,ch7\n1.5,,,,,,,,\n", "t_us"},
-        BadCsvCase{"t_us,ch0,ch1,ch2,ch3,ch4,ch5,ch6,ch7\n2,,,,,,,,\n2,,,,,,,,\n", ":3: "}));
+    ::testing::Values(BadCsvCase{"", "empty"},
+                      BadCsvCase{"t_us,ch0,ch1,ch2,ch3\n1,2,3,4,5\n", ":1: "},
+                      BadCsvCase{"t_us,ch0,ch1,ch2,ch3,ch4,ch5,ch6,ch7\n1,2,3\n", ":2: expected 9"},
+                      BadCsvCase{"t_us,ch0,ch1,ch2,ch3,ch4,ch5,ch6,ch7\n1,1024,,,,,,,\n", "ch0"},
+                      BadCsvCase{"t_us,ch0,ch1,ch2,ch3,ch4,ch5,ch6,ch7\n1,,-1,,,,,,\n", "ch1"},
+                      BadCsvCase{"t_us,ch0,ch1,ch2,ch3,ch4,ch5,ch6,ch7\n1,,,x,,,,,\n", "ch2"},
+                      BadCsvCase{"t_us,ch0,ch1,ch2,ch3,ch4,ch5,ch6,ch7\n1.5,,,,,,,,\n", "t_us"},
+                      BadCsvCase{"t_us,ch0,ch1,ch2,ch3,ch4,ch5,ch6,ch7\n2,,,,,,,,\n2,,,,,,,,\n",
+                                 ":3: "}));
 
 TEST(CsvAdc, MissingFileFailsToOpen) {
   // GIVEN a path with no file
