@@ -19,7 +19,15 @@ FcLink::FcLink(const MavlinkOptions& options)
                static_cast<std::uint8_t>(options.component_id)),
       clock_(options.clock_sync),
       attitude_(options.history_span_us, options.history_max_hold_us),
-      local_position_(options.history_span_us, options.history_max_hold_us) {}
+      local_position_(options.history_span_us, options.history_max_hold_us) {
+  // The option strings are parsed once here, not compared each tick; describe() has checked
+  // them against the same names.
+  if (options.setpoint_feedforward == "velocity") feedforward_ = FeedForward::kVelocity;
+  if (options.setpoint_feedforward == "acceleration") feedforward_ = FeedForward::kAcceleration;
+  if (options.landing_target == "none") landing_target_ = LandingTargetForm::kNone;
+  if (options.landing_target == "px4") landing_target_ = LandingTargetForm::kPx4;
+  if (options.landing_target == "ardupilot") landing_target_ = LandingTargetForm::kArduPilot;
+}
 
 TimeUs FcLink::local_time_us(TimeUs fc_us, TimeUs t_rx_us) const {
   if (auto t = clock_.to_local_us(fc_us)) {
@@ -381,7 +389,7 @@ void FcLink::queue_statustext(std::uint8_t severity, const std::string& text) {
 }
 
 void FcLink::queue_landing_target(const PadTarget& target, TimeUs t_capture_us, TimeUs /*now_us*/) {
-  if (options_.landing_target == "none") return;
+  if (landing_target_ == LandingTargetForm::kNone) return;
   mavlink::LandingTarget m;
   // The exposure on our clock, always: PX4 converts it with its own TIMESYNC estimate of our
   // clock (sync_stamp), ArduPilot ignores it. One clock, so no switch mid-flight.
@@ -394,8 +402,8 @@ void FcLink::queue_landing_target(const PadTarget& target, TimeUs t_capture_us, 
   // auto: the form of the stack the heartbeat names (PX4 LOCAL_NED position, ArduPilot BODY_FRD);
   // before a heartbeat, or for another autopilot, PX4's.
   const bool px4_form =
-      options_.landing_target == "px4" ||
-      (options_.landing_target == "auto" && autopilot() != mavlink::Autopilot::kArduPilot);
+      landing_target_ == LandingTargetForm::kPx4 || (landing_target_ == LandingTargetForm::kAuto &&
+                                                     autopilot() != mavlink::Autopilot::kArduPilot);
   if (px4_form) {
     if (!target.p_ned_m) {
       ++counters_.landing_targets_unsent;  // PX4 takes local NED only
@@ -436,18 +444,12 @@ void FcLink::queue_setpoint(const Eigen::Vector3d& p_ned_m, const Eigen::Vector3
   m.target_system = static_cast<std::uint8_t>(options_.fc_system_id);
   m.target_component = static_cast<std::uint8_t>(options_.fc_component_id);
   m.coordinate_frame = mavlink::kMavFrameLocalNed;
-  const bool velocity = options_.setpoint_feedforward != "none";
-  const bool acceleration = options_.setpoint_feedforward == "acceleration";
+  const bool velocity = feedforward_ != FeedForward::kNone;
+  const bool acceleration = feedforward_ == FeedForward::kAcceleration;
   // Position and yaw always; the feed-forward the options name; the rest ignored.
   m.type_mask = mavlink::kTypeMaskYawRateIgnore;
-  if (!velocity) {
-    m.type_mask |=
-        mavlink::kTypeMaskVxIgnore | mavlink::kTypeMaskVyIgnore | mavlink::kTypeMaskVzIgnore;
-  }
-  if (!acceleration) {
-    m.type_mask |=
-        mavlink::kTypeMaskAxIgnore | mavlink::kTypeMaskAyIgnore | mavlink::kTypeMaskAzIgnore;
-  }
+  if (!velocity) m.type_mask |= mavlink::kTypeMaskVelocityIgnore;
+  if (!acceleration) m.type_mask |= mavlink::kTypeMaskAccelerationIgnore;
   m.x_m = static_cast<float>(p_ned_m.x());
   m.y_m = static_cast<float>(p_ned_m.y());
   m.z_m = static_cast<float>(p_ned_m.z());

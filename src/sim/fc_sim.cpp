@@ -579,13 +579,9 @@ std::array<double, 4> FcSim::control(double dt_s) {
     target_ned_m_ = Eigen::Vector3d(sp.x_m, sp.y_m, sp.z_m);
     if ((sp.type_mask & mavlink::kTypeMaskYawIgnore) == 0) hold_yaw_rad_ = sp.yaw_rad;
     target_yaw_rad_ = hold_yaw_rad_;
-    constexpr std::uint16_t kVelocityBits =
-        mavlink::kTypeMaskVxIgnore | mavlink::kTypeMaskVyIgnore | mavlink::kTypeMaskVzIgnore;
-    if ((sp.type_mask & kVelocityBits) == 0)
+    if ((sp.type_mask & mavlink::kTypeMaskVelocityIgnore) == 0)
       v_ff = Eigen::Vector3d(sp.vx_m_s, sp.vy_m_s, sp.vz_m_s);
-    constexpr std::uint16_t kAccelerationBits =
-        mavlink::kTypeMaskAxIgnore | mavlink::kTypeMaskAyIgnore | mavlink::kTypeMaskAzIgnore;
-    if ((sp.type_mask & (kAccelerationBits | mavlink::kTypeMaskForceSet)) == 0)
+    if ((sp.type_mask & (mavlink::kTypeMaskAccelerationIgnore | mavlink::kTypeMaskForceSet)) == 0)
       a_ff = Eigen::Vector3d(sp.afx_m_s2, sp.afy_m_s2, sp.afz_m_s2);
   }
 

@@ -227,6 +227,10 @@ class FcLink {
   };
 
   MavlinkOptions options_;
+  enum class FeedForward { kNone, kVelocity, kAcceleration };
+  enum class LandingTargetForm { kAuto, kNone, kPx4, kArduPilot };
+  FeedForward feedforward_ = FeedForward::kNone;
+  LandingTargetForm landing_target_ = LandingTargetForm::kAuto;
   mavlink::Encoder encoder_;
   ClockSync clock_;
   std::uint64_t clock_epoch_ = 0;

@@ -126,6 +126,11 @@ constexpr std::uint16_t kTypeMaskAzIgnore = 256;
 constexpr std::uint16_t kTypeMaskForceSet = 512;
 constexpr std::uint16_t kTypeMaskYawIgnore = 1024;
 constexpr std::uint16_t kTypeMaskYawRateIgnore = 2048;
+// The groups a setpoint sends or ignores together.
+constexpr std::uint16_t kTypeMaskVelocityIgnore =
+    kTypeMaskVxIgnore | kTypeMaskVyIgnore | kTypeMaskVzIgnore;
+constexpr std::uint16_t kTypeMaskAccelerationIgnore =
+    kTypeMaskAxIgnore | kTypeMaskAyIgnore | kTypeMaskAzIgnore;
 // MAV_DISTANCE_SENSOR
 constexpr std::uint8_t kMavDistanceSensorLaser = 0;
 constexpr std::uint8_t kMavDistanceSensorUltrasound = 1;
