@@ -34,6 +34,27 @@ constexpr double kSeedMargin_m = 0.02;
 // A feature-poor patch: the texture's mean grey-green, uniform (only the sensor noise on it).
 constexpr unsigned char kFeaturePoorBgr[3] = {81, 113, 92};
 
+// Texel (row, col) of a square tile `side` texels wide stored as 4×4 blocks, row-major blocks.
+std::size_t blocked_index(int row, int col, int side) {
+  const auto block = static_cast<std::size_t>(row >> 2) * static_cast<std::size_t>(side >> 2) +
+                     static_cast<std::size_t>(col >> 2);
+  return block * 16 + static_cast<std::size_t>((row & 3) * 4 + (col & 3));
+}
+
+std::vector<std::uint32_t> to_blocks(const cv::Mat& bgr) {
+  std::vector<std::uint32_t> blocks(static_cast<std::size_t>(bgr.rows) * bgr.cols);
+  for (int r = 0; r < bgr.rows; ++r) {
+    const auto* p = bgr.ptr<cv::Vec3b>(r);
+    for (int c = 0; c < bgr.cols; ++c)
+      blocks[blocked_index(r, c, bgr.cols)] = p[c][0] | (p[c][1] << 8) | (p[c][2] << 16);
+  }
+  return blocks;
+}
+
+cv::Vec3b from_texel(std::uint32_t t) {
+  return cv::Vec3b(static_cast<uchar>(t), static_cast<uchar>(t >> 8), static_cast<uchar>(t >> 16));
+}
+
 // Integer hash → [0, 1): deterministic value noise without any global generator.
 double hash01(std::int64_t x, std::int64_t y, std::uint32_t seed) {
   std::uint64_t h = static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ULL ^
@@ -117,10 +138,14 @@ CameraPose camera_pose(const CameraMountOptions& mount, const VehiclePose& pose)
                     pose.p_ned_m + R_ned_body * Eigen::Vector3d(mount.x_m, mount.y_m, mount.z_m)};
 }
 
+// Gain, offset or vignetting to apply.
+bool linear_photometry(const SceneOptions& scene) {
+  return scene.illumination_gain != 1.0 || scene.illumination_offset != 0.0 ||
+         scene.vignetting != 0.0;
+}
+
 void apply_photometry(const SceneOptions& scene, const LensOptions& lens, cv::Mat& image) {
-  const bool linear =
-      scene.illumination_gain != 1.0 || scene.illumination_offset != 0.0 || scene.vignetting != 0.0;
-  if (linear) {
+  if (linear_photometry(scene)) {
     // Gain, offset and vignetting in one pass; 8 bits out (saturated), as a sensor would.
     const double r_edge2 = 0.25 * (static_cast<double>(image.cols) * image.cols +
                                    static_cast<double>(image.rows) * image.rows);
@@ -208,25 +233,33 @@ SceneRenderer::SceneRenderer(const SceneOptions& scene, const LensOptions& lens,
   if (photo_.empty() && bake_m_per_px > 0.0) {
     // The procedural ground, once, as a photo that repeats every kBakedTilePx pixels.
     photo_.create(kBakedTilePx, kBakedTilePx, CV_8UC3);
-    for (int row = 0; row < kBakedTilePx; ++row) {
-      auto* p = photo_.ptr<cv::Vec3b>(row);
-      for (int col = 0; col < kBakedTilePx; ++col)
-        p[col] = ground_colour(-row * bake_m_per_px, col * bake_m_per_px, scene);
-    }
+    cv::parallel_for_(cv::Range(0, kBakedTilePx), [&](const cv::Range& rows) {
+      for (int row = rows.start; row < rows.end; ++row) {
+        auto* p = photo_.ptr<cv::Vec3b>(row);
+        for (int col = 0; col < kBakedTilePx; ++col)
+          p[col] = ground_colour(-row * bake_m_per_px, col * bake_m_per_px, scene);
+      }
+    });
     photo_m_per_px_ = bake_m_per_px;
     baked_ = true;
     cv::resize(photo_, coarse_,
                cv::Size(kBakedTilePx / kCoarseFactor, kBakedTilePx / kCoarseFactor), 0, 0,
                cv::INTER_AREA);
+    fine_blocks_ = to_blocks(photo_);
+    coarse_blocks_ = to_blocks(coarse_);
     // A bank of sensor-noise images, reused in turn: generating a fresh one costs more than
     // the rest of the frame.
     if (scene.noise_sigma > 0.0) {
-      for (std::uint64_t i = 0; i < kNoiseBank; ++i) {
-        cv::Mat noise(scene.height_px, scene.width_px, CV_16SC3);
-        cv::RNG rng(scene.seed + i);
-        rng.fill(noise, cv::RNG::NORMAL, 0.0, scene.noise_sigma);
-        noise_bank_.push_back(noise);
-      }
+      // Each image from its own generator: filled in parallel, the same whatever the threads.
+      noise_bank_.resize(kNoiseBank);
+      cv::parallel_for_(cv::Range(0, static_cast<int>(kNoiseBank)), [&](const cv::Range& r) {
+        for (int i = r.start; i < r.end; ++i) {
+          cv::Mat noise(scene.height_px, scene.width_px, CV_16SC3);
+          cv::RNG rng(scene.seed + static_cast<std::uint64_t>(i));
+          rng.fill(noise, cv::RNG::NORMAL, 0.0, scene.noise_sigma);
+          noise_bank_[static_cast<std::size_t>(i)] = noise;
+        }
+      });
     }
   } else {
     photo_m_per_px_ = scene.texture_m_per_px;
@@ -277,12 +310,12 @@ void SceneRenderer::render_into(const VehiclePose& pose, bool draw_pad, std::uin
       // Far ground, where a pixel covers several texels, reads the coarse level: as a lens
       // averages it, and the reads stay in the cache.
       const bool far = t > far_t;
-      const cv::Mat& tile = far ? coarse_ : photo_;
+      const std::vector<std::uint32_t>& tile = far ? coarse_blocks_ : fine_blocks_;
       const double inv = far ? inv_m_per_px / kCoarseFactor : inv_m_per_px;
-      const int mask = (far ? kBakedTilePx / kCoarseFactor : kBakedTilePx) - 1;
-      const int col = static_cast<int>(east * inv + kTileOffset) & mask;
-      const int r = static_cast<int>(-north * inv + kTileOffset) & mask;
-      return tile.ptr<cv::Vec3b>(r)[col];
+      const int side = far ? kBakedTilePx / kCoarseFactor : kBakedTilePx;
+      const int col = static_cast<int>(east * inv + kTileOffset) & (side - 1);
+      const int r = static_cast<int>(-north * inv + kTileOffset) & (side - 1);
+      return from_texel(tile[blocked_index(r, col, side)]);
     }
     return photo_.empty() ? ground_colour(north, east, scene)
                           : photo_colour(north, east, photo_, photo_m_per_px_);
@@ -330,39 +363,61 @@ void SceneRenderer::render_into(const VehiclePose& pose, bool draw_pad, std::uin
     const double interpolated = (1 - b) * ((1 - a) * r00 + a * r01) + b * ((1 - a) * r10 + a * r11);
     return interpolated * (1.0 - kSeedMargin) - kSeedMargin_m;
   };
-  // Rows in parallel (OpenCV's pool: one thread when the caller runs simulations in parallel).
-  cv::parallel_for_(cv::Range(0, image.rows), [&](const cv::Range& rows) {
-    for (int v = rows.start; v < rows.end; ++v) {
-      auto* row = image.ptr<cv::Vec3b>(v);
-      const Eigen::Vector3f* rays = &rays_[static_cast<std::size_t>(v) * scene.width_px];
-      for (int u = 0; u < image.cols; ++u) {
-        const Eigen::Vector3f& c = rays[u];
-        // Float arithmetic: at 640×480 and 30 frames a second the sums here are the cost.
-        const float rz = R(2, 0) * c.x() + R(2, 1) * c.y() + R(2, 2) * c.z();
-        if (rz <= 1e-6f) {  // beyond the field of view (zero ray), or sky: black
-          row[u] = cv::Vec3b(0, 0, 0);
-          continue;
-        }
-        if (uneven) {
-          // The ray against the height field (unit direction for the march, then back to this
-          // ray's length units for the texture level).
-          Eigen::Vector3d unit_ned;
-          const std::optional<double> range = march(c, start_hint_m(u, v), &unit_ned);
-          if (!range) {
-            row[u] = cv::Vec3b(0, 0, 0);
-            continue;
+  // Bands of kBandRows rows in parallel (OpenCV's pool: one thread when the caller runs
+  // simulations in parallel), each band in kBandCols-wide columns: neighbouring rows read the
+  // same texels, which then stay in the cache (row by row, each row evicted the last's).
+  constexpr int kBandRows = 8, kBandCols = 32;
+  const int bands = (image.rows + kBandRows - 1) / kBandRows;
+  // Without photometry before it, the bank's noise is added to each band as it is finished,
+  // while its pixels are in the cache (the same saturated sum as one cv::add over the frame).
+  const cv::Mat* band_noise =
+      !noise_bank_.empty() && !linear_photometry(scene) && scene.blur_sigma_px <= 0.0
+          ? &noise_bank_[seed % noise_bank_.size()]
+          : nullptr;
+  cv::parallel_for_(cv::Range(0, bands), [&](const cv::Range& band_range) {
+    for (int band = band_range.start; band < band_range.end; ++band) {
+      const int v_end = std::min(image.rows, (band + 1) * kBandRows);
+      for (int u0 = 0; u0 < image.cols; u0 += kBandCols) {
+        const int u_end = std::min(image.cols, u0 + kBandCols);
+        for (int v = band * kBandRows; v < v_end; ++v) {
+          auto* row = image.ptr<cv::Vec3b>(v);
+          const Eigen::Vector3f* rays = &rays_[static_cast<std::size_t>(v) * scene.width_px];
+          for (int u = u0; u < u_end; ++u) {
+            const Eigen::Vector3f& c = rays[u];
+            // Float arithmetic: at 640×480 and 30 frames a second the sums here are the cost.
+            const float rz = R(2, 0) * c.x() + R(2, 1) * c.y() + R(2, 2) * c.z();
+            if (rz <= 1e-6f) {  // beyond the field of view (zero ray), or sky: black
+              row[u] = cv::Vec3b(0, 0, 0);
+              continue;
+            }
+            if (uneven) {
+              // The ray against the height field (unit direction for the march, then back to this
+              // ray's length units for the texture level).
+              Eigen::Vector3d unit_ned;
+              const std::optional<double> range = march(c, start_hint_m(u, v), &unit_ned);
+              if (!range) {
+                row[u] = cv::Vec3b(0, 0, 0);
+                continue;
+              }
+              const Eigen::Vector3d hit = cam.p_ned_m + *range * unit_ned;
+              row[u] = shade(hit.x(), hit.y(), static_cast<float>(*range / c.norm()));
+              continue;
+            }
+            const float t = pz / rz;
+            const double north = px + t * (R(0, 0) * c.x() + R(0, 1) * c.y() + R(0, 2) * c.z());
+            const double east = py + t * (R(1, 0) * c.x() + R(1, 1) * c.y() + R(1, 2) * c.z());
+            row[u] = shade(north, east, t);
           }
-          const Eigen::Vector3d hit = cam.p_ned_m + *range * unit_ned;
-          row[u] = shade(hit.x(), hit.y(), static_cast<float>(*range / c.norm()));
-          continue;
         }
-        const float t = pz / rz;
-        const double north = px + t * (R(0, 0) * c.x() + R(0, 1) * c.y() + R(0, 2) * c.z());
-        const double east = py + t * (R(1, 0) * c.x() + R(1, 1) * c.y() + R(1, 2) * c.z());
-        row[u] = shade(north, east, t);
+      }
+      if (band_noise != nullptr) {
+        const cv::Range band_rows(band * kBandRows, v_end);
+        cv::Mat pixels = image.rowRange(band_rows);
+        cv::add(pixels, band_noise->rowRange(band_rows), pixels, cv::noArray(), CV_8U);
       }
     }
   });
+  if (band_noise != nullptr) return;
   if (noise_bank_.empty()) {
     SceneOptions photometry = scene;
     photometry.seed = seed;
