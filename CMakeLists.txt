@@ -58,7 +58,7 @@ add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/module_check.stamp
 add_custom_target(vtol_module_check DEPENDS ${CMAKE_BINARY_DIR}/module_check.stamp)
 
 # What each module links from outside, beyond the modules below it.
-set(VTOL_MODULE_LIBS_core Eigen3::Eigen)
+set(VTOL_MODULE_LIBS_core Eigen3::Eigen Threads::Threads)
 set(VTOL_MODULE_LIBS_config PkgConfig::TINYXML2)
 set(VTOL_MODULE_LIBS_hal opencv_core opencv_imgcodecs opencv_videoio PkgConfig::LIBSERIAL
   ${I2C_LIBRARY} Threads::Threads)
@@ -67,7 +67,7 @@ set(VTOL_MODULE_LIBS_terrain nanoflann::nanoflann)
 set(VTOL_MODULE_LIBS_evaluate opencv_core opencv_imgcodecs opencv_imgproc)
 set(VTOL_MODULE_LIBS_record opencv_imgcodecs)
 set(VTOL_MODULE_LIBS_loop opencv_core PkgConfig::SYSTEMD)
-set(VTOL_MODULE_LIBS_sim opencv_core opencv_imgcodecs opencv_imgproc opencv_videoio)
+set(VTOL_MODULE_LIBS_sim opencv_core opencv_imgcodecs opencv_imgproc)
 set(VTOL_MODULE_LIBS_app opencv_core opencv_imgcodecs opencv_imgproc opencv_videoio)
 
 foreach(module ${VTOL_MODULES})

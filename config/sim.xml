@@ -9,7 +9,7 @@
   <adc type="sim" channel_mask="0x0F" rate="20Hz"/>
   <serial type="sim"/>
   <status_light type="memory"/>
-  <record frames="png"/>
+  <record frames="png" encoders="2"/>
   <sim scenario="landing" start_height="5m" max_start_offset="2m">
     <fc flavour="px4"/>
   </sim>

@@ -75,7 +75,8 @@ Expected<std::unique_ptr<FlightRecorder>> FlightRecorder::open(
   }
   if (contents.sensors) {
     const FrameFormat format = options.frames == "png" ? FrameFormat::kPng : FrameFormat::kJpeg;
-    Expected<FrameWriter> frames = FrameWriter::open(dir, format, options.jpeg_quality);
+    Expected<FrameWriter> frames =
+        FrameWriter::open(dir, format, options.jpeg_quality, options.encoders);
     if (!frames) return frames.error();
     r->frames_ = std::make_unique<FrameWriter>(std::move(frames).value());
     Expected<AdcWriter> adc = AdcWriter::open(r->paths_.adc());
@@ -135,6 +136,9 @@ Status FlightRecorder::flush_if_due(TimeUs now_us, TimeUs interval_us) {
 }
 
 Status FlightRecorder::finish(const std::string& timing_json) {
+  if (frames_) {
+    if (Status s = frames_->wait_written(); !s) return s;
+  }
   if (Status s = flush(); !s) return s;
   std::ofstream timing(paths_.timing(), std::ios::binary);
   timing << timing_json << '\n';

@@ -2,36 +2,92 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <mutex>
 #include <opencv2/imgcodecs.hpp>
+#include <optional>
 #include <vector>
 
+#include "vtolpilot/core/ordered_workers.hpp"
 #include "vtolpilot/hal/camera_backends.hpp"
 
 namespace vtol {
 
 namespace {
-// zlib level 1: PNG stays lossless whatever the level; higher levels cost CPU for a few percent.
-constexpr int kPngCompressionLevel = 1;
 constexpr TimeUs kFlushIntervalUs = 1 * kUsPerSecond;
+
+// PNG: Huffman coding only, and OpenCV's fast path (the SUB filter, zlib level 1) that it takes
+// when no compression level is named. Lossless whatever the setting; on camera frames (sensor
+// noise everywhere) string matching and filter search find little. 640×480 rendered frame,
+// this machine: 10.1 ms and 605 KB, against 21.6 ms and 596 KB for an explicit level 1.
+std::vector<int> encoder_params(FrameFormat format, int jpeg_quality) {
+  if (format == FrameFormat::kPng)
+    return {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY};
+  return {cv::IMWRITE_JPEG_QUALITY, jpeg_quality};
+}
 }  // namespace
 
-FrameWriter::FrameWriter(std::string frames_dir, FrameFormat format, int jpeg_quality,
-                         std::unique_ptr<std::ofstream> csv)
-    : frames_dir_(std::move(frames_dir)),
-      format_(format),
-      jpeg_quality_(jpeg_quality),
-      csv_(std::move(csv)) {}
+struct FrameWriter::Shared {
+  std::string frames_dir;
+  FrameFormat format = FrameFormat::kPng;
+  std::vector<int> params;
+
+  std::mutex mutex;  // the CSV and the state below: finish steps and the loop's thread
+  std::ofstream csv;
+  bool any_row = false;
+  bool flush_requested = false;
+  TimeUs last_flush_t_us = 0;
+  std::optional<Error> error;
+
+  std::optional<OrderedWorkers> workers;  // last: stopped before the CSV closes
+
+  // With the mutex held.
+  void flush_csv(TimeUs t_us) {
+    csv.flush();
+    if (!csv && !error) error = Error{ErrorCode::kIo, "frame writer: cannot write frames.csv"};
+    last_flush_t_us = t_us;
+    flush_requested = false;
+  }
+  // A finished file's row (or a failure), in sequence order.
+  void finish(const FrameRecord& record, const std::optional<std::string>& failure) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (failure) {
+      if (!error) error = Error{ErrorCode::kIo, "frame writer: " + *failure};
+      return;
+    }
+    csv << format_frames_csv_row(record);
+    if (!any_row || flush_requested || record.t_us - last_flush_t_us >= kFlushIntervalUs)
+      flush_csv(record.t_us);
+    any_row = true;
+  }
+  Status status() {
+    std::lock_guard<std::mutex> lock(mutex);
+    return error ? Status(*error) : ok_status();
+  }
+};
+
+FrameWriter::FrameWriter(std::unique_ptr<Shared> shared)
+    : shared_(std::move(shared)), frames_dir_(shared_->frames_dir) {}
+FrameWriter::FrameWriter(FrameWriter&&) noexcept = default;
+FrameWriter& FrameWriter::operator=(FrameWriter&&) noexcept = default;
 
 FrameWriter::~FrameWriter() {
-  if (csv_) (void)flush();
+  if (!shared_) return;
+  shared_->workers.reset();  // every queued frame written
+  std::lock_guard<std::mutex> lock(shared_->mutex);
+  shared_->flush_csv(shared_->last_flush_t_us);
 }
 
 Expected<FrameWriter> FrameWriter::open(const std::string& dir, FrameFormat format,
-                                        int jpeg_quality) {
+                                        int jpeg_quality, int encoders) {
   if (format == FrameFormat::kJpeg && (jpeg_quality < 1 || jpeg_quality > 100)) {
     return make_error(
         ErrorCode::kInvalidArgument,
         "frame writer: jpeg quality " + std::to_string(jpeg_quality) + " is not in 1..100");
+  }
+  if (encoders < 1 || encoders > 8) {
+    return make_error(ErrorCode::kInvalidArgument,
+                      "frame writer: " + std::to_string(encoders) + " encoders is not in 1..8");
   }
   const std::filesystem::path frames_dir = std::filesystem::path(dir) / "frames";
   std::error_code ec;
@@ -45,24 +101,29 @@ Expected<FrameWriter> FrameWriter::open(const std::string& dir, FrameFormat form
     return make_error(ErrorCode::kInvalidArgument,
                       "frame writer: " + csv_path.string() + " exists; not overwriting it");
   }
-  auto csv = std::make_unique<std::ofstream>(csv_path, std::ios::binary | std::ios::trunc);
-  *csv << kFramesCsvHeader << '\n';
-  csv->flush();
-  if (!*csv) {
+  auto shared = std::make_unique<Shared>();
+  shared->csv.open(csv_path, std::ios::binary | std::ios::trunc);
+  shared->csv << kFramesCsvHeader << '\n';
+  shared->csv.flush();
+  if (!shared->csv) {
     return make_error(ErrorCode::kIo, "frame writer: cannot write " + csv_path.string());
   }
-  return FrameWriter(frames_dir.string(), format, jpeg_quality, std::move(csv));
+  shared->frames_dir = frames_dir.string();
+  shared->format = format;
+  shared->params = encoder_params(format, jpeg_quality);
+  shared->workers.emplace(encoders, static_cast<std::size_t>(kQueuedPerEncoder) * encoders);
+  return FrameWriter(std::move(shared));
 }
 
 Status FrameWriter::write(const Frame& frame) {
-  if (!csv_) return make_error(ErrorCode::kIo, "frame writer: moved from");
+  if (!shared_) return make_error(ErrorCode::kIo, "frame writer: moved from");
   const cv::Mat& image = frame.image;
   if (image.empty() || image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3)) {
     return make_error(ErrorCode::kInvalidArgument, "frame writer: frame " +
                                                        std::to_string(frame.sequence) +
                                                        " is not an 8-bit grey or BGR image");
   }
-  if (frames_written_ > 0 &&
+  if (frames_accepted_ > 0 &&
       (frame.sequence <= last_sequence_ || frame.t_capture_us <= last_t_us_)) {
     // The reader requires both to increase; a restarted camera would also overwrite files.
     return make_error(ErrorCode::kInvalidArgument,
@@ -71,38 +132,44 @@ Status FrameWriter::write(const Frame& frame) {
                           std::to_string(last_sequence_) + " at " + std::to_string(last_t_us_) +
                           " us");
   }
+  if (Status s = shared_->status(); !s) return s;
   char name[32];
   std::snprintf(name, sizeof name, "%06llu.%s", static_cast<unsigned long long>(frame.sequence),
-                format_ == FrameFormat::kPng ? "png" : "jpg");
-  const std::string file = (std::filesystem::path(frames_dir_) / name).string();
-  const std::vector<int> params =
-      format_ == FrameFormat::kPng
-          ? std::vector<int>{cv::IMWRITE_PNG_COMPRESSION, kPngCompressionLevel}
-          : std::vector<int>{cv::IMWRITE_JPEG_QUALITY, jpeg_quality_};
-  bool written = false;
-  try {
-    written = cv::imwrite(file, image, params);
-  } catch (const cv::Exception& e) {
-    return make_error(ErrorCode::kIo, "frame writer: cannot write " + file + ": " + e.what());
-  }
-  if (!written) return make_error(ErrorCode::kIo, "frame writer: cannot write " + file);
-
-  *csv_ << format_frames_csv_row(FrameRecord{frame.sequence, frame.t_capture_us, name});
-  if (!*csv_) return make_error(ErrorCode::kIo, "frame writer: cannot write frames.csv");
-  const bool first = frames_written_ == 0;
-  ++frames_written_;
+                shared_->format == FrameFormat::kPng ? "png" : "jpg");
+  const FrameRecord record{frame.sequence, frame.t_capture_us, name};
+  // Shared between the work and the finish step of this frame (the finish runs after it).
+  auto failure = std::make_shared<std::optional<std::string>>();
+  Shared* s = shared_.get();
+  s->workers->submit(
+      [s, failure, record, pixels = image.clone()] {
+        const std::string file = (std::filesystem::path(s->frames_dir) / record.file).string();
+        try {
+          if (!cv::imwrite(file, pixels, s->params)) *failure = "cannot write " + file;
+        } catch (const cv::Exception& e) {
+          *failure = "cannot write " + file + ": " + e.what();
+        }
+      },
+      [s, failure, record] { s->finish(record, *failure); });
+  ++frames_accepted_;
   last_sequence_ = frame.sequence;
   last_t_us_ = frame.t_capture_us;
-  if (first || frame.t_capture_us - last_flush_t_us_ >= kFlushIntervalUs) return flush();
   return ok_status();
 }
 
 Status FrameWriter::flush() {
-  if (!csv_) return make_error(ErrorCode::kIo, "frame writer: moved from");
-  csv_->flush();
-  if (!*csv_) return make_error(ErrorCode::kIo, "frame writer: cannot flush frames.csv");
-  last_flush_t_us_ = last_t_us_;
-  return ok_status();
+  if (!shared_) return make_error(ErrorCode::kIo, "frame writer: moved from");
+  {
+    std::lock_guard<std::mutex> lock(shared_->mutex);
+    shared_->flush_csv(shared_->last_flush_t_us);
+    shared_->flush_requested = true;  // the rows of frames still being encoded, as they land
+  }
+  return shared_->status();
+}
+
+Status FrameWriter::wait_written() {
+  if (!shared_) return make_error(ErrorCode::kIo, "frame writer: moved from");
+  shared_->workers->wait_idle();
+  return shared_->status();
 }
 
 }  // namespace vtol

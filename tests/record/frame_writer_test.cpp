@@ -2,7 +2,9 @@
 
 #include <filesystem>
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 
 #include "support/hal_test_support.hpp"
 #include "support/test_support.hpp"
@@ -34,6 +36,20 @@ std::unique_ptr<Camera> replay(const std::string& frames_dir, const Clock& clock
                            clock);
 }
 
+// Every frame comes back from the frames directory bit-exact, with its time, then the stream ends.
+void expect_replays_bit_exact(const std::string& frames_dir, const std::vector<Frame>& frames) {
+  SimClock clock;
+  auto camera = replay(frames_dir, clock);
+  ASSERT_NE(camera, nullptr);
+  for (const Frame& original : frames) {
+    auto frame = camera->grab();
+    ASSERT_TRUE(frame) << frame.error().message;
+    EXPECT_EQ(cv::norm(frame->image, original.image, cv::NORM_INF), 0.0);
+    EXPECT_EQ(frame->t_capture_us, original.t_capture_us);
+  }
+  EXPECT_EQ(camera->grab().error().code, ErrorCode::kEndOfStream);
+}
+
 TEST(FrameWriter, PngRoundTripThroughTheImagesCameraIsBitExact) {
   // GIVEN four noise frames (worst case for any lossy step) written as PNG
   TempDir dir;
@@ -47,17 +63,8 @@ TEST(FrameWriter, PngRoundTripThroughTheImagesCameraIsBitExact) {
     EXPECT_EQ(writer->frames_dir(), dir.file("frames"));
   }
   // WHEN the frames directory is replayed as an "images" camera
-  SimClock clock;
-  auto camera = replay(dir.file("frames"), clock);
-  ASSERT_NE(camera, nullptr);
   // THEN every frame comes back bit-exact, with its time, then the stream ends
-  for (const Frame& original : frames) {
-    auto frame = camera->grab();
-    ASSERT_TRUE(frame) << frame.error().message;
-    EXPECT_EQ(cv::norm(frame->image, original.image, cv::NORM_INF), 0.0);
-    EXPECT_EQ(frame->t_capture_us, original.t_capture_us);
-  }
-  EXPECT_EQ(camera->grab().error().code, ErrorCode::kEndOfStream);
+  expect_replays_bit_exact(dir.file("frames"), frames);
 }
 
 TEST(FrameWriter, WritesTheDocumentedLayout) {
@@ -137,17 +144,72 @@ TEST(FrameWriter, CsvReachesTheDiskAtLeastOncePerSecondOfFrameTime) {
   auto writer = FrameWriter::open(dir.path(), FrameFormat::kJpeg, 50);
   ASSERT_TRUE(writer);
   ASSERT_TRUE(writer->write(noise_frame(0, 0)));
+  ASSERT_TRUE(writer->wait_written());
   const std::string after_first = read_file(dir.file("frames/frames.csv"));
   ASSERT_TRUE(writer->write(noise_frame(1, 400'000)));
   ASSERT_TRUE(writer->write(noise_frame(2, 800'000)));
+  ASSERT_TRUE(writer->wait_written());
+  const std::string before_a_second = read_file(dir.file("frames/frames.csv"));
   // WHEN the frame at 1.0 s is written (no explicit flush)
   ASSERT_TRUE(writer->write(noise_frame(3, 1'000'000)));
-  const std::string after_second = read_file(dir.file("frames/frames.csv"));
-  // THEN the first row was on disk at once, and all rows are by 1 s of frame time
+  ASSERT_TRUE(writer->wait_written());
+  const std::string after_a_second = read_file(dir.file("frames/frames.csv"));
+  // THEN the first row was on disk at once, the next two waited in the buffer, and all rows
+  // are there by 1 s of frame time
   EXPECT_EQ(after_first, "index,t_us,file\n0,0,000000.jpg\n");
-  EXPECT_EQ(after_second,
+  EXPECT_EQ(before_a_second, after_first);
+  EXPECT_EQ(after_a_second,
             "index,t_us,file\n0,0,000000.jpg\n1,400000,000001.jpg\n2,800000,000002.jpg\n"
             "3,1000000,000003.jpg\n");
+}
+
+TEST(FrameWriter, ParallelEncodersKeepTheRowsInOrderAndEachRowAfterItsFile) {
+  // GIVEN a writer with four encoders and 40 noise frames, more than its queue holds
+  TempDir dir;
+  auto writer = FrameWriter::open(dir.path(), FrameFormat::kPng, 90, 4);
+  ASSERT_TRUE(writer);
+  std::vector<Frame> frames;
+  for (std::uint64_t i = 0; i < 40; ++i) frames.push_back(noise_frame(i, 1000 + 33'333 * i));
+  // WHEN all are written, each frame's buffer overwritten right after write() (as a camera
+  // reusing its buffer would), and the CSV read back at every write
+  std::string expected = "index,t_us,file\n";
+  for (Frame& frame : frames) {
+    const cv::Mat original = frame.image.clone();
+    ASSERT_TRUE(writer->write(frame));
+    frame.image.setTo(cv::Scalar(0, 0, 0));
+    frame.image = original;
+    // THEN every row on disk so far names a file that is complete
+    const std::string csv = read_file(dir.file("frames/frames.csv"));
+    std::istringstream rows(csv);
+    std::string row;
+    std::getline(rows, row);
+    while (std::getline(rows, row)) {
+      const std::string name = row.substr(row.rfind(',') + 1);
+      EXPECT_FALSE(cv::imread(dir.file("frames/" + name)).empty()) << name;
+    }
+    expected += std::to_string(frame.sequence) + "," + std::to_string(frame.t_capture_us) + "," +
+                cv::format("%06d.png", static_cast<int>(frame.sequence)) + "\n";
+  }
+  ASSERT_TRUE(writer->wait_written());
+  ASSERT_TRUE(writer->flush());
+  // AND the rows are in sequence order and every image replays bit-exact
+  EXPECT_EQ(read_file(dir.file("frames/frames.csv")), expected);
+  expect_replays_bit_exact(dir.file("frames"), frames);
+}
+
+TEST(FrameWriter, AFailedWriteIsReportedByTheNextCall) {
+  // GIVEN a writer whose frames directory has gone
+  TempDir dir;
+  auto writer = FrameWriter::open(dir.path(), FrameFormat::kPng);
+  ASSERT_TRUE(writer);
+  std::filesystem::remove_all(dir.file("frames"));
+  // WHEN a frame is written and the encoder has tried
+  ASSERT_TRUE(writer->write(noise_frame(0, 1000)));
+  const Status waited = writer->wait_written();
+  // THEN the failure comes back, and again on the next write
+  ASSERT_FALSE(waited);
+  EXPECT_NE(waited.error().message.find("000000.png"), std::string::npos);
+  EXPECT_FALSE(writer->write(noise_frame(1, 2000)));
 }
 
 TEST(FrameWriter, RefusesFramesThatWouldNotReplay) {
@@ -172,6 +234,7 @@ TEST(FrameWriter, RefusesFramesThatWouldNotReplay) {
   EXPECT_FALSE(no_image);
   EXPECT_FALSE(deep);
   EXPECT_EQ(writer->frames_written(), 1U);
+  ASSERT_TRUE(writer->wait_written());
   ASSERT_TRUE(writer->flush());
   EXPECT_EQ(read_file(dir.file("frames/frames.csv")), "index,t_us,file\n3,1000000,000003.png\n");
 }
