@@ -2,9 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <iterator>
-#include <system_error>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -24,42 +22,7 @@ cv::Scalar overlay_colour(bool good) {
   return good ? cv::Scalar(80, 255, 80) : cv::Scalar(60, 200, 255);
 }
 
-}  // namespace
-
-Status AnnotatedVideo::open(const std::string& path, cv::Size size, double fps) {
-  if (size.width <= 0 || size.height <= 0 || !(fps > 0)) {
-    return make_error(ErrorCode::kInvalidArgument, "video " + path + ": bad size or frame rate");
-  }
-  if (writer_.isOpened()) writer_.release();
-  const int fourcc = cv::VideoWriter::fourcc('M', 'J', 'P', 'G');
-  try {
-    // FFmpeg first (what this machine's OpenCV 4.6 has); the built-in MJPEG AVI writer otherwise.
-    if (!writer_.open(path, cv::CAP_FFMPEG, fourcc, fps, size)) {
-      writer_.open(path, cv::CAP_OPENCV_MJPEG, fourcc, fps, size);
-    }
-  } catch (const cv::Exception& e) {
-    return make_error(ErrorCode::kIo, "cannot write video " + path + ": " + e.what());
-  }
-  if (!writer_.isOpened()) return make_error(ErrorCode::kIo, "cannot write video " + path);
-  path_ = path;
-  size_ = size;
-  frames_ = 0;
-  return {};
-}
-
-Status AnnotatedVideo::add(const cv::Mat& bgr, const Overlay& o) {
-  if (!writer_.isOpened()) return make_error(ErrorCode::kInvalidArgument, "video is not open");
-  if (bgr.size() != size_ || (bgr.type() != CV_8UC3 && bgr.type() != CV_8UC1)) {
-    return make_error(ErrorCode::kInvalidArgument, "video " + path_ + ": frame is not 8-bit " +
-                                                       std::to_string(size_.width) + "x" +
-                                                       std::to_string(size_.height));
-  }
-  cv::Mat frame;
-  if (bgr.type() == CV_8UC1) {
-    cv::cvtColor(bgr, frame, cv::COLOR_GRAY2BGR);
-  } else {
-    frame = bgr.clone();
-  }
+void draw_overlay(cv::Mat& frame, const AnnotatedVideo::Overlay& o) {
   if (o.pad_px) {
     const cv::Point centre = px(*o.pad_px);
     if (o.pad_radius_px) {
@@ -85,21 +48,52 @@ Status AnnotatedVideo::add(const cv::Mat& bgr, const Overlay& o) {
     text(frame, lines[i], {6, 20 + 20 * static_cast<int>(i)}, 0.5,
          pad_line ? overlay_colour(o.pad_px.has_value()) : kWhite);
   }
-  writer_.write(frame);
+}
+
+}  // namespace
+
+Status AnnotatedVideo::open(const std::string& path, cv::Size size, double fps) {
+  if (size.width <= 0 || size.height <= 0 || !(fps > 0)) {
+    return make_error(ErrorCode::kInvalidArgument, "video " + path + ": bad size or frame rate");
+  }
+  if (Status closed = close(); !closed) return closed;
+  if (Status opened = writer_.open(path, size, fps, kJpegQuality); !opened) return opened;
+  path_ = path;
+  size_ = size;
+  frames_ = 0;
+  error_.reset();
+  return {};
+}
+
+Status AnnotatedVideo::add(const cv::Mat& bgr, const Overlay& o) {
+  if (!writer_.is_open()) return make_error(ErrorCode::kInvalidArgument, "video is not open");
+  if (bgr.size() != size_ || (bgr.type() != CV_8UC3 && bgr.type() != CV_8UC1)) {
+    return make_error(ErrorCode::kInvalidArgument, "video " + path_ + ": frame is not 8-bit " +
+                                                       std::to_string(size_.width) + "x" +
+                                                       std::to_string(size_.height));
+  }
+  cv::Mat frame;
+  if (bgr.type() == CV_8UC1) {
+    cv::cvtColor(bgr, frame, cv::COLOR_GRAY2BGR);
+  } else {
+    frame = bgr.clone();
+  }
+  // Drawn and encoded on the video's own thread, in order (one thread); the first failure is
+  // kept for close().
+  encoder_->submit([this, frame, o]() mutable {
+    draw_overlay(frame, o);
+    if (Status written = writer_.write(frame); !written && !error_) error_ = written.error();
+  });
   ++frames_;
   return {};
 }
 
 Status AnnotatedVideo::close() {
-  if (!writer_.isOpened()) return {};
-  writer_.release();
-  // VideoWriter::write() reports nothing: an empty or missing file is the only sign of failure.
-  std::error_code ec;
-  if (frames_ > 0 && std::filesystem::file_size(path_, ec) == 0) {
-    return make_error(ErrorCode::kIo, "video " + path_ + ": nothing was written");
-  }
-  if (ec) return make_error(ErrorCode::kIo, "video " + path_ + ": " + ec.message());
-  return {};
+  encoder_->wait_idle();  // error_ and writer_ are the caller's again
+  if (!writer_.is_open()) return {};
+  Status closed = writer_.close();
+  if (error_) return *error_;
+  return closed;
 }
 
 }  // namespace vtol

@@ -2,20 +2,23 @@
 // the true and estimated heights, the tilt, the wind and the detected pad drawn over them.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 
 #include <Eigen/Core>
 #include <opencv2/core/mat.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "vtolpilot/core/expected.hpp"
+#include "vtolpilot/core/ordered_workers.hpp"
+#include "vtolpilot/sim/mjpeg_avi.hpp"
 
 namespace vtol {
 
-// The camera view of one run with text overlays, as Motion-JPEG in an AVI (FFmpeg backend,
-// else OpenCV's built-in MJPEG writer). Frames of another size are an error; grey frames are
-// converted.
+// The camera view of one run with text overlays, as Motion-JPEG in an AVI (sim/mjpeg_avi.hpp,
+// JPEG quality kJpegQuality). Frames of another size are an error; grey frames are converted.
+// add() returns once the frame is queued; close() waits for all to be written and reports the
+// first failure.
 class AnnotatedVideo {
  public:
   struct Overlay {
@@ -35,10 +38,15 @@ class AnnotatedVideo {
   int frames_written() const { return frames_; }
 
  private:
-  cv::VideoWriter writer_;
+  static constexpr int kJpegQuality = 85;
+  MjpegAviWriter writer_;  // used by the encoder's thread between open and close
+  std::optional<Error> error_;
   std::string path_;
   cv::Size size_;
   int frames_ = 0;
+  // Frames are drawn and encoded off the caller's thread, in order (one thread, 3 queued).
+  // Last, so that it is stopped (every queued frame written) before the writer goes.
+  std::unique_ptr<OrderedWorkers> encoder_ = std::make_unique<OrderedWorkers>(1, 3);
 };
 
 }  // namespace vtol
