@@ -99,6 +99,26 @@ JsonObject& add_fields(JsonObject& o, const SourceFractions& f) {
       .field("vision_valid", f.vision_valid);
 }
 
+void WallTimeSplit::add(const WallTimeSplit& o) {
+  setup_s += o.setup_s;
+  camera_s += o.camera_s;
+  vision_s += o.vision_s;
+  record_s += o.record_s;
+  rest_s += o.rest_s;
+}
+
+namespace {
+JsonObject wall_json(const WallTimeSplit& w) {
+  JsonObject j;
+  j.field("setup", w.setup_s)
+      .field("camera", w.camera_s)
+      .field("vision", w.vision_s)
+      .field("record", w.record_s)
+      .field("rest", w.rest_s);
+  return j;
+}
+}  // namespace
+
 SimSummary summarise(const std::string& scenario, std::uint64_t seed,
                      const std::vector<RunResult>& runs) {
   SimSummary s;
@@ -143,7 +163,9 @@ SimSummary summarise(const std::string& scenario, std::uint64_t seed,
     s.retries_max = std::max(s.retries_max, r.retries);
     sim_s += r.sim_time_s;
     wall_s += r.wall_time_s;
+    s.wall.add(r.wall);
   }
+  s.sim_time_s = sim_s;
   s.touchdown_error_m = stats_of(std::move(errors));
   s.final_drift_m = stats_of(std::move(drifts));
   s.time_to_land_s = stats_of(std::move(times));
@@ -170,7 +192,8 @@ JsonObject to_json(const SimSummary& s) {
       .field("max_pitch_deg", s.max_pitch_deg)
       .field("max_tilt_deg", s.max_tilt_deg)
       .field("retries", s.retries_total)
-      .field("retries_max", s.retries_max);
+      .field("retries_max", s.retries_max)
+      .field("wall_s", wall_json(s.wall));
   if (s.followed > 0) {
     JsonObject f;
     f.field("runs", s.followed)
@@ -203,6 +226,7 @@ JsonObject to_json(const RunResult& r) {
       .field("retries", r.retries)
       .field("sim_time_s", r.sim_time_s)
       .field("wall_time_s", r.wall_time_s)
+      .field("wall_s", wall_json(r.wall))
       .field("pad_ne_m", std::vector<double>{r.pad_ne_m.x(), r.pad_ne_m.y()})
       .field("samples", static_cast<std::uint64_t>(r.trajectory.size()));
   if (r.follow) {
@@ -289,6 +313,14 @@ std::string summary_text(const SimSummary& s) {
          " in a run\n";
   out += s.real_time_factor > 0 ? format("real-time factor %.1f×\n", s.real_time_factor)
                                 : std::string("real-time factor unknown (no wall time)\n");
+  const WallTimeSplit& w = s.wall;
+  if (s.real_time_factor > 0) {
+    // Per second simulated: what a run of real time would cost, stage by stage.
+    const double per = 1e3 / s.sim_time_s;
+    out += format("wall ms per simulated s: setup %.0f", w.setup_s * per) +
+           format(", camera %.0f", w.camera_s * per) + format(", vision %.0f", w.vision_s * per) +
+           format(", record %.0f", w.record_s * per) + format(", rest %.0f\n", w.rest_s * per);
+  }
   return out;
 }
 

@@ -277,6 +277,8 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
       }};
   Loop loop(config, loop_devices, time, services);
   loop.start();
+  r.wall.setup_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
 
   const TimeUs t0_us = world.now_us();
   const TimeUs end_us = t0_us + so.time_limit_us;
@@ -483,6 +485,16 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
   r.reason = text;
   r.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  const TimingReport& timing = loop.summary().timing;
+  auto stage_s = [&timing](Stage stage) {
+    const DurationStats& d = timing.at(stage);
+    return d.mean_us() * static_cast<double>(d.count()) * 1e-6;
+  };
+  r.wall.camera_s = stage_s(Stage::kGrab);
+  r.wall.vision_s = stage_s(Stage::kVision);
+  r.wall.record_s = stage_s(Stage::kRecord);
+  r.wall.rest_s = std::max(
+      0.0, r.wall_time_s - r.wall.setup_s - r.wall.camera_s - r.wall.vision_s - r.wall.record_s);
   return r;
 }
 

@@ -233,6 +233,28 @@ TEST(Summary, TakeOffCountsReachedAndDrift) {
   EXPECT_EQ(s.time_to_land_s.n, 2u);
 }
 
+TEST(Summary, SaysWhereTheWallTimeWentPerSimulatedSecond) {
+  // GIVEN two runs of 10 s simulated each, their wall time split by stage
+  RunResult a = run_with(RunOutcome::kLanded, 0.05, 3.0, 0);
+  RunResult b = run_with(RunOutcome::kLanded, 0.05, 3.0, 0);
+  a.sim_time_s = b.sim_time_s = 10.0;
+  a.wall = {0.1, 0.4, 0.6, 0.0, 0.02};
+  b.wall = {0.1, 0.4, 0.6, 0.2, 0.02};
+  // WHEN summarised
+  const SimSummary s = summarise("landing", 1, {a, b});
+  // THEN the split is summed, printed per simulated second and carried in the JSON
+  EXPECT_NEAR(s.wall.vision_s, 1.2, 1e-12);
+  EXPECT_NEAR(s.wall.record_s, 0.2, 1e-12);
+  EXPECT_NE(summary_text(s).find(
+                "wall ms per simulated s: setup 10, camera 40, vision 60, record 10, rest 2"),
+            std::string::npos)
+      << summary_text(s);
+  const std::string json = to_json(s).str();
+  EXPECT_NE(json.find("\"wall_s\":{\"setup\":0.2,\"camera\":0.8,\"vision\":1.2,"),
+            std::string::npos)
+      << json;
+}
+
 TEST(SummaryJson, HasTheKeysAndParses) {
   // GIVEN a summary with landings
   const SimSummary s = summarise("landing \"windy\"", 1234,

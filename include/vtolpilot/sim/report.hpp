@@ -74,6 +74,14 @@ struct FollowFigures {
   bool touched_ground = false;
 };
 
+// Where a run's wall time went: building the world (terrain, renderer, noise bank), the loop's
+// camera stage (the render, in the simulator), its vision stage, its record stage, and the
+// rest (physics, the FC model, flight logic, the video, the judge).
+struct WallTimeSplit {
+  double setup_s = 0, camera_s = 0, vision_s = 0, record_s = 0, rest_s = 0;
+  void add(const WallTimeSplit& o);
+};
+
 struct RunResult {
   int index = 0;  // 0-based; progress_line() prints index + 1
   std::uint64_t seed = 0;
@@ -90,6 +98,7 @@ struct RunResult {
   std::optional<double> time_to_land_s;  // or to reach h1 for take-off
   int retries = 0;
   double sim_time_s = 0, wall_time_s = 0;  // for the real-time factor
+  WallTimeSplit wall;                      // where wall_time_s went
   Eigen::Vector2d pad_ne_m = Eigen::Vector2d::Zero();
   std::optional<FollowFigures> follow;  // mission follow
   std::vector<TrajectorySample> trajectory;
@@ -119,6 +128,8 @@ struct SimSummary {
   double max_roll_deg = 0, max_pitch_deg = 0, max_tilt_deg = 0;  // over all runs
   int retries_total = 0, retries_max = 0;                        // over all runs
   double real_time_factor = 0;  // total sim time / total wall time; 0 when no wall time
+  WallTimeSplit wall;           // summed over runs
+  double sim_time_s = 0;        // summed over runs
   // Terrain following, over the runs that followed: per-run rms and max error, the lowest
   // clearance of any run, the mean fraction of ticks on each source.
   int followed = 0;
@@ -132,14 +143,16 @@ SimSummary summarise(const std::string& scenario, std::uint64_t seed,
 // {"scenario","seed","runs","landed","reached","aborted_safely","unsafe",
 //  "touchdown_error_m":{"n","mean","p95","max"},"final_drift_m":{...},"time_to_land_s":{...},
 //  "max_roll_deg","max_pitch_deg","max_tilt_deg","retries" (total),"retries_max",
-//  "real_time_factor"[, "follow":{"runs","rms_m":{...},"max_m":{...},"min_clearance_m",
+//  "real_time_factor","wall_s":{"setup","camera","vision","record","rest"} (summed over runs)
+//  [, "follow":{"runs","rms_m":{...},"max_m":{...},"min_clearance_m",
 //  "vision","sonar","laser","none","vision_valid"}]}; mean/p95/max are null when n = 0,
 //  real_time_factor null when unknown.
 JsonObject to_json(const SimSummary& summary);
 // One run without its trajectory: {"index","seed","scenario","outcome","reason",
 //  "touchdown_error_m","final_drift_m","time_to_land_s" (null when absent),"max_tilt_deg",
 //  "max_roll_deg","max_pitch_deg","max_tilt_t_s","max_tilt_state","max_tilt_height_m",
-//  "retries","sim_time_s","wall_time_s","pad_ne_m":[n,e],
+//  "retries","sim_time_s","wall_time_s","wall_s":{"setup","camera","vision","record","rest"},
+//  "pad_ne_m":[n,e],
 //  "samples"[, "follow":{"ticks","error_mean_m","error_rms_m","error_max_m","min_clearance_m",
 //  "vision","sonar","laser","none","vision_valid","completed","touched_ground"}]}.
 JsonObject to_json(const RunResult& run);
