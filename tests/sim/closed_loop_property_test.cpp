@@ -11,6 +11,7 @@
 #include <cmath>
 #include <random>
 
+#include "quiet_config.hpp"
 #include "support/test_support.hpp"
 #include "vtolpilot/app/cmd_sim.hpp"
 #include "vtolpilot/sim/scenario.hpp"
@@ -18,17 +19,9 @@
 namespace vtol {
 namespace {
 
-SimConfig base_config(const std::string& scenario) {
-  Expected<SimConfig> c = load_config(test::source_dir() + "/config/sim.xml");
-  EXPECT_TRUE(c) << (c ? "" : c.error().message);
-  SimConfig config = c ? *c : SimConfig{};
-  find_scenario(scenario)->apply(config);
-  return config;
-}
-
 // A landing in random gusts with random faults, drawn from seed.
 SimConfig random_landing(std::uint64_t seed) {
-  SimConfig c = base_config("landing-gusts");
+  SimConfig c = test::scenario_config("landing-gusts");
   std::mt19937_64 rng(seed);
   auto u = [&rng](double lo, double hi) { return std::uniform_real_distribution<>(lo, hi)(rng); };
   auto chance = [&u](double p) { return u(0, 1) < p; };
@@ -55,7 +48,7 @@ SimConfig random_landing(std::uint64_t seed) {
 }
 
 SimConfig random_takeoff(std::uint64_t seed) {
-  SimConfig c = base_config("takeoff-wind");
+  SimConfig c = test::scenario_config("takeoff-wind");
   std::mt19937_64 rng(seed);
   auto u = [&rng](double lo, double hi) { return std::uniform_real_distribution<>(lo, hi)(rng); };
   const double speed = u(0.0, 3.0), from = u(-M_PI, M_PI);

@@ -3,20 +3,13 @@
 // of the large Monte-Carlo runs are in the README (vtolpilot sim --runs 100).
 #include <gtest/gtest.h>
 
+#include "quiet_config.hpp"
 #include "support/test_support.hpp"
 #include "vtolpilot/app/cmd_sim.hpp"
 #include "vtolpilot/sim/scenario.hpp"
 
 namespace vtol {
 namespace {
-
-SimConfig sim_config(const std::string& scenario) {
-  Expected<SimConfig> c = load_config(test::source_dir() + "/config/sim.xml");
-  EXPECT_TRUE(c) << (c ? "" : c.error().message);
-  SimConfig config = c ? *c : SimConfig{};
-  find_scenario(scenario)->apply(config);
-  return config;
-}
 
 RunResult run(const SimConfig& config, const std::string& scenario, std::uint64_t seed) {
   RunOutputs outputs;
@@ -39,7 +32,7 @@ TEST(Scenario, EveryScenarioIsNamedInTheUsage) {
 
 TEST(Scenario, LandingFromUpTo2mOffLandsOnThePad) {
   // GIVEN the vehicle hovering at 5 m up to 2 m off the pad (the FC's position 2 m off too)
-  const SimConfig config = sim_config("landing");
+  const SimConfig config = test::scenario_config("landing");
   for (std::uint64_t seed : {11, 12}) {
     // WHEN the ground station asks us to land
     const RunResult r = run(config, "landing", seed);
@@ -51,7 +44,7 @@ TEST(Scenario, LandingFromUpTo2mOffLandsOnThePad) {
 TEST(Scenario, FollowingTheTerrainOnTheVisionMapFliesTheLineAtItsHeight) {
   // GIVEN the terrain-following run over flat ground (quick to render: the hills are the
   // Monte-Carlo's), a 16 m line at 2 m/s, 3 m up, the camera's map and the FC's laser on
-  SimConfig config = sim_config("follow-hills");
+  SimConfig config = test::scenario_config("follow-hills");
   config.sim.terrain.kind = "flat";
   config.flight.terrain.mission.length_m = 16.0;
   config.sim.time_limit_us = 40 * kUsPerSecond;
@@ -71,14 +64,14 @@ TEST(Scenario, FollowingTheTerrainOnTheVisionMapFliesTheLineAtItsHeight) {
 }
 
 TEST(Scenario, LandingInGustsLandsOnThePad) {
-  const SimConfig config = sim_config("landing-gusts");
+  const SimConfig config = test::scenario_config("landing-gusts");
   for (std::uint64_t seed : {21, 22}) expect_landed_on_the_pad(run(config, "landing-gusts", seed));
 }
 
 TEST(Scenario, SearchingAt3msOnPx4SitlTimingFindsAndLandsOnThePad) {
   // GIVEN the pad up to 12 m off, a 3 m/s search, and the FC's timing of PX4 SITL (issue 18):
   // local position at 10 Hz, its clock 0.8 % slow, 0–10 ms of jitter, no TIMESYNC needed
-  const SimConfig config = sim_config("search-fast");
+  const SimConfig config = test::scenario_config("search-fast");
   // WHEN the ground station asks us to land
   const RunResult r = run(config, "search-fast", 7);
   // THEN it searches, finds the pad and lands on it: no abort for timing
@@ -86,13 +79,13 @@ TEST(Scenario, SearchingAt3msOnPx4SitlTimingFindsAndLandsOnThePad) {
 }
 
 TEST(Scenario, RedDistractorsDoNotPullTheLandingOffThePad) {
-  const SimConfig config = sim_config("distractors");
+  const SimConfig config = test::scenario_config("distractors");
   expect_landed_on_the_pad(run(config, "distractors", 31));
 }
 
 TEST(Scenario, TakeOffInASideWindReachesH1OverThePadAndHandsBack) {
   // GIVEN the vehicle on the pad, disarmed, in a 3 m/s side wind
-  const SimConfig config = sim_config("takeoff-wind");
+  const SimConfig config = test::scenario_config("takeoff-wind");
   // WHEN the ground station asks for a take-off
   const RunResult r = run(config, "takeoff-wind", 41);
   // THEN it arms, climbs to 5 m within 0.5 m of the pad and hands control back
@@ -110,7 +103,7 @@ SimConfig on_ardupilot(SimConfig config) {
 TEST(Scenario, OnArduPilotTheLandingEndsInLandModeDisarmedOnThePad) {
   // GIVEN the landing scenario against the ArduPilot flavour (GUIDED never detects a landing
   // with the target below the ground)
-  const SimConfig config = on_ardupilot(sim_config("landing"));
+  const SimConfig config = on_ardupilot(test::scenario_config("landing"));
   // WHEN the ground station asks us to land THEN on the pad, disarmed, standing by (the judge
   // calls a touchdown still armed unsafe)
   for (std::uint64_t seed : {11, 12}) expect_landed_on_the_pad(run(config, "landing", seed));
@@ -118,7 +111,7 @@ TEST(Scenario, OnArduPilotTheLandingEndsInLandModeDisarmedOnThePad) {
 
 TEST(Scenario, OnArduPilotTheTakeOffGoesThroughNavTakeoffToH1) {
   // GIVEN the side-wind take-off against ArduPilot (position targets ignored while landed)
-  const SimConfig config = on_ardupilot(sim_config("takeoff-wind"));
+  const SimConfig config = on_ardupilot(test::scenario_config("takeoff-wind"));
   const RunResult r = run(config, "takeoff-wind", 41);
   // THEN it reaches h1 over the pad and hands back
   EXPECT_EQ(r.outcome, RunOutcome::kReached) << r.reason;
@@ -146,7 +139,7 @@ bool logged(const std::vector<std::string>& lines, const std::string& text) {
 TEST(Scenario, ATakeOffThatDoesNotHappenIsNeverReportedDoneOnEitherStack) {
   // GIVEN a vehicle too heavy to lift (6 kg on 4 × 1.3 kgf), on PX4 and on ArduPilot (which
   // accepts NAV_TAKEOFF and then cannot climb)
-  SimConfig px4 = sim_config("takeoff-wind");
+  SimConfig px4 = test::scenario_config("takeoff-wind");
   px4.sim.airframe.mass_kg = 6.0;
   SimConfig ardupilot = on_ardupilot(px4);
   // WHEN take-offs are asked THEN aborted with the reason, never "take-off complete"
@@ -171,25 +164,25 @@ void expect_safe(const RunResult& r) {
 }
 
 TEST(Scenario, PadOccludedMidDescentEndsSafely) {
-  expect_safe(run(sim_config("occlusion"), "occlusion", 51));
+  expect_safe(run(test::scenario_config("occlusion"), "occlusion", 51));
 }
 
 TEST(Scenario, SonarFailureMidDescentEndsSafely) {
-  const RunResult r = run(sim_config("sonar-failure"), "sonar-failure", 61);
+  const RunResult r = run(test::scenario_config("sonar-failure"), "sonar-failure", 61);
   expect_safe(r);
 }
 
 TEST(Scenario, CameraStallMidDescentEndsSafely) {
-  expect_safe(run(sim_config("camera-stall"), "camera-stall", 71));
+  expect_safe(run(test::scenario_config("camera-stall"), "camera-stall", 71));
 }
 
 TEST(Scenario, SerialLinkLossMidDescentEndsSafely) {
-  expect_safe(run(sim_config("link-loss"), "link-loss", 81));
+  expect_safe(run(test::scenario_config("link-loss"), "link-loss", 81));
 }
 
 TEST(Scenario, NoPadAnywhereAbortsSafelyAfterItsRetries) {
   // GIVEN no pad, and (to keep the test short) a 4-leg search and one retry
-  SimConfig config = sim_config("no-pad");
+  SimConfig config = test::scenario_config("no-pad");
   config.flight.landing.search.legs = 4;
   config.flight.failsafe.max_retries = 1;
   // WHEN asked to land
