@@ -78,6 +78,28 @@ void distractors(SimConfig& c) {
   s.faults.distractors = 6;
 }
 
+// Issue 12's wider fault matrix (each judged as any landing: landed on the pad or aborted
+// safely, never unsafe).
+void two_sonars_dead(SimConfig& c) {
+  sonar_failure(c);
+  c.sim.faults.sonar_failed_legs = 2;
+}
+void decoy_pad(SimConfig& c) {
+  landing(c);
+  c.sim.faults.decoy_distance_m = 4.0;
+}
+void gps_glitch(SimConfig& c) {
+  landing(c);
+  c.sim.faults.gps_glitch_height_m = 3.0;
+  c.sim.faults.gps_glitch_m = 5.0;
+}
+// Above the design's envelope (3 m/s): must hold or abort safely, never crash.
+void gusts_5(SimConfig& c) {
+  landing_gusts(c);
+  c.sim.wind.gust_max_m_s = 5.0;
+  c.sim.wind.turbulence_sigma_m_s = 0.5;
+}
+
 void search_fast(SimConfig& c) {
   landing(c);
   // A pad out of sight at the start, searched for at 3 m/s, with the FC's timing of PX4 SITL
@@ -168,6 +190,10 @@ const std::vector<Scenario>& scenarios() {
       {"camera-stall", "the camera stalls for 3 s at 3 m", camera_stall},
       {"link-loss", "the serial link is silent for 5 s at 3 m", link_loss},
       {"distractors", "six red patches around the pad", distractors},
+      {"two-sonars-dead", "two of the four sonars die at 3 m on the way down", two_sonars_dead},
+      {"decoy-pad", "a second pad, the same red disc, 4 m from the pad", decoy_pad},
+      {"gps-glitch", "the FC's local position jumps 5 m at 3 m on the way down", gps_glitch},
+      {"gusts-5", "gusts up to 5 m/s and 0.5 m/s turbulence: above the envelope", gusts_5},
       {"search-fast", "the pad up to 12 m off, searched for at 3 m/s, PX4 SITL's link timing",
        search_fast},
       {"follow-hills", "terrain following: 40 m at 2 m/s, 3 m above hills", follow_hills},

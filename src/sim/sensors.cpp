@@ -28,6 +28,18 @@ SimSensors::SimSensors(const Config& config, const SimOptions& options,
     add_random_distractors(scene_, options_.faults.distractors, pad_ne_m, 4.0,
                            seed ^ 0xD1B54A32D192ED03ULL);
   }
+  if (options_.faults.decoy_distance_m >= 0) {
+    // A second pad: the same disc in the same red, in a direction of the seed's.
+    const double angle = 2.0 * M_PI * static_cast<double>((seed * 0x9E3779B97F4A7C15ULL) >> 11) *
+                         (1.0 / 9007199254740992.0);
+    RedDistractor decoy;
+    decoy.shape = RedDistractor::Shape::kDisc;
+    decoy.size_m = scene_.pad_radius_m;
+    decoy.bgr = scene_.pad_bgr;
+    decoy.ne_m = pad_ne_m + options_.faults.decoy_distance_m *
+                                Eigen::Vector2d(std::cos(angle), std::sin(angle));
+    scene_.distractors.push_back(decoy);
+  }
   // 2 cm per texel: finer than the ground texture's finest blobs (about 3 cm).
   renderer_ = std::make_unique<SceneRenderer>(scene_, config_.lens, config_.mount, 0.02);
 }
@@ -35,17 +47,17 @@ SimSensors::SimSensors(const Config& config, const SimOptions& options,
 void SimSensors::update_triggers(TimeUs t_us, bool requested, double height_m) {
   if (!requested) return;
   const SimFaultOptions& f = options_.faults;
-  const double heights[4] = {f.occlusion_height_m, f.sonar_failure_height_m,
-                             f.camera_stall_height_m, f.link_loss_height_m};
-  for (std::size_t i = 0; i < 4; ++i) {
+  const double heights[5] = {f.occlusion_height_m, f.sonar_failure_height_m,
+                             f.camera_stall_height_m, f.link_loss_height_m, f.gps_glitch_height_m};
+  for (std::size_t i = 0; i < 5; ++i) {
     if (!triggered_us_[i] && heights[i] >= 0 && height_m <= heights[i]) triggered_us_[i] = t_us;
   }
 }
 
 bool SimSensors::fault_active(SimFault fault, TimeUs t_us) const {
   const SimFaultOptions& f = options_.faults;
-  const double durations_s[4] = {f.occlusion_duration_s, -1.0, f.camera_stall_duration_s,
-                                 f.link_loss_duration_s};
+  const double durations_s[5] = {f.occlusion_duration_s, -1.0, f.camera_stall_duration_s,
+                                 f.link_loss_duration_s, -1.0};
   const auto i = static_cast<std::size_t>(fault);
   const std::optional<TimeUs>& t = triggered_us_[i];
   return t && t_us >= *t && (durations_s[i] < 0 || t_us < *t + s_to_us(durations_s[i]));

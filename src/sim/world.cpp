@@ -37,6 +37,14 @@ void describe(config::Schema& s, SimFaultOptions& o) {
   s.number("link_loss_duration", o.link_loss_duration_s, Dimension::kRatio, 0, 1e4,
            "Seconds the link stays silent");
   s.integer("distractors", o.distractors, 0, 100, "Red patches on the ground that are not the pad");
+  s.number("decoy_distance", o.decoy_distance_m, Dimension::kLength, -1, 100,
+           "A second pad, the same red disc, this far from the pad in a random direction "
+           "(negative: none)");
+  s.number("gps_glitch_height", o.gps_glitch_height_m, Dimension::kLength, -1, 100,
+           "The flight controller's local position jumps (a GPS glitch) when the vehicle first "
+           "comes down to this height (negative: never)");
+  s.number("gps_glitch", o.gps_glitch_m, Dimension::kLength, 0, 100,
+           "Size of that jump, horizontal, in a random direction; it stays");
 }
 
 void describe(config::Schema& s, SimOptions& o) {
@@ -183,6 +191,12 @@ void SimWorld::physics_step(TimeUs t_us, double dt_s) {
   }
   sensors_.update_triggers(t_us, t_us >= t0_us_ + options_.request_delay_us,
                            height_above_ground_m(vehicle_.state().p_ned_m));
+  if (!gps_glitched_ && sensors_.fault_active(SimFault::kGpsGlitch, t_us)) {
+    const double angle = 2.0 * M_PI * random_.uniform(random_.rng);
+    fc_.jump_position_estimate(options_.faults.gps_glitch_m *
+                               Eigen::Vector2d(std::cos(angle), std::sin(angle)));
+    gps_glitched_ = true;
+  }
   const Eigen::Vector3d wind = wind_.step(dt_s);
   fc_out_.clear();
   const std::array<double, 4> command = fc_.step(t_us, dt_s, vehicle_.state(), fc_out_);

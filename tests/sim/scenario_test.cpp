@@ -176,6 +176,16 @@ TEST(Scenario, CameraStallMidDescentEndsSafely) {
   expect_safe(run(test::scenario_config("camera-stall"), "camera-stall", 71));
 }
 
+TEST(Scenario, TwoSonarsDeadMidDescentEndsSafely) {
+  expect_safe(run(test::scenario_config("two-sonars-dead"), "two-sonars-dead", 63));
+}
+
+TEST(Scenario, GustsAboveTheEnvelopeEndSafely) {
+  // GIVEN gusts up to 5 m/s, above the source design's 3 m/s
+  // WHEN asked to land THEN it holds and lands or aborts, never unsafe nor above 10°
+  expect_safe(run(test::scenario_config("gusts-5"), "gusts-5", 67));
+}
+
 TEST(Scenario, SerialLinkLossMidDescentEndsSafely) {
   expect_safe(run(test::scenario_config("link-loss"), "link-loss", 81));
 }

@@ -128,5 +128,39 @@ TEST(SimWorld, DeadSonarsReadZeroVolts) {
   EXPECT_GT(s.counts[2], 400);
 }
 
+TEST(SimWorld, AGpsGlitchMovesTheFcsPositionEstimateOnceByItsSize) {
+  // GIVEN a 5 m GPS glitch triggered at 6 m (at once: the hover is at 5 m) 1 s after the start
+  SimConfig config = quiet_config();
+  config.sim.faults.gps_glitch_height_m = 6.0;
+  config.sim.faults.gps_glitch_m = 5.0;
+  config.sim.fc.bias_drift_sigma_m_s = 0.0;  // so that only the glitch moves the bias
+  config.sim.request_delay_us = kUsPerSecond;
+  SimWorld world(config, config.sim, 7);
+  // WHEN the world runs past the trigger, and on
+  world.advance_to(world.now_us() + 900'000);
+  const Eigen::Vector2d before = world.fc().position_bias_ned_m().head<2>();
+  world.advance_to(world.now_us() + 200'000);
+  const Eigen::Vector2d after = world.fc().position_bias_ned_m().head<2>();
+  world.advance_to(world.now_us() + 2 * kUsPerSecond);
+  const Eigen::Vector2d later = world.fc().position_bias_ned_m().head<2>();
+  // THEN the estimate's bias jumped by 5 m horizontally, once, and stays
+  EXPECT_NEAR((after - before).norm(), 5.0, 0.01);
+  EXPECT_NEAR((later - after).norm(), 0.0, 1e-9);
+}
+
+TEST(SimWorld, ADecoyPadIsTheSameDiscAtItsDistance) {
+  // GIVEN a decoy 4 m from the pad
+  SimConfig config = quiet_config();
+  config.sim.faults.decoy_distance_m = 4.0;
+  SimWorld world(config, config.sim, 8);
+  // THEN the scene holds one more disc of the pad's size and colour, 4 m from the pad
+  ASSERT_EQ(world.scene().distractors.size(), 1U);
+  const RedDistractor& d = world.scene().distractors.front();
+  EXPECT_EQ(d.shape, RedDistractor::Shape::kDisc);
+  EXPECT_DOUBLE_EQ(d.size_m, world.scene().pad_radius_m);
+  EXPECT_EQ(d.bgr, world.scene().pad_bgr);
+  EXPECT_NEAR((d.ne_m - world.scene().pad_ne_m).norm(), 4.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace vtol

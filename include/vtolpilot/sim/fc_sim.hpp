@@ -220,6 +220,8 @@ class FcSim {
   // The pilot or GCS side. A pilot mode switch (RC) is not checked, as on the real ones;
   // kOther is ignored (no mode this FC flies).
   void set_mode(mavlink::FlightMode mode, TimeUs t_us);
+  // A GPS glitch: the local position estimate jumps by d_ne_m and stays there (the bias).
+  void jump_position_estimate(const Eigen::Vector2d& d_ne_m) { bias_ned_m_.head<2>() += d_ne_m; }
   // A GCS COMMAND_LONG routed to the companion (e.g. 21 NAV_LAND, 22 NAV_TAKEOFF), sent with
   // the FC's system/component ids at the next step.
   void send_companion_command(std::uint16_t command, const std::array<float, 7>& params);

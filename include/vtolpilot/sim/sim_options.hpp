@@ -38,7 +38,10 @@ struct SimFaultOptions {
   double camera_stall_duration_s = 3;
   double link_loss_height_m = -1;  // the serial link carries nothing, either way
   double link_loss_duration_s = 5;
-  int distractors = 0;  // red patches on the ground that are not the pad, around it
+  int distractors = 0;              // red patches on the ground that are not the pad, around it
+  double decoy_distance_m = -1;     // a second pad (same red disc) this far away (negative: none)
+  double gps_glitch_height_m = -1;  // the FC's local position jumps at this height
+  double gps_glitch_m = 5;          // ... by this much, horizontally (random direction)
 };
 void describe(config::Schema& s, SimFaultOptions& o);
 

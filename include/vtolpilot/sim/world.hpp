@@ -110,6 +110,7 @@ class SimWorld final : public FlownWorld {
   SimSensors sensors_;
   TimeUs physics_us_ = 0;  // the time physics has reached
   TimeUs physics_dt_us_ = 2'000;
+  bool gps_glitched_ = false;
   TimeUs next_exposure_us_ = 0;
   TimeUs frame_period_us_ = 0;
   TimeUs next_sonar_us_ = 0;
