@@ -58,6 +58,7 @@ Status AnnotatedVideo::open(const std::string& path, cv::Size size, double fps) 
   }
   if (Status closed = close(); !closed) return closed;
   if (Status opened = writer_.open(path, size, fps, kJpegQuality); !opened) return opened;
+  open_ = true;
   path_ = path;
   size_ = size;
   frames_ = 0;
@@ -66,7 +67,7 @@ Status AnnotatedVideo::open(const std::string& path, cv::Size size, double fps) 
 }
 
 Status AnnotatedVideo::add(const cv::Mat& bgr, const Overlay& o) {
-  if (!writer_.is_open()) return make_error(ErrorCode::kInvalidArgument, "video is not open");
+  if (!open_) return make_error(ErrorCode::kInvalidArgument, "video is not open");
   if (bgr.size() != size_ || (bgr.type() != CV_8UC3 && bgr.type() != CV_8UC1)) {
     return make_error(ErrorCode::kInvalidArgument, "video " + path_ + ": frame is not 8-bit " +
                                                        std::to_string(size_.width) + "x" +
@@ -90,7 +91,8 @@ Status AnnotatedVideo::add(const cv::Mat& bgr, const Overlay& o) {
 
 Status AnnotatedVideo::close() {
   encoder_->wait_idle();  // error_ and writer_ are the caller's again
-  if (!writer_.is_open()) return {};
+  if (!open_) return {};
+  open_ = false;
   Status closed = writer_.close();
   if (error_) return *error_;
   return closed;

@@ -44,6 +44,7 @@ class AnnotatedVideo {
   std::string path_;
   cv::Size size_;
   int frames_ = 0;
+  bool open_ = false;  // the caller's own flag: the writer belongs to the encoder's thread
   // Frames are drawn and encoded off the caller's thread, in order (one thread, 3 queued).
   // Last, so that it is stopped (every queued frame written) before the writer goes.
   std::unique_ptr<OrderedWorkers> encoder_ = std::make_unique<OrderedWorkers>(1, 3);
