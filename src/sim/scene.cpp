@@ -242,11 +242,11 @@ SceneRenderer::SceneRenderer(const SceneOptions& scene, const LensOptions& lens,
     });
     photo_m_per_px_ = bake_m_per_px;
     baked_ = true;
-    cv::resize(photo_, coarse_,
-               cv::Size(kBakedTilePx / kCoarseFactor, kBakedTilePx / kCoarseFactor), 0, 0,
-               cv::INTER_AREA);
+    cv::Mat coarse;  // the baked tile, kCoarseFactor times coarser: the far field's level
+    cv::resize(photo_, coarse, cv::Size(kBakedTilePx / kCoarseFactor, kBakedTilePx / kCoarseFactor),
+               0, 0, cv::INTER_AREA);
     fine_blocks_ = to_blocks(photo_);
-    coarse_blocks_ = to_blocks(coarse_);
+    coarse_blocks_ = to_blocks(coarse);
     // A bank of sensor-noise images, reused in turn: generating a fresh one costs more than
     // the rest of the frame.
     if (scene.noise_sigma > 0.0) {

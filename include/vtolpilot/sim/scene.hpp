@@ -126,10 +126,9 @@ class SceneRenderer {
   cv::Mat photo_;                      // the photo texture, or the baked procedural ground
   double photo_m_per_px_ = 0.01;
   bool baked_ = false;
-  cv::Mat coarse_;  // the baked tile, kCoarseFactor times coarser
-  // Both baked levels again as 4×4 blocks of 32-bit texels, one block per 64-byte cache line:
-  // an image row crosses the tile in any direction, and row-major texels cost a cache miss
-  // per pixel there (half the frame's time before).
+  // The baked tile and its kCoarseFactor-times coarser level, as 4×4 blocks of 32-bit texels, one
+  // block per 64-byte cache line: an image row crosses the tile in any direction, and row-major
+  // texels cost a cache miss per pixel there (half the frame's time before).
   std::vector<std::uint32_t> fine_blocks_, coarse_blocks_;
   double scale_px_ = 200.0;
   std::vector<cv::Mat> noise_bank_;
