@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The localisation figures of issue 15: a Monte-Carlo of the simulator, then `vtolpilot evaluate`
-# on every run — the daemon's pad-relative position estimate and its height above the ground
-# against the world's truth — pooled over the runs.
+# on every run — the daemon's pad-relative position estimate, its height above the ground and,
+# when it follows the terrain, the follower's height above the terrain against the world's
+# truth — pooled over the runs.
 #
 #   tools/evaluate-campaign.sh [--scenarios "landing landing-gusts"] [--runs N] [--seed K]
 #                              [--fc model|px4-sitl] [--jobs J] [--build DIR] [--out DIR]
@@ -9,7 +10,7 @@
 #                              [--no-fly]   (evaluate OUT's runs again without flying them)
 #
 # Writes OUT/<scenario>/ (the `vtolpilot sim --out` directory, its runs evaluated into
-# eval/run_NNN-{pad,height}/) and OUT/table.md, and prints the table. Pooled over the runs:
+# eval/run_NNN-{pad,height,terrain}/) and OUT/table.md, and prints the table. Pooled over the runs:
 # RMSE = sqrt(sum SSE / sum n), mean weighted by n, max of the maxima, p95 of the per-run RMSEs.
 # Default: landing, 20 runs from seed 4000, the model, --jobs 2, build/, out/evaluate-campaign.
 set -euo pipefail
@@ -39,6 +40,11 @@ for s in $scenarios; do
     "$bin" evaluate --ref "$csv" --ref-select height --est "$csv" --est-select height-est \
       --max-diff 0.001 --json --out "$dir/eval/$run-height" >"$dir/eval/$run-height.json" ||
       echo '{}' >"$dir/eval/$run-height.json"
+    # Terrain following: the follower's height above the terrain against the true one, both at
+    # the true north/east (the area map is over the ground flown). Landings have none: '{}'.
+    "$bin" evaluate --ref "$csv" --ref-select terrain --est "$csv" --est-select terrain-est \
+      --max-diff 0.001 --cell 5 --json --out "$dir/eval/$run-terrain" >"$dir/eval/$run-terrain.json" \
+      2>/dev/null || echo '{}' >"$dir/eval/$run-terrain.json"
   done
 done
 campaign_table "$out" "$runs" "$seed" "$fc" $scenarios <<'PY'
@@ -49,7 +55,8 @@ header("scenario", "estimate", "runs", "pairs", "RMSE m", "mean m", "max m", "pe
        "RPE 1 m RMSE m")
 pooled = {}
 for s in scenarios:
-    for what in ("pad", "height"):
+    rows = 0
+    for what in ("pad", "height", "terrain"):
         reports = []
         for f in sorted(glob.glob(os.path.join(out, s, "eval", f"run_*-{what}.json"))):
             with open(f) as fh:
@@ -58,8 +65,11 @@ for s in scenarios:
             if "ape" in r:
                 reports.append(r)
         if not reports:
-            print(f"| {s} | {what} | 0 | | | | | | |")
+            # A landing has no terrain estimate and a terrain run no pad estimate: no row.
+            if what == "terrain" and rows == 0:
+                print(f"| {s} | – | 0 | | | | | | |")
             continue
+        rows += 1
         n = sum(r["ape"]["trans_m"]["n"] for r in reports)
         sse = sum(r["ape"]["trans_m"]["sse"] for r in reports)
         mean = sum(r["ape"]["trans_m"]["mean"] * r["ape"]["trans_m"]["n"] for r in reports) / n
@@ -89,14 +99,15 @@ for (s, what), reports in pooled.items():
                     for (lo, hi), c in sorted(bins.items()))
     print(f"\n{s} {what}, APE by speed: {row}")
 for (s, what), reports in pooled.items():
-    if what != "pad":
+    if what == "height":
         continue
     cell = reports[0]["cell_m"]
     cells = pool([c for r in reports for c in r["grid"]], lambda c: (c["x0_m"], c["y0_m"]))
     xs = sorted({k[0] for k in cells}, reverse=True)
     ys = sorted({k[1] for k in cells})
+    where = "relative to the pad" if what == "pad" else "in local NED"
     print(f"\n{s} {what}: APE RMSE (m) and count per {cell:g} m cell of the true position "
-          "relative to the pad (north down the rows, east across)\n")
+          f"{where} (north down the rows, east across)\n")
     print("| north \\ east | " + " | ".join(f"{y:+g}" for y in ys) + " |")
     print("|---" * (len(ys) + 1) + "|")
     for x in xs:

@@ -337,9 +337,10 @@ Expected<Trajectory> read_decisions(const std::string& path_in, const std::strin
 
 Expected<Trajectory> read_sim(const std::string& path, const std::string& what) {
   if (what != "pose" && what != "pad" && what != "pad-est" && what != "height" &&
-      what != "height-est") {
+      what != "height-est" && what != "terrain" && what != "terrain-est") {
     return bad("--select",
-               "sim takes pose, pad, pad-est, height or height-est, not '" + what + "'");
+               "sim takes pose, pad, pad-est, height, height-est, terrain or terrain-est, not '" +
+                   what + "'");
   }
   Trajectory t;
   t.has_orientation = what == "pose";
@@ -373,6 +374,13 @@ Expected<Trajectory> read_sim(const std::string& path, const std::string& what) 
           const auto n = get("rel_est_north_m"), e = get("rel_est_east_m");
           if (!n || !e) return {};
           p.p_m = {*n, *e, 0.0};
+        } else if (what == "terrain" || what == "terrain-est") {
+          // A height above the terrain placed at the true north/east: the error is the height's
+          // alone, and the area map and the speed bins are over the ground flown.
+          const auto n = get("north_m"), e = get("east_m");
+          const auto h = get(what == "terrain" ? "height_m" : "terrain_est_m");
+          if (!n || !e || !h) return {};
+          p.p_m = {*n, *e, *h};
         } else {
           const auto h = get(what == "height" ? "height_m" : "height_est_m");
           if (!h) return {};

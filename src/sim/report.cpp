@@ -355,6 +355,9 @@ Status write_trajectory_csv(const std::string& path, const RunResult& run) {
     for (int i = 0; i < 2; ++i) {
       add(s.rel_est_ne_m ? csv_number((*s.rel_est_ne_m)[i]) : std::string());
     }
+    add(csv_text(s.height_source));
+    add(s.terrain_height_m ? csv_number(*s.terrain_height_m) : std::string());
+    add(s.height_target_m ? csv_number(*s.height_target_m) : std::string());
     out << row << '\n';
   }
   out.close();

@@ -183,6 +183,35 @@ TEST(Readers, TheSimulatorCsvGivesTruthAndEstimateOnTheLoopClock) {
   EXPECT_EQ(h->poses[0].p_m.z(), 4.9);
 }
 
+TEST(Readers, TheSimulatorCsvGivesTheTerrainFollowersHeightWhereItFollows) {
+  // GIVEN three rows of a run CSV with the terrain-following columns: following on the vision
+  // map, following with no source, and not following
+  test::TempDir dir;
+  const std::string header =
+      "t_s,north_m,east_m,down_m,vn_m_s,ve_m_s,vd_m_s,roll_deg,pitch_deg,yaw_deg,height_m,"
+      "height_est_m,state,pad_seen,sp_north_m,sp_east_m,sp_down_m,wind_n_m_s,wind_e_m_s,"
+      "wind_d_m_s,t_loop_us,pad_north_m,pad_east_m,rel_est_north_m,rel_est_east_m,"
+      "height_source,terrain_est_m,height_target_m\n";
+  test::write_file(dir.file("run_000.csv"),
+                   header +
+                       "1.0,2,1,-5,0,0,0,0,0,0,3.1,4.9,follow,0,,,,0,0,0,11000000,0,0,,,vision,"
+                       "3.05,3\n"
+                       "1.1,2,1,-5,0,0,0,0,0,0,3.2,4.9,follow,0,,,,0,0,0,11100000,0,0,,,none,,3\n"
+                       "1.2,2,1,-5,0,0,0,0,0,0,3.3,4.9,hand-back,0,,,,0,0,0,11200000,0,0,,,,,\n");
+  // WHEN the terrain follower's height and the true height are read
+  const Expected<Trajectory> est =
+      read_trajectory(src(dir.file("run_000.csv"), "sim", "terrain-est"));
+  const Expected<Trajectory> truth = read_trajectory(src(dir.file("run_000.csv"), "", "terrain"));
+  // THEN both sit at the true north/east with the height as z; the estimate only where the
+  // follower had one, the truth on every row
+  ASSERT_TRUE(est && truth);
+  ASSERT_EQ(est->poses.size(), 1u);
+  EXPECT_DOUBLE_EQ(est->poses[0].t_s, 11.0);
+  EXPECT_EQ(est->poses[0].p_m, Eigen::Vector3d(2, 1, 3.05));
+  ASSERT_EQ(truth->poses.size(), 3u);
+  EXPECT_EQ(truth->poses[2].p_m, Eigen::Vector3d(2, 1, 3.3));
+}
+
 TEST(EvaluateCommand, ComparesTwoFilesAndExportsADecisionLog) {
   // GIVEN decisions and a TUM reference one centimetre off the pad estimate
   test::TempDir dir;

@@ -330,6 +330,9 @@ TEST(TrajectoryCsv, RoundTripsThroughTheCsvReader) {
   r.trajectory[10].t_loop_us = 10'333'333;
   r.trajectory[10].rel_est_ne_m = Eigen::Vector2d(0.25, -0.5);
   r.pad_ne_m = Eigen::Vector2d(1.5, -2.0);
+  r.trajectory[12].height_source = "vision";
+  r.trajectory[12].terrain_height_m = 2.875;
+  r.trajectory[12].height_target_m = 3.0;
   // WHEN written and read back
   const std::string path = dir.file("run_000.csv");
   ASSERT_TRUE(write_trajectory_csv(path, r));
@@ -345,7 +348,7 @@ TEST(TrajectoryCsv, RoundTripsThroughTheCsvReader) {
   }
   // THEN there is one row per sample with every column, the values in their units
   ASSERT_EQ(rows.size(), 31u);
-  EXPECT_EQ(rows[0].size(), 25u);
+  EXPECT_EQ(rows[0].size(), 28u);
   EXPECT_EQ(rows[30][0], "1");                                 // t_s
   EXPECT_DOUBLE_EQ(std::stod(rows[10][7]), 0.1 * 180 / M_PI);  // roll_deg
   EXPECT_EQ(rows[10][11], "3.25");                             // height_est_m
@@ -355,6 +358,10 @@ TEST(TrajectoryCsv, RoundTripsThroughTheCsvReader) {
   EXPECT_EQ(rows[0][21], "1.5");                               // pad_north_m
   EXPECT_EQ(rows[10][24], "-0.5");                             // rel_est_east_m
   EXPECT_EQ(rows[9][23], "");                                  // no pad estimate
+  EXPECT_EQ(rows[12][25], "vision");                           // height_source
+  EXPECT_EQ(rows[12][26], "2.875");                            // terrain_est_m
+  EXPECT_EQ(rows[12][27], "3");                                // height_target_m
+  EXPECT_EQ(rows[11][26], "");                                 // not following
   EXPECT_EQ(rows[10][12], "search");
   EXPECT_EQ(rows[20][12], "descend");
   EXPECT_NE(text->find(",\"odd,name\",0,"), std::string::npos);  // quoted, then pad_seen

@@ -174,7 +174,8 @@ std::string summary_text(const SimSummary& summary);
 inline constexpr const char* kTrajectoryCsvHeader =
     "t_s,north_m,east_m,down_m,vn_m_s,ve_m_s,vd_m_s,roll_deg,pitch_deg,yaw_deg,height_m,"
     "height_est_m,state,pad_seen,sp_north_m,sp_east_m,sp_down_m,wind_n_m_s,wind_e_m_s,wind_d_m_s,"
-    "t_loop_us,pad_north_m,pad_east_m,rel_est_north_m,rel_est_east_m";
+    "t_loop_us,pad_north_m,pad_east_m,rel_est_north_m,rel_est_east_m,height_source,terrain_est_m,"
+    "height_target_m";
 Status write_trajectory_csv(const std::string& path, const RunResult& run);
 
 }  // namespace vtol
