@@ -308,6 +308,12 @@ void FlightLogic::handle_request(Tick& k) {
   follow_waypoints_ = in.mission;
   start_ = in.start;
   start_xy_ = land ? Eigen::Vector2d(in.start.p_ned_m.head<2>()) : k.pad.p_ned_m;
+  if (land) {
+    // A pad tracked before the request was picked without knowing where to look (a decoy as
+    // likely as the pad): the landing's pad is found anew, nearest the request's point.
+    pad_filter_.forget();
+    k.pad = pad_filter_.estimate(in.t_us);
+  }
   retries_ = 0;
   engaged_us_ = in.t_us;
   control_requested_ = false;
@@ -534,6 +540,9 @@ FlightOutput FlightLogic::step(const FlightInput& in) {
   out.local = in.local;
   out.attitude = in.attitude;
   out.pad = k.pad;
+  if (engaged && mission_ != Mission::kFollow) {
+    out.expected_pad_ne_m = k.pad.initialised ? k.pad.p_ned_m : start_xy_;
+  }
   out.fc_bias_m_s = k.fc_bias;
   out.height_m = k.h;
   out.height_valid = k.h_valid;

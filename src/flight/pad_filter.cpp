@@ -218,6 +218,15 @@ PadEstimate PadFilter::step(TimeUs t_us, const std::optional<PadMeasurement>& fi
   return estimate(t_us);
 }
 
+void PadFilter::forget() {
+  initialised_ = false;
+  last_fix_us_.reset();
+  gated_run_.clear();
+  fixes_in_row_ = 0;
+  last_update_ = PadUpdate::kNone;
+  last_d2_ = 0.0;
+}
+
 PadEstimate PadFilter::estimate(TimeUs t_us) const {
   PadEstimate e;
   e.initialised = initialised_;

@@ -265,13 +265,16 @@ void Loop::perceive(Tick& k) {
   const std::optional<AttitudeSample> attitude =
       fc_alive ? fc_link_.attitude_at(t_capture_us) : std::nullopt;
   pin.attitude = attitude;
+  const std::optional<LocalPositionSample> local_then = fc_link_.local_position_at(t_capture_us);
+  if (last_flight_.expected_pad_ne_m && local_then) {
+    pin.expected_pad_offset_ne_m = *last_flight_.expected_pad_ne_m - local_then->p_ned_m.head<2>();
+  }
   k.seen = perception_->step(k.frame->image, pin);
   if (k.seen->flow.divergence.valid)
     sonar_height_.height_filter().add_time_to_contact(t_capture_us, k.seen->flow.divergence.tau_s,
                                                       config_.mount.z_m);
   last_frame_us_ = t_capture_us;
   k.exposure_timing = fc_link_.timing_at(t_capture_us);
-  const std::optional<LocalPositionSample> local_then = fc_link_.local_position_at(t_capture_us);
   if (terrain_ && attitude && local_then) {
     k.terrain = terrain_->add_frame(k.seen->flow, t_capture_us, *attitude, local_then->p_ned_m);
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Dense>
 #include <opencv2/imgproc.hpp>
@@ -392,8 +393,8 @@ std::pair<double, double> PadDetector::blob_area_bounds_px(double min_height_m,
 
 PadDetector::Candidate PadDetector::search(const cv::Mat& bgr, const cv::Rect& region,
                                            const std::optional<double>& height_m,
-                                           const Eigen::Vector3d& down_camera,
-                                           bool attitude_known) const {
+                                           const Eigen::Vector3d& down_camera, bool attitude_known,
+                                           const std::optional<Eigen::Vector3d>& expected) const {
   Candidate best;
   if (region.width < 8 || region.height < 8) return best;
   cv::Mat mask;
@@ -418,10 +419,34 @@ PadDetector::Candidate PadDetector::search(const cv::Mat& bgr, const cv::Rect& r
   }
   std::sort(blobs.begin(), blobs.end(),
             [](const auto& x, const auto& y) { return x.first > y.first; });
+  // Where a ray meets the ground, at unit height along down: every candidate lies on the same
+  // ground, so these footprints compare ground distances whatever the height.
+  const auto footprint =
+      [&down_camera](const Eigen::Vector3d& ray) -> std::optional<Eigen::Vector3d> {
+    const double cos_down = ray.dot(down_camera);
+    if (cos_down < 1e-3) return std::nullopt;
+    return Eigen::Vector3d(ray / cos_down);
+  };
+  const std::optional<Eigen::Vector3d> expected_on_ground =
+      expected ? footprint(*expected) : std::nullopt;
+  double best_distance = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < blobs.size() && i < kMaxCandidates; ++i) {
     Candidate c =
         validate(mask, region, contours[blobs[i].second], height_m, down_camera, attitude_known);
     if (!c.ok) continue;
+    if (expected_on_ground) {
+      // Two pad-like discs: the one nearest where the pad is expected (the request's point or
+      // the pad estimate), whatever their confidences.
+      const std::optional<Eigen::Vector3d> ray = camera_.pixel_to_ray(c.u_px, c.v_px);
+      const std::optional<Eigen::Vector3d> on_ground = ray ? footprint(*ray) : std::nullopt;
+      const double distance = on_ground ? (*on_ground - *expected_on_ground).norm()
+                                        : std::numeric_limits<double>::infinity();
+      if (!best.ok || distance < best_distance) {
+        best = std::move(c);
+        best_distance = distance;
+      }
+      continue;
+    }
     // With a height, the candidate that agrees best; without, the nearest-looking one: every
     // candidate lies on the same ground, and there the pad is the largest red disc.
     const bool better =
@@ -433,7 +458,8 @@ PadDetector::Candidate PadDetector::search(const cv::Mat& bgr, const cv::Rect& r
 
 PadDetection PadDetector::detect(const cv::Mat& bgr, TimeUs t_us,
                                  const std::optional<double>& height_m,
-                                 const std::optional<Eigen::Vector3d>& down_camera) {
+                                 const std::optional<Eigen::Vector3d>& down_camera,
+                                 const std::optional<Eigen::Vector3d>& expected_ray_camera) {
   PadDetection result;
   result.t_us = t_us;
   if (bgr.empty() || bgr.type() != CV_8UC3 || bgr.size() != roi_mask_.size()) return result;
@@ -452,14 +478,14 @@ PadDetection PadDetector::detect(const cv::Mat& bgr, TimeUs t_us,
                           static_cast<int>(std::ceil(2 * half)) + 1,
                           static_cast<int>(std::ceil(2 * half)) + 1);
     const cv::Rect region = window & roi_rect_;
-    c = search(bgr, region, height_m, down, down_camera.has_value());
+    c = search(bgr, region, height_m, down, down_camera.has_value(), expected_ray_camera);
     searched_roi = region == roi_rect_;
     tracked =
         c.ok && std::hypot(c.u_px - track_.u_px, c.v_px - track_.v_px) <= options_.max_jump_px;
     if (!tracked && !searched_roi) c = Candidate{};
   }
   if (!tracked && !searched_roi) {
-    c = search(bgr, roi_rect_, height_m, down, down_camera.has_value());
+    c = search(bgr, roi_rect_, height_m, down, down_camera.has_value(), expected_ray_camera);
   }
   if (!c.ok && options_.near_ground && height_m && down_camera && *height_m > 0 &&
       *height_m <= options_.near_ground_max_height_m) {

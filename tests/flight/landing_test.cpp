@@ -34,6 +34,36 @@ TEST(Landing, RequestEngagesSearchAndAsksForControlAfterTheStream) {
   EXPECT_EQ(ticks, 5);  // 500 ms at 10 Hz
 }
 
+TEST(Landing, APadTrackedBeforeTheRequestIsForgottenAndLookedForNearTheRequest) {
+  // GIVEN a vehicle in standby that has been seeing a red disc 4 m north (a decoy, chosen with
+  // no idea where to look), and a landing requested at the real pad's point
+  FlightLogic logic(quick_options());
+  World w;
+  w.pad_ne = Eigen::Vector2d(4, 0);
+  const FlightOutput standby = test::run_ticks(logic, w, 5);
+  ASSERT_TRUE(standby.pad.initialised);
+  EXPECT_FALSE(standby.expected_pad_ne_m);  // no expectation while not engaged
+  w.pad_ne = Eigen::Vector2d(0.5, 0);       // the request's point: 0.5 m off the real pad
+  w.start = default_start(logic.options().landing, Eigen::Vector3d(0.5, 0, 0));
+  w.request = FlightRequest::kLand;
+  w.pad_visible = false;
+  // WHEN the landing engages
+  const FlightOutput engaged = logic.step(w.input());
+  w.apply(engaged);
+  // THEN the standby estimate is gone and the pad is expected at the request's point
+  EXPECT_EQ(engaged.state, FlightState::kSearch);
+  EXPECT_FALSE(engaged.pad.initialised);
+  ASSERT_TRUE(engaged.expected_pad_ne_m);
+  EXPECT_EQ(*engaged.expected_pad_ne_m, Eigen::Vector2d(0.5, 0));
+  // AND once the pad is seen (at 0, 0) the expectation is its estimate
+  w.pad_ne = Eigen::Vector2d(0, 0);
+  w.pad_visible = true;
+  const FlightOutput seen = test::run_ticks(logic, w, 2);
+  ASSERT_TRUE(seen.pad.initialised);
+  ASSERT_TRUE(seen.expected_pad_ne_m);
+  EXPECT_NEAR(seen.expected_pad_ne_m->norm(), 0.0, 0.05);
+}
+
 TEST(Landing, RefusedUnlessReadyFlyingAndSane) {
   struct Case {
     const char* name;

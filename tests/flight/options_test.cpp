@@ -85,15 +85,19 @@ TEST(FlightOptions, InconsistentValuesAreRejected) {
 }
 
 TEST(FlightOptions, DecisionLogLine) {
-  // GIVEN a landing just engaged
+  // GIVEN a landing just engaged, and its next tick (the pad is looked for anew from the
+  // request: the engaging tick has none)
   FlightLogic logic{FlightOptions{}};
   test::World w;
-  const FlightOutput out = test::engage_landing(logic, w);
-  // THEN its decision line has the state, the setpoint, the pad and the height
+  const FlightOutput engaged = test::engage_landing(logic, w);
+  const FlightOutput out = test::run_ticks(logic, w, 1);
+  // THEN its decision lines have the state, the setpoint, the pad and the height
+  const std::string first = to_json(engaged).str();
+  EXPECT_NE(first.find(R"("state":"search")"), std::string::npos) << first;
+  EXPECT_NE(first.find(R"("engaged":true)"), std::string::npos);
+  EXPECT_NE(first.find(R"("sp":[0,0,-5])"), std::string::npos) << first;
+  EXPECT_NE(first.find(R"("pad":{"valid":false)"), std::string::npos) << first;
   const std::string line = to_json(out).str();
-  EXPECT_NE(line.find(R"("state":"search")"), std::string::npos) << line;
-  EXPECT_NE(line.find(R"("engaged":true)"), std::string::npos);
-  EXPECT_NE(line.find(R"("sp":[0,0,-5])"), std::string::npos) << line;
   EXPECT_NE(line.find(R"("pad":{"valid":true,"ne":[0,0])"), std::string::npos) << line;
   EXPECT_NE(line.find(R"("h":5)"), std::string::npos) << line;
   // AND in standby there is no setpoint

@@ -57,6 +57,57 @@ TEST(Perception, FindsThePadAndTracksFlowOnADescent) {
   EXPECT_NEAR(last.flow.divergence.tau_s, 2.75 / 0.5, 0.5);
 }
 
+TEST(Perception, WhenAPadIsExpectedTheDiscNearestItIsTakenEvenIfAnotherWasTracked) {
+  // GIVEN two identical red discs 3.2 m apart seen from 4 m with a 30° heading, and frames
+  // without an expectation first (as in standby): one of them is tracked, whichever
+  const Config config;
+  Perception perception = Perception::create(config).value();
+  SceneOptions scene;
+  scene.pad_ne_m = Eigen::Vector2d(1.6, 0.0);
+  RedDistractor decoy;
+  decoy.shape = RedDistractor::Shape::kDisc;
+  decoy.size_m = scene.pad_radius_m;
+  decoy.bgr = scene.pad_bgr;
+  decoy.ne_m = Eigen::Vector2d(-1.6, 0.0);
+  scene.distractors.push_back(decoy);
+  VehiclePose pose;
+  pose.p_ned_m = Eigen::Vector3d(0, 0, -4.0);
+  pose.yaw_rad = 30 * kDeg;
+  const RenderedFrame f = render_with_truth(scene, config.lens, config.mount, pose);
+  SceneOptions decoy_only = scene;
+  decoy_only.distractors.clear();
+  decoy_only.pad_ne_m = decoy.ne_m;
+  const RenderedFrame d = render_with_truth(decoy_only, config.lens, config.mount, pose);
+  PerceptionInput in;
+  in.height_m = f.truth.height_m;
+  in.attitude = attitude_of(pose);
+  PerceptionOutput out;
+  for (int i = 0; i < 3; ++i) {
+    in.t_capture_us = i * 33'000;
+    out = perception.step(f.bgr, in);
+    ASSERT_TRUE(out.pad.found);
+  }
+  // WHEN the flight logic then expects the pad 1 m from each disc in turn (the request's point)
+  for (const bool expect_pad : {true, false}) {
+    const Eigen::Vector2d expected_ne =
+        expect_pad ? Eigen::Vector2d(1.0, 0.8) : Eigen::Vector2d(-1.0, 0.8);
+    for (int i = 0; i < 2; ++i) {
+      in.t_capture_us += 33'000;
+      in.expected_pad_offset_ne_m = expected_ne;  // the vehicle is at 0, 0
+      out = perception.step(f.bgr, in);
+    }
+    // THEN the disc nearest the expectation is found, wherever the track was
+    const Eigen::Vector2d want = expect_pad ? Eigen::Vector2d(f.truth.u_px, f.truth.v_px)
+                                            : Eigen::Vector2d(d.truth.u_px, d.truth.v_px);
+    ASSERT_TRUE(out.pad.found) << expect_pad;
+    EXPECT_NEAR(out.pad.u_px, want.x(), 2.0) << expect_pad;
+    EXPECT_NEAR(out.pad.v_px, want.y(), 2.0) << expect_pad;
+    in.expected_pad_offset_ne_m.reset();  // a new engagement: the expectation appears anew
+    in.t_capture_us += 33'000;
+    perception.step(f.bgr, in);
+  }
+}
+
 TEST(Perception, FrameOfAnotherSizeIsRefusedNotMisread) {
   // GIVEN the stage for a 640×480 camera
   Perception perception = Perception::create(Config{}).value();

@@ -180,6 +180,17 @@ TEST(Scenario, TwoSonarsDeadMidDescentEndsSafely) {
   expect_safe(run(test::scenario_config("two-sonars-dead"), "two-sonars-dead", 63));
 }
 
+TEST(Scenario, ADecoyPadSeenBeforeTheRequestIsNotLandedOn) {
+  // GIVEN a second pad, the same red disc, 4 m from the pad, in view before the landing request
+  // (seed 10009: the vehicle tracked the decoy in standby and landed on it before the fix)
+  // WHEN asked to land at the pad's point THEN it lands on the pad, the disc nearest the point
+  const RunResult r = run(test::scenario_config("decoy-pad"), "decoy-pad", 10009);
+  expect_safe(r);
+  EXPECT_EQ(r.outcome, RunOutcome::kLanded) << r.reason;
+  ASSERT_TRUE(r.touchdown_error_m);
+  EXPECT_LT(*r.touchdown_error_m, 0.3);
+}
+
 TEST(Scenario, GustsAboveTheEnvelopeEndSafely) {
   // GIVEN gusts up to 5 m/s, above the source design's 3 m/s
   // WHEN asked to land THEN it holds and lands or aborts, never unsafe nor above 10°

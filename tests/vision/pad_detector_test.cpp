@@ -184,6 +184,46 @@ TEST(PadDetector, AfterTheTimeoutAFarPadIsAcceptedAtOnce) {
   EXPECT_TRUE(detector.detect(pad_at({2.0, 0}, 3.0).bgr, 2'000'000, 3.0).found);
 }
 
+RenderedFrame pad_and_decoy(const Eigen::Vector2d& pad_ne_m, const Eigen::Vector2d& decoy_ne_m,
+                            double height_m) {
+  SceneOptions scene;
+  scene.pad_ne_m = pad_ne_m;
+  scene.noise_sigma = 2;
+  RedDistractor decoy;
+  decoy.shape = RedDistractor::Shape::kDisc;
+  decoy.size_m = scene.pad_radius_m;
+  decoy.bgr = scene.pad_bgr;
+  decoy.ne_m = decoy_ne_m;
+  scene.distractors.push_back(decoy);
+  VehiclePose pose;
+  pose.p_ned_m = Eigen::Vector3d(0, 0, -height_m);
+  return render_with_truth(scene, LensOptions{}, CameraMountOptions{}, pose);
+}
+
+TEST(PadDetector, OfTwoIdenticalPadsTheOneNearestWhereItIsExpectedIsTaken) {
+  // GIVEN two identical red discs 3 m apart seen from 4 m, level (the pad and a decoy), and the
+  // expected pad's direction near each in turn (1 m off it: the request's GPS error)
+  const CameraModel camera(LensOptions{}, CameraMountOptions{}, 640, 480);
+  const Eigen::Matrix3d R_camera_ned = camera.R_body_camera().transpose();
+  const RenderedFrame f = pad_and_decoy({1.5, 0.0}, {-1.5, 0.0}, 4.0);
+  const RenderedFrame decoy_alone = pad_at({-1.5, 0.0}, 4.0);  // where the decoy's image is
+  const Eigen::Vector2d decoy_px(decoy_alone.truth.u_px, decoy_alone.truth.v_px);
+  for (const double expected_north_m : {1.0, -0.5}) {
+    PadDetector detector = make_detector();
+    const Eigen::Vector3d expected =
+        (R_camera_ned * Eigen::Vector3d(expected_north_m, 1.0, 4.0)).normalized();
+    // WHEN the frame is searched with that expectation
+    const PadDetection d =
+        detector.detect(f.bgr, 0, 4.0, R_camera_ned * Eigen::Vector3d::UnitZ(), expected);
+    // THEN the disc nearer the expectation is the one found
+    ASSERT_TRUE(d.found) << expected_north_m;
+    const Eigen::Vector2d want_px =
+        expected_north_m > 0 ? Eigen::Vector2d(f.truth.u_px, f.truth.v_px) : decoy_px;
+    EXPECT_NEAR(d.u_px, want_px.x(), 2.0) << expected_north_m;
+    EXPECT_NEAR(d.v_px, want_px.y(), 2.0) << expected_north_m;
+  }
+}
+
 TEST(PadDetector, AHeightThatDisagreesWithThePadSizeRejectsIt) {
   // GIVEN a pad seen from 3 m but a sonar that says 6 m
   PadDetector detector = make_detector();

@@ -137,6 +137,10 @@ struct FlightOutput {
   std::optional<LocalPositionSample> local;  // the vehicle's state as this step saw it
   std::optional<AttitudeSample> attitude;
   PadEstimate pad;
+  // Where the pad should be while landing or taking off (north/east, local NED): the pad
+  // estimate once it has one, else the request's point. The vision takes the pad-like disc
+  // nearest it, so a second red disc is not mistaken for the pad.
+  std::optional<Eigen::Vector2d> expected_pad_ne_m;
   std::optional<Eigen::Vector2d> fc_bias_m_s;
   std::optional<double> height_m;  // the height used (sonar when valid, else from ground_z)
   bool height_valid = false;

@@ -136,6 +136,8 @@ class PadFilter {
                    const std::optional<FlowMeasurement>& flow);
   // The state at t_us without changing the filter.
   PadEstimate estimate(TimeUs t_us) const;
+  // Back to no estimate (the statistics kept): the next fix starts it again.
+  void forget();
   const PadFilterStats& stats() const { return stats_; }
 
  private:

@@ -1,7 +1,8 @@
 // The loop's vision stage: one camera frame in, the pad and the optical flow out. Pure: the
 // frame, its capture time and what the vehicle knows of itself at that time (sonar height,
 // attitude and body rates from the flight controller) in; results out. Its only memory is the
-// detector's track and the flow tracker's points.
+// detector's track and the flow tracker's points (and whether the last frame came with an
+// expected pad: when one appears the track is dropped, so that the pad is looked for there).
 #pragma once
 
 #include <optional>
@@ -23,6 +24,9 @@ struct PerceptionInput {
   TimeUs t_capture_us = 0;
   std::optional<double> height_m;          // camera height above the ground, when known
   std::optional<AttitudeSample> attitude;  // at the capture time (rates derotate the flow)
+  // Where the flight logic expects the pad, north/east from the vehicle at the capture time:
+  // of two pad-like discs the detector takes the one nearest it (needs the attitude, the height).
+  std::optional<Eigen::Vector2d> expected_pad_offset_ne_m;
 };
 
 struct PerceptionOutput {
@@ -49,7 +53,8 @@ class Perception {
 
   PadDetector detector_;
   FlowTracker flow_;
-  cv::Size frame_size_;  // the configured camera size
+  cv::Size frame_size_;           // the configured camera size
+  bool expected_before_ = false;  // the last frame came with an expected pad
 };
 
 }  // namespace vtol
