@@ -479,10 +479,32 @@ Demand FlightLogic::demand(Tick& k) {
   return d;
 }
 
+void FlightLogic::shift_frame(Tick& k, const Eigen::Vector3d& d_ned_m) {
+  // The world did not move, its coordinates did: everything held in the FC's local frame is
+  // re-expressed, so the vehicle is asked to stay where it is, not to fly the jump.
+  const Eigen::Vector2d d_ne = d_ned_m.head<2>();
+  pad_filter_.shift(d_ne);
+  controller_.shift(d_ned_m);
+  start_.p_ned_m += d_ned_m;
+  start_xy_ += d_ne;
+  hold_xy_ += d_ne;
+  if (search_) search_->shift(d_ne);
+  if (ground_z_ned_m_) *ground_z_ned_m_ += d_ned_m.z();
+  climb_start_z_ned_m_ += d_ned_m.z();
+  for (MissionWaypoint& w : follow_waypoints_) w.ne_m += d_ne;
+  mission_tracker_.shift(d_ne);
+  if (state_ != FlightState::kStandby) {
+    k.out.events.push_back({kSeverityWarning, "flight controller's local position jumped " +
+                                                  flight_text::metres(d_ned_m.norm()) +
+                                                  ": setpoints and pad moved with it"});
+  }
+}
+
 FlightOutput FlightLogic::step(const FlightInput& in) {
   FlightOutput out;
   Tick k(in, out);
   k.dt_s = prev_t_us_ && in.t_us > *prev_t_us_ ? us_to_s(in.t_us - *prev_t_us_) : 0.0;
+  if (in.local_frame_shift_ned_m) shift_frame(k, *in.local_frame_shift_ned_m);
   k.pad = pad_filter_.step(in.t_us, in.pad, in.flow);
   k.fc_bias = fc_bias_.step(in.t_us, in.flow);
   k.h_valid = in.height.valid;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "vtolpilot/core/physics.hpp"
+
 namespace vtol {
 
 namespace {
@@ -44,6 +46,21 @@ TimeUs FcLink::fc_time_us(TimeUs t_us) const {
 
 std::uint32_t FcLink::fc_time_boot_ms(TimeUs t_us) const {
   return static_cast<std::uint32_t>(std::max<TimeUs>(0, fc_time_us(t_us)) / 1000);
+}
+
+void FcLink::detect_local_jump(TimeUs dt_us, const LocalPositionSample& next) {
+  // Where the newest kept sample and the mean velocity put the next one.
+  const LocalPositionSample* newest = local_position_.newest();
+  if (options_.local_jump_m <= 0 || newest == nullptr) return;
+  const double dt_s = us_to_s(dt_us);
+  const Eigen::Vector3d jump =
+      next.p_ned_m - newest->p_ned_m - 0.5 * (newest->v_ned_m_s + next.v_ned_m_s) * dt_s;
+  if (jump.norm() <= options_.local_jump_m + 0.5 * kGravity_m_s2 * dt_s * dt_s) return;
+  // A new frame: what is kept moves into it, so that a frame exposed just before the jump is
+  // read in the same frame as the ones after.
+  local_position_.transform([&jump](LocalPositionSample& sample) { sample.p_ned_m += jump; });
+  local_frame_shift_ned_m_ += jump;
+  ++counters_.local_frame_resets;
 }
 
 void FcLink::restart_histories() {
@@ -140,6 +157,10 @@ void FcLink::on_frame(const mavlink::Frame& frame, TimeUs t_rx_us) {
     LocalPositionSample s;
     s.p_ned_m = Eigen::Vector3d(pos->x_m, pos->y_m, pos->z_m);
     s.v_ned_m_s = Eigen::Vector3d(pos->vx_m_s, pos->vy_m_s, pos->vz_m_s);
+    if (const std::optional<TimeUs> previous_us = local_position_.newest_us();
+        previous_us && fc_us > *previous_us) {
+      detect_local_jump(fc_us - *previous_us, s);
+    }
     local_position_.push(fc_us, s);
   } else if (auto alt = mavlink::unpack_altitude(frame)) {
     // time_usec is the FC's boot clock on PX4 and ArduPilot; anything else (an epoch time) is

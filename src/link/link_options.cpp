@@ -22,6 +22,12 @@ void describe(config::Schema& s, MavlinkOptions& o) {
   s.duration("assumed_latency", o.assumed_latency_us, 0, kUsPerSecond,
              "Age on arrival of a message without an FC timestamp (HEARTBEAT, "
              "EXTENDED_SYS_STATE) and of everything before the FC clock is known");
+  s.number("local_jump", o.local_jump_m, Dimension::kLength, 0, 100,
+           "A LOCAL_POSITION_NED this far (plus ½·g·dt² over a gap of dt) from where the previous "
+           "one and the two velocities put it is a reset of the FC's local frame (a GPS glitch, "
+           "an EKF reset; LOCAL_POSITION_NED has no reset counter): the kept local positions "
+           "are re-expressed in the new frame and the flight logic moves its setpoints, pad and "
+           "ground by the jump; 0: never");
   s.choice("landing_target", o.landing_target, {"auto", "none", "px4", "ardupilot"},
            "LANDING_TARGET form: auto (by the FC heartbeat's autopilot: PX4 gets px4, ArduPilot "
            "gets ardupilot), px4 (MAV_FRAME_LOCAL_NED x, y, z), ardupilot (MAV_FRAME_BODY_FRD "

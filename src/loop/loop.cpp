@@ -345,6 +345,11 @@ void Loop::fly(Tick& k) {
     fin.local = fc_link_.local_position_at(now_us);
     fin.attitude = fc_link_.attitude_at(now_us);
   }
+  if (const Eigen::Vector3d& shift = fc_link_.local_frame_shift_ned_m(); shift != frame_shift_) {
+    fin.local_frame_shift_ned_m = shift - frame_shift_;
+    frame_shift_ = shift;
+    if (terrain_) terrain_->shift_frame(*fin.local_frame_shift_ned_m);
+  }
   fin.pad = k.pad_fix;
   fin.flow = k.flow_fix;
   fin.last_frame_us = last_frame_us_;

@@ -68,4 +68,13 @@ TerrainHeight TerrainEstimator::ground_at(const Eigen::Vector2d& ne_m, TimeUs no
   return map_.estimate(ne_m, now_us);
 }
 
+void TerrainEstimator::shift_frame(const Eigen::Vector3d& d_ned_m) {
+  std::vector<TerrainPoint> points = map_.live_points();
+  for (TerrainPoint& p : points) p.p_ned_m += d_ned_m;
+  map_.clear();
+  map_.add(points);
+  triangulator_.reset();
+  added_tracks_.clear();
+}
+
 }  // namespace vtol

@@ -64,6 +64,43 @@ TEST(Landing, APadTrackedBeforeTheRequestIsForgottenAndLookedForNearTheRequest) 
   EXPECT_NEAR(seen.expected_pad_ne_m->norm(), 0.0, 0.05);
 }
 
+TEST(Landing, AJumpOfTheFcsLocalFrameMovesEverythingWithItAndNothingElse) {
+  // GIVEN a landing descending over the pad, and a copy of it whose flight controller's local
+  // frame jumps 3 m north, 4 m west and 0.5 m down (a GPS glitch): the same world, new numbers
+  FlightLogic logic(quick_options());
+  World w;
+  w.pad_ne = Eigen::Vector2d(0.4, -0.3);
+  test::engage_landing(logic, w);
+  ASSERT_EQ(
+      test::run_until(
+          logic, w, [](const FlightOutput& o) { return o.state == FlightState::kDescend; }, 200)
+          .state,
+      FlightState::kDescend);
+  FlightLogic jumped_logic = logic;
+  World jumped = w;
+  const Eigen::Vector3d d(3.0, -4.0, 0.5);
+  jumped.p_ned += d;
+  jumped.pad_ne += d.head<2>();
+  jumped.ground_z += d.z();
+  // WHEN both fly on, the jumped one told of the shift on its first tick
+  bool told = false;
+  for (int i = 0; i < 30; ++i) {
+    const FlightOutput out = logic.step(w.input());
+    FlightInput in = jumped.input();
+    if (i == 0) in.local_frame_shift_ned_m = d;
+    const FlightOutput out_j = jumped_logic.step(in);
+    w.apply(out);
+    jumped.apply(out_j);
+    told = told || test::has_event(out_j, "local position jumped 5.02 m");
+    // THEN they make the same decisions, the jumped one's setpoints and pad moved by the jump
+    ASSERT_EQ(out.state, out_j.state) << i;
+    ASSERT_TRUE(out.setpoint && out_j.setpoint);
+    EXPECT_NEAR((out_j.setpoint->p_ned_m - out.setpoint->p_ned_m - d).norm(), 0.0, 1e-6) << i;
+    EXPECT_NEAR((out_j.pad.p_ned_m - out.pad.p_ned_m - d.head<2>()).norm(), 0.0, 1e-6) << i;
+  }
+  EXPECT_TRUE(told);
+}
+
 TEST(Landing, RefusedUnlessReadyFlyingAndSane) {
   struct Case {
     const char* name;

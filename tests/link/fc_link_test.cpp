@@ -543,6 +543,55 @@ TEST(FcLink, LatitudeLongitudeBecomeLocalNorthEast) {
   EXPECT_NEAR(ne->y(), -5.0 + 7.592, 0.01);
 }
 
+mavlink::LocalPositionNed moving_north(std::uint32_t t_ms, double east_m) {
+  // 2 m/s north, at 5 m, from north 0 at t = 1 s.
+  mavlink::LocalPositionNed lp;
+  lp.time_boot_ms = t_ms;
+  lp.x_m = static_cast<float>(2.0 * (t_ms - 1000) / 1000.0);
+  lp.y_m = static_cast<float>(east_m);
+  lp.z_m = -5.0f;
+  lp.vx_m_s = 2.0f;
+  return lp;
+}
+
+TEST(FcLink, AJumpOfTheLocalPositionIsAFrameResetAndTheKeptPositionsMoveWithIt) {
+  // GIVEN local positions at 20 Hz of a vehicle flying north at 2 m/s, then 5 m east of where
+  // the motion puts them from the 11th on (a GPS glitch)
+  FcLink link(MavlinkOptions{});
+  for (int i = 0; i < 20; ++i) {
+    const std::uint32_t t_ms = 1000 + 50 * i;
+    link.on_frame(frame_from(1, 1, moving_north(t_ms, i < 10 ? 0.0 : 5.0)),
+                  static_cast<TimeUs>(t_ms) * 1000 + 10'000);
+  }
+  // THEN one reset of 5 m east is counted, and the positions kept from before it are in the new
+  // frame: read between the last old and the first new sample, east is 5 m, north is continuous
+  EXPECT_EQ(link.counters().local_frame_resets, 1u);
+  EXPECT_NEAR((link.local_frame_shift_ned_m() - Eigen::Vector3d(0, 5, 0)).norm(), 0.0, 1e-5);
+  const std::optional<LocalPositionSample> across = link.local_position_at(1'485'000);
+  ASSERT_TRUE(across);
+  EXPECT_NEAR(across->p_ned_m.y(), 5.0, 1e-5);
+  EXPECT_NEAR(across->p_ned_m.x(), 2.0 * 0.475, 0.01);  // the clock sync within a few ms
+}
+
+TEST(FcLink, FastFlightAndAGapAreNotAFrameReset) {
+  // GIVEN local positions at 3 m/s with their velocity, then a 1 s gap: the position moved
+  // 3 m and an unseen 1.5 m/s² acceleration 0.75 m more than the velocities say
+  FcLink link(MavlinkOptions{});
+  mavlink::LocalPositionNed lp;
+  lp.vx_m_s = 3.0f;
+  for (int i = 0; i < 10; ++i) {
+    lp.time_boot_ms = 1000 + 100 * i;
+    lp.x_m = static_cast<float>(0.3 * i);
+    link.on_frame(frame_from(1, 1, lp), static_cast<TimeUs>(lp.time_boot_ms) * 1000);
+  }
+  lp.time_boot_ms += 1000;
+  lp.x_m += 3.75f;
+  link.on_frame(frame_from(1, 1, lp), static_cast<TimeUs>(lp.time_boot_ms) * 1000);
+  // THEN no reset (the allowance grows with ½·g·dt² over the gap)
+  EXPECT_EQ(link.counters().local_frame_resets, 0u);
+  EXPECT_EQ(link.local_frame_shift_ned_m(), Eigen::Vector3d::Zero());
+}
+
 // ---- Commands and the FC's answers, the LANDING_TARGET form ----
 
 mavlink::CommandAck ack(std::uint16_t command, std::uint8_t result, std::uint8_t to_system = 1,

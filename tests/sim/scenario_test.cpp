@@ -191,6 +191,16 @@ TEST(Scenario, ADecoyPadSeenBeforeTheRequestIsNotLandedOn) {
   EXPECT_LT(*r.touchdown_error_m, 0.3);
 }
 
+TEST(Scenario, AGpsGlitchMidDescentIsAFrameShiftNotAManoeuvre) {
+  // GIVEN the FC's local position jumping 5 m at 3 m on the way down (its estimate, not the
+  // vehicle; the FC flies its setpoint in the new frame at once, as PX4 in OFFBOARD does)
+  // WHEN asked to land THEN the daemon moves its setpoints with the jump: landed, under 10°
+  // (before: 18–24° on every seed, flying the 5 m)
+  const RunResult r = run(test::scenario_config("gps-glitch"), "gps-glitch", 10003);
+  expect_safe(r);
+  EXPECT_EQ(r.outcome, RunOutcome::kLanded) << r.reason;
+}
+
 TEST(Scenario, GustsAboveTheEnvelopeEndSafely) {
   // GIVEN gusts up to 5 m/s, above the source design's 3 m/s
   // WHEN asked to land THEN it holds and lands or aborts, never unsafe nor above 10°

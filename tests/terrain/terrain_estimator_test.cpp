@@ -109,20 +109,28 @@ TEST(TerrainEstimator, AStepAheadIsSeenBeforeTheVehicleIsOverIt) {
   EXPECT_NEAR(here.ground_z_ned_m, 0.0, 0.1);
 }
 
-TEST(TerrainEstimator, APriorMapAnswersAtOnceAndNeverAges) {
-  // GIVEN a PLY of a plane at z = −0.8 (0.8 m up) around the origin
-  test::TempDir dir;
+// Terrain options with a prior map written into dir: an ascii PLY of 11 × 11 points 0.5 m
+// apart around the origin, z = −0.8 + slope·north.
+TerrainOptions with_prior_grid(const test::TempDir& dir, double slope) {
   std::string ply =
       "ply\nformat ascii 1.0\nelement vertex 121\nproperty float x\n"
       "property float y\nproperty float z\nend_header\n";
   for (int i = -5; i <= 5; ++i) {
     for (int j = -5; j <= 5; ++j)
-      ply += std::to_string(i * 0.5) + " " + std::to_string(j * 0.5) + " -0.8\n";
+      ply += std::to_string(i * 0.5) + " " + std::to_string(j * 0.5) + " " +
+             std::to_string(-0.8 + slope * i * 0.5) + "\n";
   }
   test::write_file(dir.file("prior.ply"), ply);
   TerrainOptions o;
   o.enabled = true;
   o.prior_map = dir.file("prior.ply");
+  return o;
+}
+
+TEST(TerrainEstimator, APriorMapAnswersAtOnceAndNeverAges) {
+  // GIVEN a PLY of a plane at z = −0.8 (0.8 m up) around the origin
+  test::TempDir dir;
+  TerrainOptions o = with_prior_grid(dir, 0.0);
   FlyOver fly;
   auto est = TerrainEstimator::create(o, fly.camera);
   ASSERT_TRUE(est) << est.error().message;
@@ -136,6 +144,26 @@ TEST(TerrainEstimator, APriorMapAnswersAtOnceAndNeverAges) {
   // and a missing prior is an error, not an empty map
   o.prior_map = dir.file("missing.ply");
   EXPECT_FALSE(TerrainEstimator::create(o, fly.camera));
+}
+
+TEST(TerrainEstimator, AJumpOfTheLocalFrameMovesTheMapWithIt) {
+  // GIVEN a prior map of a ramp, z = −0.8 − 0.1·north, around the origin
+  test::TempDir dir;
+  TerrainOptions o = with_prior_grid(dir, -0.1);
+  FlyOver fly;
+  auto est = TerrainEstimator::create(o, fly.camera);
+  ASSERT_TRUE(est) << est.error().message;
+  const Eigen::Vector2d q(0.6, -0.4);
+  const TerrainHeight before = est.value().ground_at(q, 0);
+  ASSERT_TRUE(before.valid);
+  // WHEN the FC's local frame jumps 2 m north, 1 m west, 0.5 m down
+  const Eigen::Vector3d d(2.0, -1.0, 0.5);
+  est.value().shift_frame(d);
+  // THEN the same ground is found at the new coordinates, and still never ages
+  const TerrainHeight after = est.value().ground_at(q + d.head<2>(), TimeUs{3600} * kUsPerSecond);
+  ASSERT_TRUE(after.valid);
+  EXPECT_NEAR(after.ground_z_ned_m, before.ground_z_ned_m + 0.5, 1e-6);
+  EXPECT_EQ(est.value().map().size(), 121u);
 }
 
 }  // namespace

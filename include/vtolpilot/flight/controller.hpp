@@ -137,6 +137,8 @@ class Controller {
   // heading yaw_rad.
   void start(TimeUs t_us, const LocalPositionSample& now, double yaw_rad);
   bool started() const { return started_; }
+  // The local frame moved by d (new − old): the setpoint is the same place, new coordinates.
+  void shift(const Eigen::Vector3d& d_ned_m) { sp_ += d_ned_m; }
   void stop() { started_ = false; }
 
   // One bounded setpoint towards the demand. attitude: the measured attitude now (nullopt:

@@ -109,6 +109,9 @@ struct FlightInput {
   std::optional<FlowMeasurement> flow;       // this tick's flow ground velocity
   std::optional<TimeUs> last_frame_us;       // exposure of the newest frame processed
   HeightEstimate height;                     // at t_us
+  // The FC's local frame jumped by this since the last step (a GPS glitch, an EKF reset; new
+  // frame − old): the setpoints, the pad, the ground and the paths held in it move with it.
+  std::optional<Eigen::Vector3d> local_frame_shift_ned_m;
   FlightRequest request = FlightRequest::kNone;
   FlightStart start;  // with kLand / kTakeoff / kFollow (the take-off's, from the ground)
   // With kFollow: the waypoints (empty: the configured pattern from here and the heading).
@@ -195,6 +198,7 @@ class FlightLogic {
   void land_mode(Tick& k);
   // ArduPilot before it is airborne: no position targets (they would cancel NAV_TAKEOFF).
   bool withhold_setpoints(const Tick& k) const;
+  void shift_frame(Tick& k, const Eigen::Vector3d& d_ned_m);  // a jump of the FC's local frame
   void disarm(Tick& k);        // landing.cpp: the disarm state's ladder
   bool climb_failed(Tick& k);  // takeoff.cpp: not armed or not climbing → abort
 

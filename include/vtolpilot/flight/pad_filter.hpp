@@ -138,6 +138,8 @@ class PadFilter {
   PadEstimate estimate(TimeUs t_us) const;
   // Back to no estimate (the statistics kept): the next fix starts it again.
   void forget();
+  // The local frame moved by d (new − old): the same pad, new coordinates.
+  void shift(const Eigen::Vector2d& d_ne_m) { x_.head<2>() += d_ne_m; }
   const PadFilterStats& stats() const { return stats_; }
 
  private:

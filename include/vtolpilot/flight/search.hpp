@@ -29,6 +29,10 @@ class SearchPath {
   Eigen::Vector2d point(double s_m) const;
   double length_m() const { return length_m_; }
   const std::vector<Eigen::Vector2d>& waypoints() const { return waypoints_; }
+  // The local frame moved by d (new − old): the same path, new coordinates.
+  void shift(const Eigen::Vector2d& d_ne_m) {
+    for (Eigen::Vector2d& w : waypoints_) w += d_ne_m;
+  }
 
  private:
   std::vector<Eigen::Vector2d> waypoints_;

@@ -117,6 +117,11 @@ class MissionTracker {
   MissionProgress step(TimeUs t_us, const Eigen::Vector2d& p_ne_m);
   const std::vector<MissionWaypoint>& waypoints() const { return waypoints_; }
   bool empty() const { return waypoints_.empty(); }
+  // The local frame moved by d (new − old): the same legs, new coordinates.
+  void shift(const Eigen::Vector2d& d_ne_m) {
+    for (MissionWaypoint& w : waypoints_) w.ne_m += d_ne_m;
+    from_ne_m_ += d_ne_m;
+  }
 
  private:
   std::vector<MissionWaypoint> waypoints_;

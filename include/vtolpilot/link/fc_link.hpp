@@ -65,6 +65,7 @@ struct FcLinkCounters {
   std::uint64_t command_acks = 0;            // the FC's answers to our commands
   std::uint64_t command_acks_ignored = 0;    // addressed to someone else, or not awaited
   std::uint64_t companion_commands = 0;      // COMMAND_LONGs addressed to us
+  std::uint64_t local_frame_resets = 0;      // jumps of LOCAL_POSITION_NED (local_jump)
 };
 
 // A COMMAND_LONG addressed to us (the companion) by anyone on the link — a ground station's
@@ -139,6 +140,10 @@ class FcLink {
   // known.
   std::optional<AttitudeSample> attitude_at(TimeUs t_us) const;
   std::optional<LocalPositionSample> local_position_at(TimeUs t_us) const;
+  // The sum of the FC's local-frame jumps seen so far (new frame − old; counters'
+  // local_frame_resets counts them): what was said in the old frame plus this is the same
+  // place in the new one. The kept local positions are re-expressed already.
+  const Eigen::Vector3d& local_frame_shift_ned_m() const { return local_frame_shift_ned_m_; }
   // Its velocity at t_us as its position follows it over the window before (state/history.hpp).
   std::optional<Eigen::Vector3d> position_following_velocity_at(TimeUs t_us,
                                                                 TimeUs window_us) const;
@@ -216,6 +221,8 @@ class FcLink {
   // the sample is an outlier not to be kept.
   bool take_fc_stamp(TimeUs fc_us, TimeUs t_rx_us);
   void restart_histories();
+  // A jump of the next LOCAL_POSITION_NED from the newest kept: re-express the kept ones.
+  void detect_local_jump(TimeUs dt_us, const LocalPositionSample& next);
   // Queued as payloads and encoded at poll, so that sequence numbers follow the sending order.
   template <class Message>
   void queue(const Message& m) {
@@ -260,6 +267,7 @@ class FcLink {
   std::deque<Outgoing> outbox_;
   std::uint16_t statustext_id_ = 0;  // of the last chunked STATUSTEXT
   FcLinkCounters counters_;
+  Eigen::Vector3d local_frame_shift_ned_m_ = Eigen::Vector3d::Zero();
   mavlink::Parser parser_;
   std::vector<mavlink::Frame> rx_frames_;
   // The commands sent and not finally answered yet, by command id (one wait per id: a repeated

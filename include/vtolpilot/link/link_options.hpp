@@ -24,6 +24,9 @@ struct MavlinkOptions {
   TimeUs history_max_hold_us = 250'000;
   // A message without an FC timestamp (or before the FC's clock is known) is this old on arrival.
   TimeUs assumed_latency_us = 0;
+  // A LOCAL_POSITION_NED farther than this (plus ½·g·dt² for a gap) from where the previous one
+  // and the two velocities put it is a reset of the FC's local frame (GPS glitch, EKF reset).
+  double local_jump_m = 1.0;  // 0: never
   ClockSyncOptions clock_sync;
   // What we send (each selectable): LANDING_TARGET in the form PX4 takes (local NED x, y, z),
   // the one ArduPilot takes (body FRD x, y, z + angle_x/angle_y + distance), the one of the

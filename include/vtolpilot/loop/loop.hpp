@@ -149,6 +149,7 @@ class Loop {
   SonarHeight sonar_height_;                 // per-leg filter, ground plane, height filter
   FlightLogic flight_;
   FlightOutput last_flight_;
+  Eigen::Vector3d frame_shift_ = Eigen::Vector3d::Zero();  // the link's, handed to the flight
   std::optional<PadDetection> last_pad_;
   std::optional<CompanionRequest> pending_request_;  // answered once the flight logic decided
   std::optional<TimeUs> last_frame_us_;

@@ -76,6 +76,13 @@ class TimeHistory {
   bool empty() const { return samples_.empty(); }
   TimeUs max_hold_us() const { return max_hold_us_; }
   std::uint64_t out_of_order() const { return out_of_order_; }
+  // The newest sample's value, if any.
+  const T* newest() const { return samples_.empty() ? nullptr : &samples_.back().value; }
+  // Applies f to every kept value (re-expressing them all in another frame).
+  template <class F>
+  void transform(F f) {
+    for (Entry& e : samples_) f(e.value);
+  }
 
  private:
   struct Entry {

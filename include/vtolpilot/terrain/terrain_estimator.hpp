@@ -57,6 +57,10 @@ class TerrainEstimator {
   // The ground under ne_m at now_us (radius query and the configured method).
   TerrainHeight ground_at(const Eigen::Vector2d& ne_m, TimeUs now_us) const;
   const TerrainMap& map() const { return map_; }
+  // The FC's local frame jumped by d (new − old): the map's points are the same ground in new
+  // coordinates; the tracks being triangulated, whose camera positions are in the old frame,
+  // start again.
+  void shift_frame(const Eigen::Vector3d& d_ned_m);
   std::size_t prior_points() const { return prior_points_; }
 
  private:
