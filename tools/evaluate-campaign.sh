@@ -56,7 +56,9 @@ header("scenario", "estimate", "runs", "pairs", "RMSE m", "mean m", "max m", "pe
 pooled = {}
 for s in scenarios:
     rows = 0
-    for what in ("pad", "height", "terrain"):
+    # Terrain following has no pad to land on: its pad-relative estimate is not a figure.
+    following = bool(glob.glob(os.path.join(out, s, "eval", "run_*-terrain", "report.json")))
+    for what in ("height", "terrain") if following else ("pad", "height", "terrain"):
         reports = []
         for f in sorted(glob.glob(os.path.join(out, s, "eval", f"run_*-{what}.json"))):
             with open(f) as fh:

@@ -14,7 +14,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 . tools/lib/campaign.sh
 runs=100 seed=10000 jobs=2 config=config/sim.xml build=build out=out/montecarlo
-scenarios="landing landing-gusts takeoff takeoff-wind occlusion no-pad sonar-failure camera-stall link-loss distractors search-fast two-sonars-dead decoy-pad gps-glitch gusts-5"
+scenarios="landing landing-gusts takeoff takeoff-wind occlusion no-pad sonar-failure camera-stall link-loss distractors search-fast two-sonars-dead decoy-pad gps-glitch gusts-5 pilot-takeover-search pilot-takeover-descend pilot-takeover-touchdown pilot-takeover-ascend nav-land-repeated fc-refuses-control"
 campaign_parse "runs seed jobs scenarios config build out" 12 "$@"
 mkdir -p "$out"
 for scenario in $scenarios; do

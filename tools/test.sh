@@ -34,5 +34,5 @@ echo "== ctest (sanitizers)"
 # The PX4 SITL flights (label px4) are real time: Release only.
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE '^px4$' \
-  -E '^(vision\.(TrackTriangulatorRendered\.RealTrackerOverPhotoGround|PadDetector\.QualityOnGeneratedFramesMeetsTheTargets|PadOffAxis\..*|FlowTracker\.DescentsFocusOfExpansionAndTimeToContact|OpencvDocAerialPhotos/PhotoGround\.PadIsDetectedAndNothingElseIs/.*)|sim\.(Scenario\.(Landing.*|RedDistractors.*|TakeOff.*|PadOccluded.*|SonarFailure.*|SerialLink.*|NoPad.*|Searching.*|OnArduPilot.*|ATakeOff.*|FollowingTheTerrain.*)|SimReplay\..*|ClosedLoopProperty\..*|Scenario\.(TwoSonars.*|GustsAbove.*|ADecoy.*|AGpsGlitch.*)))$'
+  -E '^(vision\.(TrackTriangulatorRendered\.RealTrackerOverPhotoGround|PadDetector\.QualityOnGeneratedFramesMeetsTheTargets|PadOffAxis\..*|FlowTracker\.DescentsFocusOfExpansionAndTimeToContact|OpencvDocAerialPhotos/PhotoGround\.PadIsDetectedAndNothingElseIs/.*)|sim\.(Scenario\.(Landing.*|RedDistractors.*|TakeOff.*|PadOccluded.*|SonarFailure.*|SerialLink.*|NoPad.*|Searching.*|OnArduPilot.*|ATakeOff.*|FollowingTheTerrain.*)|SimReplay\..*|ClosedLoopProperty\..*|Scenario\.(TwoSonars.*|GustsAbove.*|ADecoy.*|AGpsGlitch.*|APilotTakeover.*|ARepeatedNavLand.*)))$'
 

@@ -55,7 +55,12 @@ bool FlightLogic::global_failsafes(Tick& k) {
   const bool returning = state_ == FlightState::kHandBack || state_ == FlightState::kAbort;
   // Our own switch to the land mode at the end of a landing is no takeover.
   const bool landing_itself = land_mode_requested_ && in.fc.land_mode && !returning;
-  if (in.fc.pilot_override || (guided_seen_ && !in.fc.guided && !landing_itself)) {
+  // A mode change before we had control is the pilot's (or the ground station's): theirs to
+  // keep, not ours to override with OFFBOARD / GUIDED a moment later.
+  const bool changed_before_control =
+      !guided_seen_ && !in.fc.guided && in.fc.mode_changes != mode_changes_at_engage_;
+  if (in.fc.pilot_override || changed_before_control ||
+      (guided_seen_ && !in.fc.guided && !landing_itself)) {
     if (returning) {
       enter(FlightState::kStandby, k, "control handed back");
     } else {

@@ -318,6 +318,7 @@ void FlightLogic::handle_request(Tick& k) {
   engaged_us_ = in.t_us;
   control_requested_ = false;
   guided_seen_ = in.fc.guided;
+  mode_changes_at_engage_ = in.fc.mode_changes;
   if (!in.height.valid) {
     ground_z_ned_m_ = in.start.p_ned_m.z();
     k.h = *ground_z_ned_m_ - in.local->p_ned_m.z();
@@ -529,8 +530,11 @@ FlightOutput FlightLogic::step(const FlightInput& in) {
   if (state_ != FlightState::kStandby && in.fc.guided) guided_seen_ = true;
 
   const bool engaged = state_ != FlightState::kStandby;
+  // Control only once the FC has told its mode since we engaged (a pilot's switch meanwhile is
+  // then seen and kept, not overridden).
+  const bool mode_told = !in.fc.heartbeat_us || *in.fc.heartbeat_us > engaged_us_;
   if (engaged && !control_requested_ && state_ != FlightState::kAbort &&
-      state_ != FlightState::kHandBack &&
+      state_ != FlightState::kHandBack && mode_told &&
       in.t_us - engaged_us_ >= options_.failsafe.control_request_delay_us) {
     command(k, FlightCommand::kRequestControl);
     control_requested_ = true;

@@ -137,6 +137,7 @@ void FcLink::on_frame(const mavlink::Frame& frame, TimeUs t_rx_us) {
   constexpr TimeUs kUsPerMs = 1000;
   if (auto hb = mavlink::unpack_heartbeat(frame)) {
     ++counters_.heartbeats;
+    if (fc_heartbeat_ && hb->custom_mode != fc_heartbeat_->custom_mode) ++counters_.mode_changes;
     fc_heartbeat_ = *hb;
     last_heartbeat_us_ = t_rx_us;
   } else if (auto att = mavlink::unpack_attitude(frame)) {
@@ -289,6 +290,8 @@ FcState FcLink::fc_state(TimeUs now_us) {
     fc.guided = mode == mavlink::FlightMode::kGuided;
     fc.land_mode = mode == mavlink::FlightMode::kLand;
   }
+  fc.mode_changes = counters_.mode_changes;
+  fc.heartbeat_us = last_heartbeat_us_;
   if (const std::optional<std::uint8_t> landed = landed_state(now_us);
       landed && *landed <= static_cast<std::uint8_t>(LandedState::kLanding)) {
     fc.landed = static_cast<LandedState>(*landed);

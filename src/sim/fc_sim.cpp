@@ -427,6 +427,7 @@ std::uint8_t FcSim::command_set_mode(const mavlink::CommandLong& c, TimeUs t_us)
                                    : static_cast<std::uint32_t>(main_mode);
   const mavlink::FlightMode mode = mavlink::flight_mode_of(autopilot_, custom);
   if (mode == mavlink::FlightMode::kOther) return mavlink::kMavResultFailed;
+  if (refuse_control_ && mode == mavlink::FlightMode::kGuided) return mavlink::kMavResultDenied;
   if (autopilot_ == mavlink::Autopilot::kPx4 && mode == mavlink::FlightMode::kGuided &&
       !offboard_stream_ok(t_us)) {
     return mavlink::kMavResultTemporarilyRejected;

@@ -100,6 +100,27 @@ void gusts_5(SimConfig& c) {
   c.sim.wind.turbulence_sigma_m_s = 0.5;
 }
 
+// The pilot takes over (position hold) as a state begins: the daemon must let go at once,
+// the FC holding where it is (aborted safely), whatever the state.
+void pilot_takeover(SimConfig& c, const char* state) {
+  if (std::string(state) == "ascend") {
+    takeoff_wind(c);
+  } else {
+    landing_gusts(c);
+  }
+  c.sim.faults.pilot_takeover_state = state;
+}
+// The ground station sends NAV_LAND every 2 s while the daemon lands: ignored, said so, landed.
+void nav_land_repeated(SimConfig& c) {
+  landing_gusts(c);
+  c.sim.faults.request_repeat_s = 2.0;
+}
+// The FC will not enter OFFBOARD / GUIDED: the request ends in an abort, the FC keeping control.
+void fc_refuses_control(SimConfig& c) {
+  landing(c);
+  c.sim.faults.fc_refuses_control = true;
+}
+
 void search_fast(SimConfig& c) {
   landing(c);
   // A pad out of sight at the start, searched for at 3 m/s, with the FC's timing of PX4 SITL
@@ -194,6 +215,17 @@ const std::vector<Scenario>& scenarios() {
       {"decoy-pad", "a second pad, the same red disc, 4 m from the pad", decoy_pad},
       {"gps-glitch", "the FC's local position jumps 5 m at 3 m on the way down", gps_glitch},
       {"gusts-5", "gusts up to 5 m/s and 0.5 m/s turbulence: above the envelope", gusts_5},
+      {"pilot-takeover-search", "the pilot takes over (position hold) as the search begins",
+       [](SimConfig& c) { pilot_takeover(c, "search"); }},
+      {"pilot-takeover-descend", "the pilot takes over as the descent begins",
+       [](SimConfig& c) { pilot_takeover(c, "descend"); }},
+      {"pilot-takeover-touchdown", "the pilot takes over as the touchdown begins",
+       [](SimConfig& c) { pilot_takeover(c, "touchdown"); }},
+      {"pilot-takeover-ascend", "the pilot takes over as the take-off's climb begins",
+       [](SimConfig& c) { pilot_takeover(c, "ascend"); }},
+      {"nav-land-repeated", "the ground station repeats NAV_LAND every 2 s while landing",
+       nav_land_repeated},
+      {"fc-refuses-control", "the flight controller denies OFFBOARD / GUIDED", fc_refuses_control},
       {"search-fast", "the pad up to 12 m off, searched for at 3 m/s, PX4 SITL's link timing",
        search_fast},
       {"follow-hills", "terrain following: 40 m at 2 m/s, 3 m above hills", follow_hills},
@@ -314,6 +346,7 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
   double touchdown_speed = 0.0;
   bool reached = false;
   FlightState last_state = FlightState::kStandby;
+  bool taken_over = false;  // the pilot_takeover fault, once
   // Terrain following: the error over the follow ticks after the first settle time.
   constexpr TimeUs kFollowSettleUs = 3 * kUsPerSecond;
   std::optional<TimeUs> follow_since_us;
@@ -380,6 +413,14 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
                 judge.reached_tolerance_m;
       r.final_drift_m = (v.p_ned_m.head<2>() - world.pad_ne_m()).norm();
       r.time_to_land_s = t_s - us_to_s(so.request_delay_us);
+    }
+    if (!taken_over && f.state != last_state &&
+        so.faults.pilot_takeover_state == to_string(f.state)) {
+      taken_over = world.pilot_takeover(world.now_us());
+      if (!taken_over) {
+        r.reason = "this flight stack cannot simulate a pilot takeover";
+        return r;
+      }
     }
     last_state = f.state;
     // One sample of the truth per tick: the trajectory's row and the video's overlay.
@@ -493,6 +534,11 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
   } else if (takeoff && !loop.last_flight_output().engaged && v.on_ground && !world.fc_armed()) {
     std::snprintf(text, sizeof text, "take-off aborted (%s), standing disarmed on the ground",
                   to_string(final_state));
+    r.outcome = RunOutcome::kAbortedSafely;
+  } else if (taken_over && !loop.last_flight_output().engaged && fc_has_control &&
+             v.v_ned_m_s.norm() < 1.0) {
+    std::snprintf(text, sizeof text, "the pilot took over in %s; let go, at rest %.1f m up",
+                  so.faults.pilot_takeover_state.c_str(), world.height_above_ground_m(v.p_ned_m));
     r.outcome = RunOutcome::kAbortedSafely;
   } else if (!loop.last_flight_output().engaged && fc_has_control && !v.on_ground &&
              v.v_ned_m_s.norm() < 1.0) {

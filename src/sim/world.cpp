@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "vtolpilot/flight/flight_logic.hpp"
 #include "vtolpilot/hal/adc_backends.hpp"
 #include "vtolpilot/link/autopilot_modes.hpp"
 
@@ -45,6 +46,19 @@ void describe(config::Schema& s, SimFaultOptions& o) {
            "comes down to this height (negative: never)");
   s.number("gps_glitch", o.gps_glitch_m, Dimension::kLength, 0, 100,
            "Size of that jump, horizontal, in a random direction; it stays");
+  std::vector<std::string> states{"none"};
+  for (int i = 0; i <= static_cast<int>(FlightState::kFollow); ++i) {
+    states.emplace_back(to_string(static_cast<FlightState>(i)));
+  }
+  s.choice("pilot_takeover_state", o.pilot_takeover_state, states,
+           "The pilot switches the flight controller to position hold (PX4 POSCTL, ArduPilot "
+           "LOITER) when the flight logic enters this state (none: never)");
+  s.number("request_repeat", o.request_repeat_s, Dimension::kRatio, 0, 1e4,
+           "Seconds between repeats of the ground station's request (NAV_LAND again while "
+           "landing; 0: sent once)");
+  s.flag("fc_refuses_control", o.fc_refuses_control,
+         "The flight controller denies the switch to OFFBOARD / GUIDED (a mode it will not "
+         "enter)");
 }
 
 void describe(config::Schema& s, SimOptions& o) {
@@ -149,6 +163,7 @@ SimWorld::SimWorld(const Config& config, const SimOptions& options, std::uint64_
       fc_(options.fc, options.airframe, seed ^ 0xC2B2AE3D27D4EB4FULL, kStartUs),
       sensors_(config, options, options.pad_ne_m, seed, terrain_) {
   fc_.set_terrain(terrain_);
+  fc_.refuse_control(options_.faults.fc_refuses_control);
   physics_us_ = kStartUs;
   physics_dt_us_ = std::max<TimeUs>(100, s_to_us(1.0 / options_.physics_rate_hz));
   frame_period_us_ = s_to_us(1.0 / config_.camera.rate_hz);
@@ -175,8 +190,13 @@ void SimWorld::advance_to(TimeUs t_us) {
 }
 
 void SimWorld::physics_step(TimeUs t_us, double dt_s) {
-  if (t_us >= t0_us_ + options_.request_delay_us &&
-      t_us - physics_dt_us_ < t0_us_ + options_.request_delay_us) {
+  // The request at request_delay, and again every request_repeat if set.
+  const TimeUs request_us = t0_us_ + options_.request_delay_us;
+  const TimeUs repeat_us = s_to_us(options_.faults.request_repeat_s);
+  const bool request_due =
+      t_us >= request_us && (repeat_us > 0 ? (t_us - request_us) % repeat_us < physics_dt_us_
+                                           : t_us - physics_dt_us_ < request_us);
+  if (request_due) {
     std::array<float, 7> params{};
     const bool takeoff = options_.mission == "takeoff";
     if (takeoff) params[6] = static_cast<float>(config_.flight.landing.h1_m);

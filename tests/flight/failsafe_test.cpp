@@ -197,6 +197,46 @@ TEST(Failsafe, PilotModeChangeStandsByAtOnce) {
   }
 }
 
+// A landing engaged over a flight controller in its hold mode (not ours yet), whose last
+// HEARTBEAT came before the request.
+class ControlNotYetOurs : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    w.fc.guided = false;
+    w.fc.heartbeat_us = w.t_us - 300'000;
+    test::engage_landing(logic, w);
+  }
+  FlightLogic logic{quick_options()};
+  World w;
+};
+
+TEST_F(ControlNotYetOurs, AModeChangeBeforeWeHaveControlIsThePilotsAndKept) {
+  // WHEN the control request delay passes with no newer HEARTBEAT
+  bool asked = false;
+  for (int i = 0; i < 10; ++i)
+    asked =
+        asked || test::has_command(test::run_ticks(logic, w, 1), FlightCommand::kRequestControl);
+  // THEN control is not asked for: the FC has not told its mode since
+  EXPECT_FALSE(asked);
+  // WHEN its next HEARTBEAT says the pilot switched to position hold meanwhile
+  w.fc.heartbeat_us = w.t_us;
+  w.fc.mode_changes += 1;
+  const FlightOutput out = test::run_ticks(logic, w, 1);
+  // THEN the daemon lets go at once: standby, no setpoint, no request for control
+  EXPECT_EQ(out.state, FlightState::kStandby);
+  EXPECT_FALSE(out.setpoint);
+  EXPECT_FALSE(test::has_command(out, FlightCommand::kRequestControl));
+  EXPECT_TRUE(test::has_event(out, "flight standby: pilot took over"));
+}
+
+TEST_F(ControlNotYetOurs, AHeartbeatWithTheSameModeAfterTheRequestLetsControlBeAskedFor) {
+  // WHEN a newer HEARTBEAT comes, the mode unchanged, long after the delay
+  test::run_ticks(logic, w, 8);
+  w.fc.heartbeat_us = w.t_us;
+  // THEN the next tick asks for control
+  EXPECT_TRUE(test::has_command(test::run_ticks(logic, w, 1), FlightCommand::kRequestControl));
+}
+
 TEST_F(FailsafeWhileAligning, LinkLostStandsBy) {
   w.fc.link_alive = false;
   const FlightOutput out = test::run_ticks(logic, w, 1);

@@ -543,6 +543,24 @@ TEST(FcLink, LatitudeLongitudeBecomeLocalNorthEast) {
   EXPECT_NEAR(ne->y(), -5.0 + 7.592, 0.01);
 }
 
+TEST(FcLink, CountsModeChangesAndSaysWhenTheNewestHeartbeatCame) {
+  // GIVEN heartbeats in one mode, then another, then the same again
+  FcLink link(MavlinkOptions{});
+  mavlink::Heartbeat hb;
+  hb.autopilot = mavlink::kMavAutopilotPx4;
+  hb.custom_mode = mavlink::px4_custom_mode(4, 3);  // AUTO.LOITER
+  link.on_frame(frame_from(1, 1, hb), 1'000'000);
+  link.on_frame(frame_from(1, 1, hb), 2'000'000);
+  hb.custom_mode = mavlink::px4_custom_mode(3, 0);  // POSCTL
+  link.on_frame(frame_from(1, 1, hb), 3'000'000);
+  link.on_frame(frame_from(1, 1, hb), 4'000'000);
+  // THEN one change is counted, and the newest heartbeat's arrival is known
+  const FcState fc = link.fc_state(4'100'000);
+  EXPECT_EQ(fc.mode_changes, 1u);
+  ASSERT_TRUE(fc.heartbeat_us);
+  EXPECT_EQ(*fc.heartbeat_us, 4'000'000);
+}
+
 mavlink::LocalPositionNed moving_north(std::uint32_t t_ms, double east_m) {
   // 2 m/s north, at 5 m, from north 0 at t = 1 s.
   mavlink::LocalPositionNed lp;

@@ -201,6 +201,33 @@ TEST(Scenario, AGpsGlitchMidDescentIsAFrameShiftNotAManoeuvre) {
   EXPECT_EQ(r.outcome, RunOutcome::kLanded) << r.reason;
 }
 
+TEST(Scenario, APilotTakeoverInAnyStateIsLetGo) {
+  // GIVEN the pilot switching the FC to position hold as a state begins: before the daemon has
+  // control (search), in the descent, in the touchdown, in the take-off's climb
+  for (const char* name : {"pilot-takeover-search", "pilot-takeover-descend",
+                           "pilot-takeover-touchdown", "pilot-takeover-ascend"}) {
+    SCOPED_TRACE(name);
+    // WHEN asked to land (or take off) THEN it lets go: the FC holds, nothing lands on it
+    const RunResult r = run(test::scenario_config(name), name, 71);
+    expect_safe(r);
+    EXPECT_EQ(r.outcome, RunOutcome::kAbortedSafely) << r.reason;
+  }
+}
+
+TEST(Scenario, ARepeatedNavLandIsIgnoredAndARefusedModeEndsTheRequest) {
+  // GIVEN NAV_LAND repeated every 2 s WHEN landing THEN it lands as without
+  const RunResult repeated =
+      run(test::scenario_config("nav-land-repeated"), "nav-land-repeated", 73);
+  expect_safe(repeated);
+  EXPECT_EQ(repeated.outcome, RunOutcome::kLanded) << repeated.reason;
+  // GIVEN an FC that denies OFFBOARD / GUIDED WHEN asked to land THEN it never flies it: the FC
+  // keeps control, holding
+  const RunResult refused =
+      run(test::scenario_config("fc-refuses-control"), "fc-refuses-control", 73);
+  expect_safe(refused);
+  EXPECT_EQ(refused.outcome, RunOutcome::kAbortedSafely) << refused.reason;
+}
+
 TEST(Scenario, GustsAboveTheEnvelopeEndSafely) {
   // GIVEN gusts up to 5 m/s, above the source design's 3 m/s
   // WHEN asked to land THEN it holds and lands or aborts, never unsafe nor above 10°

@@ -232,6 +232,7 @@ class FlightLogic {
   bool control_requested_ = false;
   TimeUs control_request_us_ = 0;
   bool guided_seen_ = false;
+  std::uint64_t mode_changes_at_engage_ = 0;  // the FC's mode changes counted when engaging
   bool land_mode_requested_ = false;       // we asked for the land mode: leaving guided is expected
   double climb_start_z_ned_m_ = 0.0;       // the local z at the start of the ascent
   bool climbed_ = false;                   // risen climb_min since

@@ -66,6 +66,7 @@ struct FcLinkCounters {
   std::uint64_t command_acks_ignored = 0;    // addressed to someone else, or not awaited
   std::uint64_t companion_commands = 0;      // COMMAND_LONGs addressed to us
   std::uint64_t local_frame_resets = 0;      // jumps of LOCAL_POSITION_NED (local_jump)
+  std::uint64_t mode_changes = 0;            // heartbeats with another custom_mode than before
 };
 
 // A COMMAND_LONG addressed to us (the companion) by anyone on the link — a ground station's

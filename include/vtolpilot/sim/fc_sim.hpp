@@ -220,6 +220,8 @@ class FcSim {
   // The pilot or GCS side. A pilot mode switch (RC) is not checked, as on the real ones;
   // kOther is ignored (no mode this FC flies).
   void set_mode(mavlink::FlightMode mode, TimeUs t_us);
+  // A flight controller that denies the switch to OFFBOARD / GUIDED (a fault to be met).
+  void refuse_control(bool refuse) { refuse_control_ = refuse; }
   // A GPS glitch: the local position estimate jumps by d_ne_m and stays there (the bias).
   void jump_position_estimate(const Eigen::Vector2d& d_ne_m) { bias_ned_m_.head<2>() += d_ne_m; }
   // A GCS COMMAND_LONG routed to the companion (e.g. 21 NAV_LAND, 22 NAV_TAKEOFF), sent with
@@ -320,6 +322,7 @@ class FcSim {
   // Modes and arming.
   mavlink::FlightMode mode_ = mavlink::FlightMode::kPosition;
   bool armed_ = false;
+  bool refuse_control_ = false;
   bool flown_since_arming_ = false;
   TimeUs armed_us_ = 0;
   bool landed_ = true;

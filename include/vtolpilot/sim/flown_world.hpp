@@ -48,6 +48,8 @@ class FlownWorld {
   virtual Eigen::Vector3d wind_ned_m_s() const = 0;
   virtual double max_gust_m_s() const = 0;
   virtual const cv::Mat& last_image() const = 0;  // the last frame rendered
+  // The pilot switches the FC to its position hold (a takeover); false where the world cannot.
+  virtual bool pilot_takeover(TimeUs /*t_us*/) { return false; }
 
   // The devices the loop runs on: type="sim" camera and ADC over this world, and the FC link
   // where the world provides one.

@@ -42,6 +42,11 @@ struct SimFaultOptions {
   double decoy_distance_m = -1;     // a second pad (same red disc) this far away (negative: none)
   double gps_glitch_height_m = -1;  // the FC's local position jumps at this height
   double gps_glitch_m = 5;          // ... by this much, horizontally (random direction)
+  // The pilot switches the FC to position hold when the flight logic enters this state (a
+  // FlightState name: search, align, descend, touchdown, ascend, ...; none: never).
+  std::string pilot_takeover_state = "none";
+  double request_repeat_s = 0;      // the ground station repeats its request this often (0: once)
+  bool fc_refuses_control = false;  // the FC denies the switch to OFFBOARD / GUIDED
 };
 void describe(config::Schema& s, SimFaultOptions& o);
 

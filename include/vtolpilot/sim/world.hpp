@@ -91,6 +91,10 @@ class SimWorld final : public FlownWorld {
   const SceneOptions& scene() const { return sensors_.scene(); }
   double max_gust_m_s() const override { return wind_.max_gust_m_s_seen(); }
   const cv::Mat& last_image() const override { return sensors_.last_image(); }
+  bool pilot_takeover(TimeUs t_us) override {
+    fc_.set_mode(mavlink::FlightMode::kPosition, t_us);
+    return true;
+  }
   bool link_down(TimeUs t_us) const;
   // The type="sim" camera, ADC and serial link over this world.
   BackendRegistry backends() override;

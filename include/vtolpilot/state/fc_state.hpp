@@ -5,6 +5,9 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
+
+#include "vtolpilot/core/time.hpp"
 
 namespace vtol {
 
@@ -32,6 +35,12 @@ struct FcState {
   bool command_denied = false;
   FcStack stack = FcStack::kUnknown;
   bool land_mode = false;  // in its own land mode (PX4 AUTO.LAND, ArduPilot LAND)
+  // Heartbeats whose mode differed from the one before, since the link started: a change
+  // before we have control is the pilot's or the ground station's.
+  std::uint64_t mode_changes = 0;
+  // When the newest HEARTBEAT arrived (our clock): control is asked for only on one newer than
+  // the engagement, so that a mode the pilot chose meanwhile is seen first.
+  std::optional<TimeUs> heartbeat_us = std::nullopt;
   FcCommand denied_command = FcCommand::kNone;
   std::uint8_t denied_result = 0;  // MAV_RESULT
 };
