@@ -429,29 +429,46 @@ PadDetector::Candidate PadDetector::search(const cv::Mat& bgr, const cv::Rect& r
   };
   const std::optional<Eigen::Vector3d> expected_on_ground =
       expected ? footprint(*expected) : std::nullopt;
-  double best_distance = std::numeric_limits<double>::infinity();
+  // The candidate that agrees best (with a height), else the nearest-looking one: every
+  // candidate lies on the same ground, and there the pad is the largest red disc. And, when
+  // the pad's place is expected, the one whose ground point is nearest it.
+  Candidate nearest;
+  // Ground points (unit height) of best and nearest; NaN where the ray has none.
+  const Eigen::Vector3d none = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  Eigen::Vector3d best_on_ground = none, nearest_on_ground = none;
+  double nearest_distance = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < blobs.size() && i < kMaxCandidates; ++i) {
     Candidate c =
         validate(mask, region, contours[blobs[i].second], height_m, down_camera, attitude_known);
     if (!c.ok) continue;
+    Eigen::Vector3d on_ground = none;
     if (expected_on_ground) {
-      // Two pad-like discs: the one nearest where the pad is expected (the request's point or
-      // the pad estimate), whatever their confidences.
-      const std::optional<Eigen::Vector3d> ray = camera_.pixel_to_ray(c.u_px, c.v_px);
-      const std::optional<Eigen::Vector3d> on_ground = ray ? footprint(*ray) : std::nullopt;
-      const double distance = on_ground ? (*on_ground - *expected_on_ground).norm()
-                                        : std::numeric_limits<double>::infinity();
-      if (!best.ok || distance < best_distance) {
-        best = std::move(c);
-        best_distance = distance;
+      if (const std::optional<Eigen::Vector3d> ray = camera_.pixel_to_ray(c.u_px, c.v_px)) {
+        on_ground = footprint(*ray).value_or(none);
       }
-      continue;
+      const double distance = on_ground.allFinite() ? (on_ground - *expected_on_ground).norm()
+                                                    : std::numeric_limits<double>::infinity();
+      if (!nearest.ok || distance < nearest_distance) {
+        nearest = c;
+        nearest_on_ground = on_ground;
+        nearest_distance = distance;
+      }
     }
-    // With a height, the candidate that agrees best; without, the nearest-looking one: every
-    // candidate lies on the same ground, and there the pad is the largest red disc.
     const bool better =
         !best.ok || (known ? c.confidence > best.confidence : c.height_m < best.height_m);
-    if (better) best = std::move(c);
+    if (better) {
+      best = std::move(c);
+      best_on_ground = on_ground;
+    }
+  }
+  // Two pad-like discs more than a pad's diameter apart on the ground are two pads (a decoy):
+  // the one nearest where the pad is expected, whatever their confidences. Pieces of one pad
+  // are judged as before.
+  if (nearest.ok && best_on_ground.allFinite() && nearest_on_ground.allFinite()) {
+    const double h_m = known ? *height_m : best.height_m;
+    if ((nearest_on_ground - best_on_ground).norm() * h_m > 2.0 * options_.pad_radius_m) {
+      return nearest;
+    }
   }
   return best;
 }
