@@ -227,6 +227,13 @@ void Loop::receive(Tick& k) {
 }
 
 void Loop::sense(Tick& k) {
+  // A jump of the FC's local frame first: the terrain map moves with it before this tick's
+  // frame is placed in the new frame.
+  if (const Eigen::Vector3d& shift = fc_link_.local_frame_shift_ned_m(); shift != frame_shift_) {
+    k.local_frame_shift_ned_m = shift - frame_shift_;
+    frame_shift_ = shift;
+    if (terrain_) terrain_->shift_frame(*k.local_frame_shift_ned_m);
+  }
   // The sonars, tilt-corrected with the attitude at the sample's time, and the FC's altitude go
   // into the height filter (after the link so that the attitude is the freshest).
   const TimeUs now_us = k.now_us;
@@ -267,7 +274,12 @@ void Loop::perceive(Tick& k) {
   pin.attitude = attitude;
   const std::optional<LocalPositionSample> local_then = fc_link_.local_position_at(t_capture_us);
   if (last_flight_.expected_pad_ne_m && local_then) {
-    pin.expected_pad_offset_ne_m = *last_flight_.expected_pad_ne_m - local_then->p_ned_m.head<2>();
+    // Last tick's expectation, in this tick's frame.
+    const Eigen::Vector2d jump = k.local_frame_shift_ned_m
+                                     ? Eigen::Vector2d(k.local_frame_shift_ned_m->head<2>())
+                                     : Eigen::Vector2d::Zero();
+    pin.expected_pad_offset_ne_m =
+        *last_flight_.expected_pad_ne_m + jump - local_then->p_ned_m.head<2>();
   }
   k.seen = perception_->step(k.frame->image, pin);
   if (k.seen->flow.divergence.valid)
@@ -345,11 +357,7 @@ void Loop::fly(Tick& k) {
     fin.local = fc_link_.local_position_at(now_us);
     fin.attitude = fc_link_.attitude_at(now_us);
   }
-  if (const Eigen::Vector3d& shift = fc_link_.local_frame_shift_ned_m(); shift != frame_shift_) {
-    fin.local_frame_shift_ned_m = shift - frame_shift_;
-    frame_shift_ = shift;
-    if (terrain_) terrain_->shift_frame(*fin.local_frame_shift_ned_m);
-  }
+  fin.local_frame_shift_ned_m = k.local_frame_shift_ned_m;
   fin.pad = k.pad_fix;
   fin.flow = k.flow_fix;
   fin.last_frame_us = last_frame_us_;

@@ -107,6 +107,9 @@ class Loop {
     std::optional<FlowMeasurement> flow_fix;
     std::optional<FcTiming> exposure_timing;   // the FC's state and clock at the frame's exposure
     std::optional<TerrainFrameStats> terrain;  // the frame added to the terrain map
+    // The FC's local frame jumped by this since the last tick (read with the link, before the
+    // frame is placed in it).
+    std::optional<Eigen::Vector3d> local_frame_shift_ned_m;
     SupervisorInput health;
     SupervisorOutput decision;
     FlightOutput flight;
