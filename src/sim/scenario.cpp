@@ -102,12 +102,8 @@ void gusts_5(SimConfig& c) {
 
 // The pilot takes over (position hold) as a state begins: the daemon must let go at once,
 // the FC holding where it is (aborted safely), whatever the state.
-void pilot_takeover(SimConfig& c, const char* state) {
-  if (std::string(state) == "ascend") {
-    takeoff_wind(c);
-  } else {
-    landing_gusts(c);
-  }
+void pilot_takeover(SimConfig& c, void (*mission)(SimConfig&), const char* state) {
+  mission(c);
   c.sim.faults.pilot_takeover_state = state;
 }
 // The ground station sends NAV_LAND every 2 s while the daemon lands: ignored, said so, landed.
@@ -216,13 +212,13 @@ const std::vector<Scenario>& scenarios() {
       {"gps-glitch", "the FC's local position jumps 5 m at 3 m on the way down", gps_glitch},
       {"gusts-5", "gusts up to 5 m/s and 0.5 m/s turbulence: above the envelope", gusts_5},
       {"pilot-takeover-search", "the pilot takes over (position hold) as the search begins",
-       [](SimConfig& c) { pilot_takeover(c, "search"); }},
+       [](SimConfig& c) { pilot_takeover(c, landing_gusts, "search"); }},
       {"pilot-takeover-descend", "the pilot takes over as the descent begins",
-       [](SimConfig& c) { pilot_takeover(c, "descend"); }},
+       [](SimConfig& c) { pilot_takeover(c, landing_gusts, "descend"); }},
       {"pilot-takeover-touchdown", "the pilot takes over as the touchdown begins",
-       [](SimConfig& c) { pilot_takeover(c, "touchdown"); }},
+       [](SimConfig& c) { pilot_takeover(c, landing_gusts, "touchdown"); }},
       {"pilot-takeover-ascend", "the pilot takes over as the take-off's climb begins",
-       [](SimConfig& c) { pilot_takeover(c, "ascend"); }},
+       [](SimConfig& c) { pilot_takeover(c, takeoff_wind, "ascend"); }},
       {"nav-land-repeated", "the ground station repeats NAV_LAND every 2 s while landing",
        nav_land_repeated},
       {"fc-refuses-control", "the flight controller denies OFFBOARD / GUIDED", fc_refuses_control},

@@ -15,11 +15,11 @@
 //      projected back through the lens: the fit's residual (circularity on the ground), the
 //      implied height R/ρ against the given one (or the plausible range) and the colour fill of
 //      the predicted outline; the centre is the fitted ground centre projected back;
-//   6. the best candidate: when the caller says where the pad is expected (a ray), the one
-//      whose ground point is nearest that ray's (a second pad-like disc is a decoy); else with a
-//      height the most confident, without one the one implying the lowest height (all
-//      candidates lie on one ground, and there the pad is the largest red disc); tracking
-//      window with jump rejection as before.
+//   6. the best candidate: with a height the most confident, without one the one implying the
+//      lowest height (all candidates lie on one ground, and there the pad is the largest red
+//      disc); but when the caller says where the pad is expected (a ray) and the nearest
+//      candidate to it lies more than a pad's diameter from that best one (two pads, one a
+//      decoy, not pieces of one), the nearest; tracking window with jump rejection as before.
 // Near the ground (standing on the pad, the last metre of a landing) the pad fills the view and
 // has no whole outline; when the above finds nothing and both a height and "down" are given, a
 // fallback works on the ground plane instead (pad_near_ground.cpp):
@@ -110,7 +110,7 @@ class PadDetector {
   // height_m: camera height above the ground, when known (sonar). down_camera: the gravity
   // direction in the camera frame (from the attitude), else the mount's straight down.
   // expected_ray_camera: the direction in the camera frame where the pad should be, when known;
-  // of several pad-like discs the one nearest it on the ground is taken.
+  // of two pad-like discs more than a pad's diameter apart the one nearest it on the ground.
   PadDetection detect(const cv::Mat& bgr, TimeUs t_us, const std::optional<double>& height_m,
                       const std::optional<Eigen::Vector3d>& down_camera = std::nullopt,
                       const std::optional<Eigen::Vector3d>& expected_ray_camera = std::nullopt);
