@@ -14,7 +14,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 . tools/lib/campaign.sh
 runs=100 seed=10000 jobs=2 config=config/sim.xml build=build out=out/montecarlo
-scenarios="landing landing-gusts takeoff takeoff-wind occlusion no-pad sonar-failure camera-stall link-loss distractors search-fast two-sonars-dead decoy-pad gps-glitch gusts-5 pilot-takeover-search pilot-takeover-descend pilot-takeover-touchdown pilot-takeover-ascend nav-land-repeated fc-refuses-control"
+scenarios="landing landing-gusts takeoff takeoff-wind occlusion no-pad sonar-failure camera-stall link-loss distractors search-fast two-sonars-dead decoy-pad gps-glitch gusts-5 pilot-takeover-search pilot-takeover-descend pilot-takeover-touchdown pilot-takeover-ascend nav-land-repeated fc-refuses-control fc-refuses-arming land-on-ground fc-reboot serial-garbage lossy-link frame-drops exposure-jitter sonar-stuck sloped-ground sloped-pad"
 campaign_parse "runs seed jobs scenarios config build out" 12 "$@"
 mkdir -p "$out"
 for scenario in $scenarios; do
@@ -25,18 +25,20 @@ campaign_table "$out" "$runs" "$seed" "$config" $scenarios <<'PY'
 import sys
 from campaign import header, load, missing_row, number, row, seeds, stats, wall
 out, runs, seed, config, scenarios = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4], sys.argv[5:]
-columns = ("scenario", "runs", "landed / reached", "aborted safely", "unsafe",
+columns = ("scenario", "expected", "runs", "landed / reached", "aborted safely", "unsafe",
+           "not as expected",
            "touchdown error or drift mean / p95 / max (m)", "max tilt (°)", "time mean (s)",
            "retries (total / max)", "wall (s)")
 header(*columns)
 for scenario in scenarios:
     d, why = load("%s/%s.json" % (out, scenario))
     if d is None:
-        missing_row(len(columns), scenario, "–", reason=why)
+        missing_row(len(columns), scenario, "–", "–", reason=why)
         continue
     takeoff = scenario.startswith("takeoff")
-    row(scenario, d["runs"], d["reached"] if takeoff else d["landed"], d["aborted_safely"],
-        d["unsafe"], stats(d.get("final_drift_m" if takeoff else "touchdown_error_m")),
+    row(scenario, d.get("expected", "–"), d["runs"], d["reached"] if takeoff else d["landed"],
+        d["aborted_safely"], d["unsafe"], d.get("unexpected", "–"),
+        stats(d.get("final_drift_m" if takeoff else "touchdown_error_m")),
         number(d.get("max_tilt_deg")), number((d.get("time_to_land_s") or {}).get("mean")),
         "%d / %d" % (d.get("retries", 0), d.get("retries_max", 0)),
         wall("%s/%s.wall_s" % (out, scenario)))

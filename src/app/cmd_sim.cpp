@@ -24,7 +24,8 @@ const char* const kUsageSim =
     "Flies the real autopilot (the loop, stages and state machines of 'run') against a\n"
     "simulated quadrotor, flight controller (MAVLink), wind, camera and sonars, in lock-step\n"
     "simulated time, N times with seeds K, K+1, ... and judges every run: landed (or reached,\n"
-    "for a take-off), aborted safely, or unsafe. One progress line per run, then a summary.\n"
+    "for a take-off), aborted safely, or unsafe, and against the outcome its scenario expects\n"
+    "(success, abort, or either). One progress line per run, then a summary.\n"
     "  --scenario NAME  a preset over the XML's <sim> (default: its scenario attribute):\n"
     "                   landing        from 5 m, up to 2 m off the pad, still air\n"
     "                   landing-gusts  the same in gusts up to 3 m/s, 0.3 m/s turbulence\n"
@@ -47,6 +48,17 @@ const char* const kUsageSim =
     "                                  the FC to position hold as that state begins\n"
     "                   nav-land-repeated  NAV_LAND again every 2 s while landing\n"
     "                   fc-refuses-control  the FC denies OFFBOARD / GUIDED\n"
+    "                   fc-refuses-arming  the FC will not arm for the take-off\n"
+    "                   land-on-ground  NAV_LAND with the vehicle disarmed on the pad\n"
+    "                   fc-reboot      the FC reboots at 3 m on the way down (2 s silent,\n"
+    "                                  a new clock and origin)\n"
+    "                   serial-garbage  random-byte bursts on the serial line, 2/s each way\n"
+    "                   lossy-link     half the MAVLink frames lost each way, all flight\n"
+    "                   frame-drops    bursts of up to 10 dropped camera frames every ~2 s\n"
+    "                   exposure-jitter  each camera frame up to 200 ms late\n"
+    "                   sonar-stuck    one sonar sticks at its 3 m reading\n"
+    "                   sloped-ground  the ground tilted 10°, the pad on a level disc in it\n"
+    "                   sloped-pad     the pad on ground tilted 10°\n"
     "                   search-fast    the pad up to 12 m off, searched for at 3 m/s, PX4 SITL's\n"
     "                                  link timing\n"
     "                   follow-hills   terrain following: 40 m at 2 m/s, 3 m above hills\n"
@@ -70,7 +82,8 @@ const char* const kUsageSim =
     "                              (no wind: the wind scenarios are refused)\n"
     "  --px4-dir DIR    the PX4 SITL package (default: <sim><px4_sitl dir>, ../shared/px4-sitl)\n"
     "  --verbose        the loop's log (state changes, events) of every run, on stderr\n"
-    "Exit status: 0 when no run was unsafe, 1 otherwise, 2 on bad arguments.\n";
+    "Exit status: 0 when every run was safe and as its scenario expects, 1 otherwise, 2 on\n"
+    "bad arguments.\n";
 
 namespace {
 
@@ -194,7 +207,7 @@ int cmd_sim(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
     if (Status s = write_plots(out_dir, results, config.detector.pad_radius_m); !s)
       err << "vtolpilot sim: " << s.error().message << "\n";
   }
-  return summary.unsafe == 0 ? kExitOk : kExitFailed;
+  return summary.unsafe == 0 && summary.unexpected == 0 ? kExitOk : kExitFailed;
 }
 
 }  // namespace vtol

@@ -1,5 +1,6 @@
 // The failsafes. global_failsafes(), before any transition of an engaged state: link lost or the
-// pilot taking over → standby at once; abort requested, no local position, a refused command,
+// pilot taking over → standby at once; abort requested, no local position for position_timeout
+// (a shorter gap holds: no transition, the setpoint brakes), a refused command,
 // no control given within control_timeout, or a stalled camera in a state that needs it → abort.
 // FlightLogic::failsafe(), the failsafe states' transitions: lost holds the position until
 // min_fixes fixes in a row resume the state that lost the pad, or lost_timeout sends it back to
@@ -78,6 +79,9 @@ bool FlightLogic::global_failsafes(Tick& k) {
         {kSeverityInfo, std::string("flight busy: ") + to_string(in.request) + " ignored"});
   }
   if (!in.local) {
+    // A gap: hold (the setpoint brakes, no state acts on a position it does not have).
+    if (local_seen_us_ && in.t_us - *local_seen_us_ < options_.failsafe.position_timeout_us)
+      return true;
     enter(FlightState::kAbort, k, "no local position", kSeverityWarning);
     return true;
   }

@@ -521,6 +521,7 @@ FlightOutput FlightLogic::step(const FlightInput& in) {
   if (k.pad.initialised && in.local) k.error_m = (k.pad.p_ned_m - k.p_xy()).norm();
   terrain_choice_ = height_switch_.step(in.t_us, in.terrain_heights);
   if (state_ != FlightState::kStandby && in.fc.guided) guided_seen_ = true;
+  if (in.local) local_seen_us_ = in.t_us;
 
   if (state_ == FlightState::kStandby) {
     handle_request(k);
@@ -538,7 +539,17 @@ FlightOutput FlightLogic::step(const FlightInput& in) {
       in.t_us - engaged_us_ >= options_.failsafe.control_request_delay_us) {
     command(k, FlightCommand::kRequestControl);
     control_requested_ = true;
-    control_request_us_ = in.t_us;
+    control_request_us_ = control_attempt_us_ = in.t_us;
+  } else if (engaged && control_requested_ && !guided_seen_ && state_ != FlightState::kAbort &&
+             state_ != FlightState::kHandBack && !in.fc.guided &&
+             in.fc.mode_changes == mode_changes_at_engage_ && in.fc.heartbeat_us &&
+             *in.fc.heartbeat_us > control_attempt_us_ &&
+             in.t_us - control_attempt_us_ >= options_.failsafe.command_retry_us) {
+    // MAVLink's command protocol: unanswered, the request goes again — only once a HEARTBEAT
+    // newer than the last attempt shows the FC's mode untouched (lost on the way, not refused,
+    // and no pilot's switch meanwhile to override).
+    command(k, FlightCommand::kRequestControl);
+    control_attempt_us_ = in.t_us;
   }
   if (state_ == FlightState::kArm && control_requested_ && !in.fc.armed && k.pad.valid &&
       (!last_command_us_ || in.t_us - *last_command_us_ >= options_.failsafe.command_retry_us)) {
@@ -546,10 +557,14 @@ FlightOutput FlightLogic::step(const FlightInput& in) {
   }
 
   const bool withhold = engaged && withhold_setpoints(k);
-  if (engaged && in.local && in.attitude && (withhold || withheld_)) {
+  // Until the FC follows (its mode ours), the setpoints stream from where the vehicle is: a
+  // profile run on meanwhile would meet the FC as a step when control comes.
+  const bool control_not_ours = engaged && !guided_seen_;
+  if (engaged && in.local && in.attitude && (withhold || withheld_ || control_not_ours)) {
     // ArduPilot's own take-off climbs: the controller waits at the vehicle, and resumes from
     // where it is once airborne, the ramp with it (not back down at the pad).
     controller_.start(in.t_us, *in.local, in.attitude->yaw_rad);
+    out.setpoint_at_vehicle = true;
     if (k.h && state_ == FlightState::kAscend) height_target_m_ = std::max(height_target_m_, *k.h);
   }
   withheld_ = withhold;

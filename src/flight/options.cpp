@@ -97,6 +97,10 @@ void describe(config::Schema& s, FailsafeOptions& o) {
              "No camera frame for this long means the camera stalled");
   s.duration("height_timeout", o.height_timeout_us, 0, 120 * kUsPerSecond,
              "Waiting at h2 for a valid height longer than this aborts");
+  s.duration("position_timeout", o.position_timeout_us, 0, 10 * kUsPerSecond,
+             "No local position from the flight controller for this long aborts; a shorter gap "
+             "holds (the setpoint brakes, no state changes): a lossy link's gap does not end the "
+             "flight (PX4's offboard loss timeout, COM_OF_LOSS_T, defaults to 1 s)");
   s.duration("control_request_delay", o.control_request_delay_us, 0, 10 * kUsPerSecond,
              "Stream setpoints this long before asking the flight controller for control (PX4 "
              "accepts OFFBOARD only after a setpoint stream)");

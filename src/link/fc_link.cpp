@@ -134,12 +134,14 @@ void FcLink::on_frame(const mavlink::Frame& frame, TimeUs t_rx_us) {
     return;
   }
   ++counters_.frames_from_fc;
+  last_frame_us_ = t_rx_us;
   constexpr TimeUs kUsPerMs = 1000;
   if (auto hb = mavlink::unpack_heartbeat(frame)) {
     ++counters_.heartbeats;
     if (fc_heartbeat_ && hb->custom_mode != fc_heartbeat_->custom_mode) ++counters_.mode_changes;
     fc_heartbeat_ = *hb;
     last_heartbeat_us_ = t_rx_us;
+    accepted_mode_.reset();  // the heartbeat tells again
   } else if (auto att = mavlink::unpack_attitude(frame)) {
     ++counters_.attitudes;
     const TimeUs fc_us = static_cast<TimeUs>(att->time_boot_ms) * kUsPerMs;
@@ -267,6 +269,7 @@ void FcLink::on_command_ack(const mavlink::CommandAck& ack) {
   if (ack.result == mavlink::kMavResultInProgress) return;  // the final answer follows
   const bool refused = ack.result != mavlink::kMavResultAccepted;
   if (refused && !refusal_) refusal_ = std::make_pair(waiting->kind, ack.result);
+  if (!refused && waiting->kind == FcCommand::kMode) accepted_mode_ = waiting->custom_mode;
   awaited_.erase(waiting);  // a second ACK for it (PX4's mode change) is not ours any more
 }
 
@@ -285,8 +288,8 @@ FcState FcLink::fc_state(TimeUs now_us) {
   }
   if (fc.link_alive && fc_heartbeat_) {
     fc.armed = mavlink::armed(*fc_heartbeat_);
-    const mavlink::FlightMode mode =
-        mavlink::flight_mode_of(autopilot(), fc_heartbeat_->custom_mode);
+    const mavlink::FlightMode mode = mavlink::flight_mode_of(
+        autopilot(), accepted_mode_ ? *accepted_mode_ : fc_heartbeat_->custom_mode);
     fc.guided = mode == mavlink::FlightMode::kGuided;
     fc.land_mode = mode == mavlink::FlightMode::kLand;
   }
@@ -384,7 +387,8 @@ void FcLink::hand_back() {
 
 bool FcLink::alive(TimeUs now_us) const {
   const auto age = heartbeat_age_us(now_us);
-  return age && *age <= options_.link_timeout_us;
+  return age && *age <= options_.heartbeat_timeout_us && last_frame_us_ &&
+         now_us - *last_frame_us_ <= options_.link_timeout_us;
 }
 
 std::optional<TimeUs> FcLink::heartbeat_age_us(TimeUs now_us) const {
@@ -499,12 +503,20 @@ void FcLink::queue_command(std::uint16_t command, const std::array<float, 7>& pa
   if (command == mavlink::kMavCmdNavTakeoff) kind = FcCommand::kTakeoff;
   if (command == mavlink::kMavCmdComponentArmDisarm)
     kind = params[0] > 0.5f ? FcCommand::kArm : FcCommand::kDisarm;
+  std::uint32_t custom_mode = 0;
+  if (kind == FcCommand::kMode) {
+    const auto number = [](float v) { return static_cast<int>(std::lround(v)); };
+    custom_mode = autopilot() == mavlink::Autopilot::kArduPilot
+                      ? static_cast<std::uint32_t>(number(params[1]))
+                      : mavlink::px4_custom_mode(number(params[1]), number(params[2]));
+  }
   const auto same = std::find_if(awaited_.begin(), awaited_.end(),
                                  [command](const auto& a) { return a.command == command; });
   if (same != awaited_.end()) {
     same->kind = kind;
+    same->custom_mode = custom_mode;
   } else {
-    awaited_.push_back(AwaitedCommand{command, kind});
+    awaited_.push_back(AwaitedCommand{command, kind, custom_mode});
   }
   queue(mavlink::command_long(static_cast<std::uint8_t>(options_.fc_system_id),
                               static_cast<std::uint8_t>(options_.fc_component_id), command,

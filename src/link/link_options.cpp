@@ -13,7 +13,11 @@ void describe(config::Schema& s, MavlinkOptions& o) {
   s.number("heartbeat_rate", o.heartbeat_rate_hz, Dimension::kFrequency, 0.2, 10,
            "Our HEARTBEAT rate");
   s.duration("link_timeout", o.link_timeout_us, 500'000, 60 * kUsPerSecond,
-             "No flight-controller heartbeat for this long means the link is lost");
+             "No frame from the flight controller for this long means the link is lost");
+  s.duration("heartbeat_timeout", o.heartbeat_timeout_us, 500'000, 60 * kUsPerSecond,
+             "No flight-controller HEARTBEAT for this long means the link is lost, whatever else "
+             "comes (its mode and arming are known only from it; MAVLink counts a link lost "
+             "after 4–5 missed 1 Hz heartbeats)");
   s.duration("history_span", o.history_span_us, 100'000, 60 * kUsPerSecond,
              "Attitude and local position are kept this long, read at each frame's exposure time");
   s.duration("history_max_hold", o.history_max_hold_us, 0, 2 * kUsPerSecond,

@@ -153,12 +153,13 @@ FcSim::FcSim(const FcSimOptions& options, const AirframeOptions& airframe, std::
       airframe_(airframe),
       autopilot_(options.flavour == "ardupilot" ? mavlink::Autopilot::kArduPilot
                                                 : mavlink::Autopilot::kPx4),
-      t0_us_(t0_us),
       rng_(seed),
       encoder_(static_cast<std::uint8_t>(options.system_id),
                static_cast<std::uint8_t>(options.component_id)),
       rangefinder_rng_(seed ^ 0x2545F4914F6CDD1DULL),
       now_us_(t0_us) {
+  boot_us_ = t0_us;
+  boot_offset_us_ = options.boot_time_offset_us;
   for (auto [stream, rate] :
        {std::pair{&heartbeat_, options.heartbeat_rate_hz},
         {&attitude_, options.attitude_rate_hz},
@@ -207,8 +208,8 @@ void FcSim::start(mavlink::FlightMode mode, bool armed, const VehicleState& trut
 
 TimeUs FcSim::fc_clock_us(TimeUs t_us) const {
   // Its crystal runs clock_skew off ours.
-  const double since_us = static_cast<double>(t_us - t0_us_) * (1.0 + options_.clock_skew);
-  return static_cast<TimeUs>(std::llround(since_us)) + options_.boot_time_offset_us;
+  const double since_us = static_cast<double>(t_us - boot_us_) * (1.0 + options_.clock_skew);
+  return static_cast<TimeUs>(std::llround(since_us)) + boot_offset_us_;
 }
 
 std::uint32_t FcSim::time_boot_ms(TimeUs t_us) const {
@@ -235,6 +236,7 @@ void FcSim::send(const Message& m, std::vector<std::uint8_t>& out) {
 }
 
 void FcSim::receive(TimeUs t_us, const std::uint8_t* data, std::size_t n) {
+  if (rebooting(t_us)) return;  // nobody listening
   frames_.clear();
   parser_.push(data, n, frames_);
   counters_.crc_errors = parser_.stats().crc_errors;
@@ -394,6 +396,10 @@ std::uint8_t FcSim::command_arm(const mavlink::CommandLong& c, TimeUs t_us) {
     if (armed_) return mavlink::kMavResultAccepted;
     if (!landed_ || mode_ == mavlink::FlightMode::kLand)
       return mavlink::kMavResultTemporarilyRejected;
+    if (refuse_arming_) {
+      send_statustext(mavlink::kMavSeverityCritical, "Arming denied: pre-arm check failed");
+      return mavlink::kMavResultDenied;
+    }
     if (autopilot_ == mavlink::Autopilot::kPx4 && mode_ == mavlink::FlightMode::kGuided &&
         !offboard_stream_ok(t_us)) {
       return mavlink::kMavResultTemporarilyRejected;
@@ -442,6 +448,17 @@ bool FcSim::offboard_stream_ok(TimeUs t_us) const {
       std::count_if(setpoint_times_us_.begin(), setpoint_times_us_.end(),
                     [t_us](TimeUs s) { return s > t_us - kOffboardStreamWindowUs; });
   return recent >= 2;
+}
+
+void FcSim::reboot(TimeUs t_us, TimeUs gap_us) {
+  rebooting_until_us_ = t_us + gap_us;
+  reboot_pending_ = true;
+  pending_.clear();
+  setpoint_.reset();
+  last_setpoint_us_.reset();
+  setpoint_times_us_.clear();
+  takeoff_active_ = false;
+  enter_mode(mavlink::FlightMode::kHold, t_us);
 }
 
 void FcSim::set_mode(mavlink::FlightMode mode, TimeUs t_us) {
@@ -681,6 +698,21 @@ std::array<double, 4> FcSim::step(TimeUs t_us, double dt_s, const VehicleState& 
     hold_pending_ = false;
   }
   update_land_detector(t_us, dt_s, truth);
+  if (reboot_pending_ && !rebooting(t_us)) {
+    // Booted: its clock from 0, its local origin here (the hold point moves with it).
+    reboot_pending_ = false;
+    boot_us_ = t_us;
+    boot_offset_us_ = 0;
+    const Eigen::Vector3d origin_ned_m = estimate_.p_ned_m;
+    bias_ned_m_ -= origin_ned_m;
+    estimate_.p_ned_m -= origin_ned_m;
+    hold_ned_m_ -= origin_ned_m;
+    target_ned_m_ -= origin_ned_m;
+    home_ned_m_ -= origin_ned_m;
+    encoder_ = mavlink::Encoder(static_cast<std::uint8_t>(options_.system_id),
+                                static_cast<std::uint8_t>(options_.component_id));
+    parser_ = mavlink::Parser();
+  }
   if (takeoff_active_ && !landed_ &&
       std::abs(estimate_.p_ned_m.z() - takeoff_ned_m_.z()) <= kTakeoffDoneWithin_m) {
     takeoff_active_ = false;  // reached: GUIDED holds there
@@ -712,6 +744,10 @@ std::array<double, 4> FcSim::step(TimeUs t_us, double dt_s, const VehicleState& 
     velocity_integral_.setZero();
   }
 
+  if (rebooting(t_us)) {
+    pending_.clear();
+    return command;  // booting: nothing on the wire
+  }
   out.insert(out.end(), pending_.begin(), pending_.end());
   pending_.clear();
   emit_telemetry(t_us, out);

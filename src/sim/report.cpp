@@ -67,6 +67,32 @@ const char* to_string(RunOutcome outcome) {
   return "unsafe";
 }
 
+const char* to_string(ExpectedOutcome expected) {
+  switch (expected) {
+    case ExpectedOutcome::kSuccess:
+      return "success";
+    case ExpectedOutcome::kAbort:
+      return "abort";
+    case ExpectedOutcome::kSafe:
+      break;
+  }
+  return "safe";
+}
+
+bool meets(RunOutcome outcome, ExpectedOutcome expected) {
+  if (outcome == RunOutcome::kUnsafe) return false;
+  const bool succeeded = outcome == RunOutcome::kLanded || outcome == RunOutcome::kReached;
+  switch (expected) {
+    case ExpectedOutcome::kSuccess:
+      return succeeded;
+    case ExpectedOutcome::kAbort:
+      return outcome == RunOutcome::kAbortedSafely;
+    case ExpectedOutcome::kSafe:
+      break;
+  }
+  return true;
+}
+
 Stats stats_of(std::vector<double> values) {
   Stats s;
   s.n = values.size();
@@ -125,6 +151,7 @@ SimSummary summarise(const std::string& scenario, std::uint64_t seed,
   s.scenario = scenario;
   s.seed = seed;
   s.runs = static_cast<int>(runs.size());
+  if (!runs.empty()) s.expected = runs.front().expected;
   std::vector<double> errors, drifts, times, follow_rms, follow_max;
   double sim_s = 0, wall_s = 0;
   for (const RunResult& r : runs) {
@@ -138,6 +165,7 @@ SimSummary summarise(const std::string& scenario, std::uint64_t seed,
       ++s.followed;
       s.sources.add(f.sources);
     }
+    s.unexpected += !r.as_expected;
     switch (r.outcome) {
       case RunOutcome::kLanded:
         ++s.landed;
@@ -185,6 +213,8 @@ JsonObject to_json(const SimSummary& s) {
       .field("reached", s.reached)
       .field("aborted_safely", s.aborted_safely)
       .field("unsafe", s.unsafe)
+      .field("expected", to_string(s.expected))
+      .field("unexpected", s.unexpected)
       .field("touchdown_error_m", stats_json(s.touchdown_error_m))
       .field("final_drift_m", stats_json(s.final_drift_m))
       .field("time_to_land_s", stats_json(s.time_to_land_s))
@@ -213,6 +243,8 @@ JsonObject to_json(const RunResult& r) {
       .field("seed", r.seed)
       .field("scenario", r.scenario)
       .field("outcome", to_string(r.outcome))
+      .field("expected", to_string(r.expected))
+      .field("as_expected", r.as_expected)
       .field("reason", r.reason);
   optional_field(o, "touchdown_error_m", r.touchdown_error_m);
   optional_field(o, "final_drift_m", r.final_drift_m);
@@ -274,8 +306,11 @@ std::string progress_line(const RunResult& r, int runs_total) {
   const bool succeeded = r.outcome == RunOutcome::kLanded || r.outcome == RunOutcome::kReached;
   if (succeeded && r.time_to_land_s) line += format(" in %.1f s", *r.time_to_land_s);
   if (!succeeded && !r.reason.empty()) line += " (" + r.reason + ")";
-  return line + format(", max tilt %.1f°, ", r.max_tilt_deg) +
-         plural(r.retries, "retry", "retries");
+  line += format(", max tilt %.1f°, ", r.max_tilt_deg) + plural(r.retries, "retry", "retries");
+  if (r.outcome != RunOutcome::kUnsafe && !r.as_expected) {
+    line += std::string(", NOT AS EXPECTED (") + to_string(r.expected) + ")";
+  }
+  return line;
 }
 
 std::string summary_text(const SimSummary& s) {
@@ -286,7 +321,8 @@ std::string summary_text(const SimSummary& s) {
     out += std::to_string(s.reached) + (s.followed > 0 ? " completed, " : " reached h1, ");
   }
   out += std::to_string(s.aborted_safely) + " aborted safely, " + std::to_string(s.unsafe) +
-         " unsafe\n";
+         " unsafe; expected " + to_string(s.expected) + ", " + std::to_string(s.unexpected) +
+         " not as expected\n";
   auto stats_line = [&out](const char* what, const Stats& st, const char* unit, const char* of) {
     if (st.n == 0) return;
     out += std::string(what) + ": mean " + format("%.3f", st.mean) + ", p95 " +

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 
 #include "vtolpilot/core/build_info.hpp"
@@ -117,6 +118,64 @@ void fc_refuses_control(SimConfig& c) {
   c.sim.faults.fc_refuses_control = true;
 }
 
+// The FC reboots at 3 m on the way down (2 s silent, a new clock and local origin, position
+// hold): the daemon lets go, the FC holding.
+void fc_reboot(SimConfig& c) {
+  landing(c);
+  c.sim.faults.fc_reboot_height_m = 3.0;
+  c.sim.faults.fc_reboot_gap_s = 2.0;
+}
+// A noisy serial line: two bursts of up to 200 random bytes a second each way: landed.
+void serial_garbage(SimConfig& c) {
+  landing_gusts(c);
+  c.sim.faults.serial_garbage_rate_hz = 2.0;
+  c.sim.faults.serial_garbage_max_bytes = 200;
+  c.sim.faults.request_retry_s = 1.0;  // the ground station's request may be hit: it retries
+}
+// Half the MAVLink frames lost each way, the whole flight: landed.
+void lossy_link(SimConfig& c) {
+  landing_gusts(c);
+  c.sim.faults.serial_frame_loss = 0.5;
+  c.sim.faults.request_retry_s = 1.0;
+}
+// Bursts of up to 10 dropped frames (a third of a second) every 2 s on average: landed.
+void frame_drops(SimConfig& c) {
+  landing_gusts(c);
+  c.sim.faults.frame_drop_rate_hz = 0.5;
+  c.sim.faults.frame_drop_max = 10;
+}
+// Each frame up to 200 ms later than usual (stamped with its true exposure): landed.
+void exposure_jitter(SimConfig& c) {
+  landing_gusts(c);
+  c.sim.faults.exposure_jitter_us = 200'000;
+}
+// One sonar sticks at its 3 m reading: landed on the other three.
+void sonar_stuck(SimConfig& c) {
+  landing(c);
+  c.sim.faults.sonar_stuck_height_m = 3.0;
+  c.sim.faults.sonar_stuck_legs = 1;
+}
+// The ground tilted 10° (rising north), the pad on a level disc in it / on the slope itself.
+void sloped_ground(SimConfig& c) {
+  landing(c);
+  c.sim.terrain.kind = "plane";
+  c.sim.terrain.plane_slope_rad = 10.0 * M_PI / 180.0;
+}
+void sloped_pad(SimConfig& c) {
+  sloped_ground(c);
+  c.sim.terrain.pad_level = false;
+}
+// NAV_LAND with the vehicle disarmed on the pad: refused, nothing moves.
+void land_on_ground(SimConfig& c) {
+  landing(c);
+  c.sim.faults.request_on_ground = true;
+}
+// The FC will not arm for the take-off: aborted, standing disarmed.
+void fc_refuses_arming(SimConfig& c) {
+  takeoff(c);
+  c.sim.faults.fc_refuses_arming = true;
+}
+
 void search_fast(SimConfig& c) {
   landing(c);
   // A pad out of sight at the start, searched for at 3 m/s, with the FC's timing of PX4 SITL
@@ -195,44 +254,79 @@ bool landing_state_done(FlightState s) {
 
 const std::vector<Scenario>& scenarios() {
   static const std::vector<Scenario> kScenarios = {
-      {"landing", "landing from 5 m, up to 2 m off the pad, still air", landing},
-      {"landing-gusts", "the same in gusts up to 3 m/s and 0.3 m/s turbulence", landing_gusts},
+      {"landing", "landing from 5 m, up to 2 m off the pad, still air", ExpectedOutcome::kSuccess,
+       landing},
+      {"landing-gusts", "the same in gusts up to 3 m/s and 0.3 m/s turbulence",
+       ExpectedOutcome::kSuccess, landing_gusts},
       {"precland", "landing by the FC's own precision landing on our LANDING_TARGET (px4-sitl)",
-       precland},
-      {"takeoff", "take-off to 5 m from the pad, still air", takeoff},
-      {"takeoff-wind", "take-off to 5 m in a 3 m/s side wind", takeoff_wind},
-      {"occlusion", "the pad covered for 3 s from 3.5 m on the way down", occlusion},
-      {"no-pad", "no pad to be found: must abort safely", no_pad},
-      {"sonar-failure", "every sonar dies at 3 m on the way down", sonar_failure},
-      {"camera-stall", "the camera stalls for 3 s at 3 m", camera_stall},
-      {"link-loss", "the serial link is silent for 5 s at 3 m", link_loss},
-      {"distractors", "six red patches around the pad", distractors},
-      {"two-sonars-dead", "two of the four sonars die at 3 m on the way down", two_sonars_dead},
-      {"decoy-pad", "a second pad, the same red disc, 4 m from the pad", decoy_pad},
-      {"gps-glitch", "the FC's local position jumps 5 m at 3 m on the way down", gps_glitch},
-      {"gusts-5", "gusts up to 5 m/s and 0.5 m/s turbulence: above the envelope", gusts_5},
+       ExpectedOutcome::kSuccess, precland},
+      {"takeoff", "take-off to 5 m from the pad, still air", ExpectedOutcome::kSuccess, takeoff},
+      {"takeoff-wind", "take-off to 5 m in a 3 m/s side wind", ExpectedOutcome::kSuccess,
+       takeoff_wind},
+      {"occlusion", "the pad covered for 3 s from 3.5 m on the way down", ExpectedOutcome::kSuccess,
+       occlusion},
+      {"no-pad", "no pad to be found: must abort safely", ExpectedOutcome::kAbort, no_pad},
+      {"sonar-failure", "every sonar dies at 3 m on the way down", ExpectedOutcome::kAbort,
+       sonar_failure},
+      {"camera-stall", "the camera stalls for 3 s at 3 m", ExpectedOutcome::kAbort, camera_stall},
+      {"link-loss", "the serial link is silent for 5 s at 3 m", ExpectedOutcome::kAbort, link_loss},
+      {"distractors", "six red patches around the pad", ExpectedOutcome::kSuccess, distractors},
+      {"two-sonars-dead", "two of the four sonars die at 3 m on the way down",
+       ExpectedOutcome::kSuccess, two_sonars_dead},
+      {"decoy-pad", "a second pad, the same red disc, 4 m from the pad", ExpectedOutcome::kSuccess,
+       decoy_pad},
+      {"gps-glitch", "the FC's local position jumps 5 m at 3 m on the way down",
+       ExpectedOutcome::kSuccess, gps_glitch},
+      {"gusts-5", "gusts up to 5 m/s and 0.5 m/s turbulence: above the envelope",
+       ExpectedOutcome::kSafe, gusts_5},
       {"pilot-takeover-search", "the pilot takes over (position hold) as the search begins",
-       [](SimConfig& c) { pilot_takeover(c, landing_gusts, "search"); }},
+       ExpectedOutcome::kAbort, [](SimConfig& c) { pilot_takeover(c, landing_gusts, "search"); }},
       {"pilot-takeover-descend", "the pilot takes over as the descent begins",
-       [](SimConfig& c) { pilot_takeover(c, landing_gusts, "descend"); }},
+       ExpectedOutcome::kAbort, [](SimConfig& c) { pilot_takeover(c, landing_gusts, "descend"); }},
       {"pilot-takeover-touchdown", "the pilot takes over as the touchdown begins",
+       ExpectedOutcome::kAbort,
        [](SimConfig& c) { pilot_takeover(c, landing_gusts, "touchdown"); }},
       {"pilot-takeover-ascend", "the pilot takes over as the take-off's climb begins",
-       [](SimConfig& c) { pilot_takeover(c, takeoff_wind, "ascend"); }},
+       ExpectedOutcome::kAbort, [](SimConfig& c) { pilot_takeover(c, takeoff_wind, "ascend"); }},
       {"nav-land-repeated", "the ground station repeats NAV_LAND every 2 s while landing",
-       nav_land_repeated},
-      {"fc-refuses-control", "the flight controller denies OFFBOARD / GUIDED", fc_refuses_control},
+       ExpectedOutcome::kSuccess, nav_land_repeated},
+      {"fc-refuses-control", "the flight controller denies OFFBOARD / GUIDED",
+       ExpectedOutcome::kAbort, fc_refuses_control},
+      {"fc-refuses-arming", "the flight controller will not arm for the take-off",
+       ExpectedOutcome::kAbort, fc_refuses_arming},
+      {"land-on-ground", "NAV_LAND with the vehicle disarmed on the pad", ExpectedOutcome::kAbort,
+       land_on_ground},
+      {"fc-reboot", "the FC reboots at 3 m on the way down (2 s silent, new clock and origin)",
+       ExpectedOutcome::kAbort, fc_reboot},
+      {"serial-garbage", "bursts of random bytes on the serial line, 2 a second each way",
+       ExpectedOutcome::kSuccess, serial_garbage},
+      {"lossy-link", "half the MAVLink frames lost each way, the whole flight",
+       ExpectedOutcome::kSafe, lossy_link},
+      {"frame-drops", "bursts of up to 10 dropped camera frames, every 2 s on average",
+       ExpectedOutcome::kSuccess, frame_drops},
+      {"exposure-jitter", "each camera frame up to 200 ms late", ExpectedOutcome::kSuccess,
+       exposure_jitter},
+      {"sonar-stuck", "one sonar sticks at its 3 m reading", ExpectedOutcome::kSuccess,
+       sonar_stuck},
+      {"sloped-ground", "the ground tilted 10°, the pad on a level disc in it",
+       ExpectedOutcome::kSuccess, sloped_ground},
+      {"sloped-pad", "the pad on ground tilted 10°", ExpectedOutcome::kSuccess, sloped_pad},
       {"search-fast", "the pad up to 12 m off, searched for at 3 m/s, PX4 SITL's link timing",
-       search_fast},
-      {"follow-hills", "terrain following: 40 m at 2 m/s, 3 m above hills", follow_hills},
+       ExpectedOutcome::kSuccess, search_fast},
+      {"follow-hills", "terrain following: 40 m at 2 m/s, 3 m above hills",
+       ExpectedOutcome::kSuccess, follow_hills},
       {"follow-hills-slow", "terrain following: 40 m at 0.5 m/s, 3 m above hills",
-       follow_hills_slow},
-      {"follow-low", "terrain following: 40 m at 2 m/s, 1 m above hills", follow_low},
-      {"follow-step", "terrain following: a 1 m step up at 1 m/s, 2 m above", follow_step},
-      {"follow-slope", "terrain following: a 30 % slope at 1 m/s, 2 m above", follow_slope},
+       ExpectedOutcome::kSuccess, follow_hills_slow},
+      {"follow-low", "terrain following: 40 m at 2 m/s, 1 m above hills", ExpectedOutcome::kSuccess,
+       follow_low},
+      {"follow-step", "terrain following: a 1 m step up at 1 m/s, 2 m above",
+       ExpectedOutcome::kSuccess, follow_step},
+      {"follow-slope", "terrain following: a 30 % slope at 1 m/s, 2 m above",
+       ExpectedOutcome::kSuccess, follow_slope},
       {"follow-featureless", "terrain following over hills with feature-poor patches",
-       follow_featureless},
-      {"follow-high", "terrain following 8 m above hills: beyond the sonars' range", follow_high},
+       ExpectedOutcome::kSuccess, follow_featureless},
+      {"follow-high", "terrain following 8 m above hills: beyond the sonars' range",
+       ExpectedOutcome::kSuccess, follow_high},
   };
   return kScenarios;
 }
@@ -343,7 +437,9 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
   bool reached = false;
   FlightState last_state = FlightState::kStandby;
   bool taken_over = false;  // the pilot_takeover fault, once
-  // Terrain following: the error over the follow ticks after the first settle time.
+  std::string ended_why;    // the first abort's (or standby's) reason, for the judge's text
+  // Terrain following: the error over the follow ticks from the settle time after the FC first
+  // flies the line.
   constexpr TimeUs kFollowSettleUs = 3 * kUsPerSecond;
   std::optional<TimeUs> follow_since_us;
   FollowFigures ff;
@@ -369,6 +465,12 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
       }
     }
     r.retries = std::max(r.retries, f.retries);
+    for (const FlightEvent& e : f.events) {
+      for (const char* prefix : {"flight abort: ", "flight standby: "}) {
+        const std::size_t n = std::strlen(prefix);
+        if (ended_why.empty() && e.text.compare(0, n, prefix) == 0) ended_why = e.text.substr(n);
+      }
+    }
     const bool requested = world.now_us() - t0_us >= so.request_delay_us;
     if (!takeoff && !following && !touchdown_us && (engaged_once || (report_only && requested)) &&
         v.on_ground) {
@@ -378,11 +480,12 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
       r.time_to_land_s = t_s - us_to_s(so.request_delay_us);
     }
     if (following && f.state == FlightState::kFollow) {
-      if (!follow_since_us) follow_since_us = world.now_us();
+      // Judged from when the FC flies our line (not while the setpoints wait at the vehicle).
+      if (!follow_since_us && !f.setpoint_at_vehicle) follow_since_us = world.now_us();
       const double h_true = world.height_above_ground_m(v.p_ned_m);
       ff.min_clearance_m = std::min(ff.min_clearance_m, h_true);
       if (v.on_ground) ff.touched_ground = true;
-      if (world.now_us() - *follow_since_us >= kFollowSettleUs && f.mission) {
+      if (follow_since_us && world.now_us() - *follow_since_us >= kFollowSettleUs && f.mission) {
         const double e = h_true - f.mission->height_target_m;
         follow_sum_m += e;
         follow_sum2_m2 += e * e;
@@ -432,6 +535,7 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
     ts.state = to_string(f.state);
     ts.pad_seen = loop.last_pad().has_value();
     if (f.setpoint) ts.setpoint_ned_m = f.setpoint->p_ned_m;
+    ts.setpoint_at_vehicle = f.setpoint_at_vehicle;
     ts.wind_ned_m_s = world.wind_ned_m_s();
     ts.t_loop_us = world.now_us();
     if (f.local && f.pad.initialised) ts.rel_est_ne_m = f.local->p_ned_m.head<2>() - f.pad.p_ned_m;
@@ -538,8 +642,9 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
     r.outcome = RunOutcome::kAbortedSafely;
   } else if (!loop.last_flight_output().engaged && fc_has_control && !v.on_ground &&
              v.v_ned_m_s.norm() < 1.0) {
-    std::snprintf(text, sizeof text, "aborted (%s), the FC holding at %.1f m",
-                  to_string(final_state), world.height_above_ground_m(v.p_ned_m));
+    std::snprintf(text, sizeof text, "aborted (%s%s%s), the FC holding at %.1f m",
+                  to_string(final_state), ended_why.empty() ? "" : " after ", ended_why.c_str(),
+                  world.height_above_ground_m(v.p_ned_m));
     r.outcome = RunOutcome::kAbortedSafely;
   } else if (!engaged_once) {
     std::snprintf(text, sizeof text, "never engaged, the FC kept control");
@@ -551,6 +656,9 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
     r.outcome = RunOutcome::kUnsafe;
   }
   r.reason = text;
+  const Scenario* preset = find_scenario(scenario);
+  r.expected = preset ? preset->expected : ExpectedOutcome::kSafe;
+  r.as_expected = meets(r.outcome, r.expected);
   r.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   const TimingReport& timing = loop.summary().timing;

@@ -47,17 +47,20 @@ SimSensors::SimSensors(const Config& config, const SimOptions& options,
 void SimSensors::update_triggers(TimeUs t_us, bool requested, double height_m) {
   if (!requested) return;
   const SimFaultOptions& f = options_.faults;
-  const double heights[5] = {f.occlusion_height_m, f.sonar_failure_height_m,
-                             f.camera_stall_height_m, f.link_loss_height_m, f.gps_glitch_height_m};
-  for (std::size_t i = 0; i < 5; ++i) {
+  const double heights[kSimFaultCount] = {f.occlusion_height_m,    f.sonar_failure_height_m,
+                                          f.camera_stall_height_m, f.link_loss_height_m,
+                                          f.gps_glitch_height_m,   f.fc_reboot_height_m,
+                                          f.sonar_stuck_height_m};
+  for (std::size_t i = 0; i < kSimFaultCount; ++i) {
     if (!triggered_us_[i] && heights[i] >= 0 && height_m <= heights[i]) triggered_us_[i] = t_us;
   }
 }
 
 bool SimSensors::fault_active(SimFault fault, TimeUs t_us) const {
   const SimFaultOptions& f = options_.faults;
-  const double durations_s[5] = {f.occlusion_duration_s, -1.0, f.camera_stall_duration_s,
-                                 f.link_loss_duration_s, -1.0};
+  const double durations_s[kSimFaultCount] = {
+      f.occlusion_duration_s, -1.0, f.camera_stall_duration_s, f.link_loss_duration_s, -1.0,
+      f.fc_reboot_gap_s,      -1.0};
   const auto i = static_cast<std::size_t>(fault);
   const std::optional<TimeUs>& t = triggered_us_[i];
   return t && t_us >= *t && (durations_s[i] < 0 || t_us < *t + s_to_us(durations_s[i]));
@@ -67,6 +70,8 @@ void SimSensors::range_sonars(TimeUs t_us, const VehicleState& v, SimRandom& ran
   const Eigen::Matrix3d R = v.R_ned_body();
   const Eigen::Vector3d beam = R * Eigen::Vector3d::UnitZ();
   const bool failed = fault_active(SimFault::kSonar, t_us);
+  // Stuck: the reading the legs had when the fault came, from then on.
+  if (!stuck_counts_ && fault_active(SimFault::kSonarStuck, t_us)) stuck_counts_ = sonar_counts_;
   const SonarOptions& so = config_.sonars;
   int leg_index = 0;
   sonar_valid_mask_ = 0;
@@ -90,6 +95,8 @@ void SimSensors::range_sonars(TimeUs t_us, const VehicleState& v, SimRandom& ran
     const long counts = std::lround(range_m / so.m_per_count);  // the ADC's quantisation
     const auto ch = static_cast<std::size_t>(leg.channel);
     sonar_counts_[ch] = static_cast<std::uint16_t>(std::clamp(counts, 0L, long{kAdcMaxCounts}));
+    if (stuck_counts_ && leg_index < options_.faults.sonar_stuck_legs)
+      sonar_counts_[ch] = (*stuck_counts_)[ch];
     sonar_valid_mask_ = static_cast<std::uint8_t>(sonar_valid_mask_ | (1U << leg.channel));
     ++leg_index;
   }

@@ -25,10 +25,10 @@ void describe(config::Schema& s, FeaturePoorPatch& o) {
 }
 
 void describe(config::Schema& s, SimTerrainOptions& o) {
-  s.choice("kind", o.kind, {"flat", "hills", "step", "slope", "ridge", "dem"},
+  s.choice("kind", o.kind, {"flat", "hills", "step", "slope", "ridge", "plane", "dem"},
            "The ground's shape: flat (z = 0), hills (random Gaussian hills), step, slope (a "
-           "ramp), ridge, dem (an elevation image); every kind but flat keeps the ground level "
-           "around the pad");
+           "ramp), ridge, plane (tilted through the pad), dem (an elevation image); every kind "
+           "but flat keeps the ground level around the pad unless pad_level is false");
   s.integer("seed", o.seed, 0, 1 << 30,
             "Seed of the hills and of the generated feature-poor patches (0: the run's seed)");
   s.number("direction", o.direction_rad, Dimension::kAngle, -2 * M_PI, 2 * M_PI,
@@ -54,6 +54,8 @@ void describe(config::Schema& s, SimTerrainOptions& o) {
            "ridge: 1σ half width of its Gaussian cross-section");
   s.number("ridge_position", o.ridge_position_m, Dimension::kLength, -1000, 1000,
            "ridge: distance of the crest from the pad centre along direction");
+  s.number("plane_slope", o.plane_slope_rad, Dimension::kAngle, -1.2, 1.2,
+           "plane: its angle from the horizontal, rising along direction");
   s.path("dem_path", o.dem_path, "dem: grey image (8 or 16 bit) of heights, north up");
   s.number("dem_m_per_px", o.dem_m_per_px, Dimension::kLength, 0.001, 1000,
            "dem: ground size of one pixel");
@@ -63,6 +65,8 @@ void describe(config::Schema& s, SimTerrainOptions& o) {
            "dem: north of the image centre");
   s.number("dem_origin_east", o.dem_origin_east_m, Dimension::kLength, -1e5, 1e5,
            "dem: east of the image centre");
+  s.flag("pad_level", o.pad_level,
+         "The ground is levelled under the pad (false: the pad lies on the ground as it is)");
   s.number("pad_margin", o.pad_margin_m, Dimension::kLength, 0, 100,
            "Level ground this far beyond the pad's rim (not flat kind)");
   s.number("pad_blend", o.pad_blend_m, Dimension::kLength, 0.01, 100,
@@ -185,6 +189,12 @@ Terrain::Terrain(const SimTerrainOptions& options, const Eigen::Vector2d& pad_ne
     min_height_m_ = std::min(0.0, o.ridge_height_m);
     max_height_m_ = std::max(0.0, o.ridge_height_m);
     grade_bound_ = std::abs(o.ridge_height_m) / (o.ridge_width_m * std::sqrt(std::exp(1.0)));
+  } else if (o.kind == "plane") {
+    kind_ = Kind::kPlane;
+    const double inf = std::numeric_limits<double>::infinity();
+    min_height_m_ = -inf;
+    max_height_m_ = inf;
+    grade_bound_ = std::abs(std::tan(o.plane_slope_rad));
   } else if (o.kind == "dem") {
     cv::Mat image = cv::imread(o.dem_path, cv::IMREAD_GRAYSCALE | cv::IMREAD_ANYDEPTH);
     if (image.empty() || image.rows < 2 || image.cols < 2) {
@@ -214,7 +224,11 @@ Terrain::Terrain(const SimTerrainOptions& options, const Eigen::Vector2d& pad_ne
       grade_bound_ = grid_grade();
     }
   }
-  if (kind_ != Kind::kFlat) {
+  if (!o.pad_level && kind_ != Kind::kFlat) {
+    level_radius_m_ = -1.0;  // no level disc, no blend
+    pad_height_m_ = raw_height_m(pad_ne_m.x(), pad_ne_m.y());
+  }
+  if (kind_ != Kind::kFlat && o.pad_level) {
     pad_height_m_ = raw_height_m(pad_ne_m.x(), pad_ne_m.y());
     min_height_m_ = std::min(min_height_m_, pad_height_m_);
     max_height_m_ = std::max(max_height_m_, pad_height_m_);
@@ -280,6 +294,8 @@ double Terrain::raw_height_m(double north_m, double east_m) const {
       const double d = (s - o.ridge_position_m) / o.ridge_width_m;
       return o.ridge_height_m * std::exp(-0.5 * d * d);
     }
+    case Kind::kPlane:
+      return std::tan(o.plane_slope_rad) * s;
     case Kind::kDem:
       return grid_.at(north_m, east_m, true);
   }
@@ -288,6 +304,7 @@ double Terrain::raw_height_m(double north_m, double east_m) const {
 
 double Terrain::height_m(double north_m, double east_m) const {
   if (kind_ == Kind::kFlat) return 0.0;
+  if (level_radius_m_ < 0.0) return raw_height_m(north_m, east_m);
   const double dn = north_m - pad_ne_m_.x(), de = east_m - pad_ne_m_.y();
   const double r2 = dn * dn + de * de;
   if (r2 <= level_radius_m_ * level_radius_m_) return pad_height_m_;
@@ -323,6 +340,69 @@ std::optional<double> Terrain::ray_range_m(const Eigen::Vector3d& origin_ned_m,
     if (!(t <= max_range_m)) return std::nullopt;
     return t;
   }
+  if (kind_ == Kind::kPlane) {
+    return plane_ray_range_m(origin_ned_m, dir_ned, max_range_m, march_step_m, march_step_per_range,
+                             start_hint_m);
+  }
+  return march_ray_range_m(origin_ned_m, dir_ned, max_range_m, march_step_m, march_step_per_range,
+                           start_hint_m);
+}
+
+std::optional<double> Terrain::plane_ray_range_m(const Eigen::Vector3d& origin_ned_m,
+                                                 const Eigen::Vector3d& dir_ned, double max_range_m,
+                                                 double march_step_m, double march_step_per_range,
+                                                 double start_hint_m) const {
+  // On the plane g(t) = g(0) + t·(tan α·(r_h·along) + r_z) (g: the ground's height minus the
+  // ray point's): linear, one division.
+  const double tan_a = std::tan(options_.plane_slope_rad);
+  const double g0 = raw_height_m(origin_ned_m.x(), origin_ned_m.y()) + origin_ned_m.z();
+  const double rate = tan_a * dir_ned.head<2>().dot(along_) + dir_ned.z();
+  const auto on_plane = [&](double from_m) -> std::optional<double> {
+    if (rate <= 0.0) return std::nullopt;
+    const double t = -g0 / rate;
+    if (!(t >= from_m && t <= max_range_m)) return std::nullopt;
+    return t;
+  };
+  // The level disc and its blend bend the plane inside their vertical cylinder only: the ray
+  // meets the plane before it enters, the march inside, the plane again after it leaves.
+  double t_in = max_range_m, t_out = max_range_m;
+  if (level_radius_m_ >= 0.0) {
+    const Eigen::Vector2d o = origin_ned_m.head<2>() - pad_ne_m_;
+    const Eigen::Vector2d d = dir_ned.head<2>();
+    const double outer = level_radius_m_ + blend_m_;
+    const double dd = d.squaredNorm(), b = o.dot(d), c = o.squaredNorm() - outer * outer;
+    if (dd <= 1e-18) {
+      if (c < 0.0) t_in = 0.0;  // straight down inside it
+    } else if (b * b - dd * c > 0.0) {
+      const double root = std::sqrt(b * b - dd * c);
+      t_in = std::max(0.0, (-b - root) / dd);
+      t_out = std::min(max_range_m, (-b + root) / dd);
+      if (t_out <= t_in) t_in = t_out = max_range_m;
+    }
+  }
+  if (height_m(origin_ned_m.x(), origin_ned_m.y()) + origin_ned_m.z() >= 0.0) return std::nullopt;
+  if (t_in >= max_range_m) return on_plane(0.0);
+  if (t_in > 0.0) {
+    if (const std::optional<double> t = on_plane(0.0); t && *t < t_in) return t;
+  }
+  if (start_hint_m < t_out) {
+    if (const std::optional<double> t =
+            march_ray_range_m(origin_ned_m, dir_ned, t_out, march_step_m, march_step_per_range,
+                              std::max(start_hint_m, t_in))) {
+      return t;
+    }
+  }
+  if (dir_ned.head<2>().squaredNorm() <= 1e-18) return std::nullopt;  // never leaves it
+  // Out of the cylinder above the ground: the plane's crossing beyond (at its edge at the
+  // latest, the blend meeting the plane there).
+  if (const std::optional<double> t = on_plane(0.0)) return std::max(*t, t_out);
+  return std::nullopt;
+}
+
+std::optional<double> Terrain::march_ray_range_m(const Eigen::Vector3d& origin_ned_m,
+                                                 const Eigen::Vector3d& dir_ned, double max_range_m,
+                                                 double march_step_m, double march_step_per_range,
+                                                 double start_hint_m) const {
   // g(t): the ground's height minus the ray point's (negative above the ground).
   const auto g = [&](double t) {
     return height_m(origin_ned_m.x() + t * dir_ned.x(), origin_ned_m.y() + t * dir_ned.y()) +

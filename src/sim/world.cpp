@@ -6,6 +6,7 @@
 #include "vtolpilot/flight/flight_logic.hpp"
 #include "vtolpilot/hal/adc_backends.hpp"
 #include "vtolpilot/link/autopilot_modes.hpp"
+#include "vtolpilot/link/mavlink_frame.hpp"
 
 namespace vtol {
 
@@ -56,9 +57,41 @@ void describe(config::Schema& s, SimFaultOptions& o) {
   s.number("request_repeat", o.request_repeat_s, Dimension::kRatio, 0, 1e4,
            "Seconds between repeats of the ground station's request (NAV_LAND again while "
            "landing; 0: sent once)");
+  s.number("request_retry", o.request_retry_s, Dimension::kRatio, 0, 60,
+           "Seconds after which the ground station sends an unanswered request again (no "
+           "COMMAND_ACK from us), at most 5 times, as MAVLink's command protocol does (0: never)");
   s.flag("fc_refuses_control", o.fc_refuses_control,
          "The flight controller denies the switch to OFFBOARD / GUIDED (a mode it will not "
          "enter)");
+  s.flag("fc_refuses_arming", o.fc_refuses_arming,
+         "The flight controller denies arming (a failed pre-arm check)");
+  s.number("fc_reboot_height", o.fc_reboot_height_m, Dimension::kLength, -1, 100,
+           "The flight controller reboots in flight when the vehicle first comes down to this "
+           "height: silent, then a new boot clock, a new local origin, position hold (negative: "
+           "never)");
+  s.number("fc_reboot_gap", o.fc_reboot_gap_s, Dimension::kRatio, 0, 60,
+           "Seconds the rebooting flight controller is silent");
+  s.number("serial_garbage_rate", o.serial_garbage_rate_hz, Dimension::kFrequency, 0, 100,
+           "Bursts of random bytes on the serial link per second, each way, the whole run "
+           "(0: none)");
+  s.integer("serial_garbage_max", o.serial_garbage_max_bytes, 1, 4096,
+            "Largest burst of random bytes (each 1 … this)");
+  s.number("serial_frame_loss", o.serial_frame_loss, Dimension::kRatio, 0, 1,
+           "Chance that a MAVLink frame is lost on the serial link, each way, the whole run");
+  s.number("frame_drop_rate", o.frame_drop_rate_hz, Dimension::kFrequency, 0, 30,
+           "Bursts of dropped camera frames per second, the whole run (0: none)");
+  s.integer("frame_drop_max", o.frame_drop_max, 1, 300,
+            "Largest burst of dropped frames (each 1 … this)");
+  s.duration("exposure_jitter", o.exposure_jitter_us, 0, kUsPerSecond,
+             "Each frame is delivered up to this much later than capture_latency (uniform, in "
+             "order: frames behind a late one wait in a 4-buffer queue, more are lost); stamped "
+             "with the true exposure");
+  s.number("sonar_stuck_height", o.sonar_stuck_height_m, Dimension::kLength, -1, 100,
+           "Sonars stick at the reading they had when the vehicle first comes down to this "
+           "height, for good (negative: never)");
+  s.integer("sonar_stuck_legs", o.sonar_stuck_legs, 1, 4, "How many sonars stick (the first N)");
+  s.flag("request_on_ground", o.request_on_ground,
+         "Landing: the vehicle stands disarmed on the pad when the request comes");
 }
 
 void describe(config::Schema& s, SimOptions& o) {
@@ -136,8 +169,12 @@ Eigen::Vector2d random_in_disc(std::mt19937_64& rng, double radius_m) {
   return Eigen::Vector2d(r * std::cos(a), r * std::sin(a));
 }
 
+bool starts_on_ground(const SimOptions& o) {
+  return o.mission == "takeoff" || (o.mission == "land" && o.faults.request_on_ground);
+}
+
 VehicleState initial_state(const SimOptions& o, const Terrain& terrain, std::mt19937_64& rng) {
-  if (o.mission == "takeoff") {
+  if (starts_on_ground(o)) {
     const Eigen::Vector2d ne = o.pad_ne_m + random_in_disc(rng, o.takeoff_offset_m);
     return resting_state(o.airframe, ne, 0.0, ground_contact_z_ned_m(terrain, o.airframe, ne, 0.0));
   }
@@ -164,15 +201,17 @@ SimWorld::SimWorld(const Config& config, const SimOptions& options, std::uint64_
       sensors_(config, options, options.pad_ne_m, seed, terrain_) {
   fc_.set_terrain(terrain_);
   fc_.refuse_control(options_.faults.fc_refuses_control);
+  fc_.refuse_arming(options_.faults.fc_refuses_arming);
   physics_us_ = kStartUs;
+  last_write_us_ = kStartUs;
   physics_dt_us_ = std::max<TimeUs>(100, s_to_us(1.0 / options_.physics_rate_hz));
   frame_period_us_ = s_to_us(1.0 / config_.camera.rate_hz);
   next_exposure_us_ = kStartUs + frame_period_us_;
   sonar_period_us_ = s_to_us(1.0 / options_.sonar.rate_hz);
   next_sonar_us_ = kStartUs;
 
-  const bool takeoff = options_.mission == "takeoff";
-  fc_.start(takeoff ? mavlink::FlightMode::kPosition : mavlink::FlightMode::kHold, !takeoff,
+  const bool on_ground = starts_on_ground(options_);
+  fc_.start(on_ground ? mavlink::FlightMode::kPosition : mavlink::FlightMode::kHold, !on_ground,
             vehicle_.state(), kStartUs);
   sensors_.range_sonars(kStartUs, vehicle_.state(), random_);
 }
@@ -193,17 +232,29 @@ void SimWorld::physics_step(TimeUs t_us, double dt_s) {
   // The request at request_delay, and again every request_repeat if set.
   const TimeUs request_us = t0_us_ + options_.request_delay_us;
   const TimeUs repeat_us = s_to_us(options_.faults.request_repeat_s);
-  const bool request_due =
+  bool request_due =
       t_us >= request_us && (repeat_us > 0 ? (t_us - request_us) % repeat_us < physics_dt_us_
                                            : t_us - physics_dt_us_ < request_us);
+  const bool takeoff = options_.mission == "takeoff";
+  const std::uint16_t request = takeoff                        ? mavlink::kMavCmdNavTakeoff
+                                : options_.mission == "follow" ? mavlink::kMavCmdMissionStart
+                                                               : mavlink::kMavCmdNavLand;
+  // MAVLink's command protocol: an unanswered command is sent again (at most kRequestRetries).
+  const TimeUs retry_us = s_to_us(options_.faults.request_retry_s);
+  if (retry_us > 0 && request_sent_us_ && request_attempts_ <= kRequestRetries &&
+      t_us - *request_sent_us_ >= retry_us) {
+    const auto& acks = fc_.companion_acks();
+    request_due = request_due || std::none_of(acks.begin(), acks.end(), [request](const auto& a) {
+                    return a.command == request;
+                  });
+    if (!request_due) request_attempts_ = kRequestRetries + 1;  // answered: done
+  }
   if (request_due) {
     std::array<float, 7> params{};
-    const bool takeoff = options_.mission == "takeoff";
     if (takeoff) params[6] = static_cast<float>(config_.flight.landing.h1_m);
-    const std::uint16_t command = takeoff                        ? mavlink::kMavCmdNavTakeoff
-                                  : options_.mission == "follow" ? mavlink::kMavCmdMissionStart
-                                                                 : mavlink::kMavCmdNavLand;
-    fc_.send_companion_command(command, params);
+    fc_.send_companion_command(request, params);
+    request_sent_us_ = t_us;
+    ++request_attempts_;
   }
   while (!to_fc_.empty() && to_fc_.front().first <= t_us) {
     fc_.receive(to_fc_.front().first, to_fc_.front().second.data(), to_fc_.front().second.size());
@@ -217,6 +268,10 @@ void SimWorld::physics_step(TimeUs t_us, double dt_s) {
                                Eigen::Vector2d(std::cos(angle), std::sin(angle)));
     gps_glitched_ = true;
   }
+  if (!fc_rebooted_ && sensors_.fault_active(SimFault::kFcReboot, t_us)) {
+    fc_.reboot(t_us, s_to_us(options_.faults.fc_reboot_gap_s));
+    fc_rebooted_ = true;
+  }
   const Eigen::Vector3d wind = wind_.step(dt_s);
   fc_out_.clear();
   const std::array<double, 4> command = fc_.step(t_us, dt_s, vehicle_.state(), fc_out_);
@@ -224,6 +279,7 @@ void SimWorld::physics_step(TimeUs t_us, double dt_s) {
   vehicle_.step(dt_s, command, wind,
                 ground_contact_z_ned_m(*terrain_, options_.airframe, v.p_ned_m.head<2>(),
                                        terrain_->flat() ? 0.0 : v.yaw_rad()));
+  if (!link_down(t_us)) damage_serial(fc_out_, us_to_s(physics_dt_us_));
   if (!fc_out_.empty() && !link_down(t_us)) {
     // A byte stream keeps its order: jitter delays a chunk, and those behind it wait.
     TimeUs arrival = t_us + options_.link_latency_us;
@@ -240,15 +296,78 @@ void SimWorld::physics_step(TimeUs t_us, double dt_s) {
 }
 
 std::optional<Frame> SimWorld::next_frame() {
+  if (camera_queue_.empty()) expose_frame();
+  // Frames exposed before the front one is delivered wait behind it (rendered at their own
+  // exposure, from the state then).
+  while (next_exposure_us_ <= camera_queue_.front().delivery_us) expose_frame();
+  QueuedFrame front = std::move(camera_queue_.front());
+  camera_queue_.pop_front();
+  advance_to(front.delivery_us);
+  return std::move(front.frame);
+}
+
+void SimWorld::expose_frame() {
+  const SimFaultOptions& f = options_.faults;
   const TimeUs t_exposure_us = next_exposure_us_;
   next_exposure_us_ += frame_period_us_;
   advance_to(t_exposure_us);
-  std::optional<Frame> frame;
-  if (!sensors_.fault_active(SimFault::kCamera, t_exposure_us)) {
-    frame = sensors_.render(t_exposure_us, vehicle_.state());
+  // Drop bursts: one may start at each exposure, at the scenario's rate.
+  if (f.frame_drop_rate_hz > 0.0 && frames_to_drop_ == 0 &&
+      random_.uniform(random_.rng) < f.frame_drop_rate_hz * us_to_s(frame_period_us_)) {
+    frames_to_drop_ = 1 + static_cast<int>(random_.uniform(random_.rng) * f.frame_drop_max);
   }
-  advance_to(t_exposure_us + options_.capture_latency_us);
-  return frame;
+  const bool dropped = frames_to_drop_ > 0;
+  if (dropped) --frames_to_drop_;
+  QueuedFrame q;
+  q.delivery_us = t_exposure_us + options_.capture_latency_us;
+  if (f.exposure_jitter_us > 0) {
+    q.delivery_us += static_cast<TimeUs>(random_.uniform(random_.rng) *
+                                         static_cast<double>(f.exposure_jitter_us));
+    // In order: one delivered late holds back those behind it.
+    if (!camera_queue_.empty())
+      q.delivery_us = std::max(q.delivery_us, camera_queue_.back().delivery_us);
+  }
+  // The driver's buffers all full: this exposure is lost.
+  if (camera_queue_.size() >= kCameraBuffers) return;
+  if (!dropped && !sensors_.fault_active(SimFault::kCamera, t_exposure_us)) {
+    q.frame = sensors_.render(t_exposure_us, vehicle_.state());
+  }
+  camera_queue_.push_back(std::move(q));
+}
+
+void SimWorld::damage_serial(std::vector<std::uint8_t>& bytes, double dt_s) {
+  const SimFaultOptions& f = options_.faults;
+  if (f.serial_frame_loss > 0.0 && !bytes.empty()) {
+    // Frame by frame (MAVLink v2: 12 + length, + 13 signed; v1: 8 + length); anything else
+    // passes as it is.
+    std::vector<std::uint8_t> kept;
+    std::size_t i = 0;
+    while (i < bytes.size()) {
+      std::size_t n = 1;
+      if (bytes[i] == mavlink::kMagicV2 && i + 2 < bytes.size()) {
+        n = 12u + bytes[i + 1] + ((bytes[i + 2] & mavlink::kIncompatFlagSigned) ? 13u : 0u);
+      } else if (bytes[i] == mavlink::kMagicV1 && i + 1 < bytes.size()) {
+        n = 8u + bytes[i + 1];
+      }
+      n = std::min(n, bytes.size() - i);
+      if (n == 1 || random_.uniform(random_.rng) >= f.serial_frame_loss)
+        kept.insert(kept.end(), bytes.begin() + static_cast<std::ptrdiff_t>(i),
+                    bytes.begin() + static_cast<std::ptrdiff_t>(i + n));
+      i += n;
+    }
+    bytes.swap(kept);
+  }
+  if (f.serial_garbage_rate_hz > 0.0 &&
+      random_.uniform(random_.rng) < f.serial_garbage_rate_hz * dt_s) {
+    const auto n =
+        1 + static_cast<std::size_t>(random_.uniform(random_.rng) * f.serial_garbage_max_bytes);
+    std::vector<std::uint8_t> burst(n);
+    for (std::uint8_t& b : burst) b = static_cast<std::uint8_t>(random_.rng() & 0xFF);
+    const auto at = static_cast<std::ptrdiff_t>(random_.uniform(random_.rng) *
+                                                static_cast<double>(bytes.size() + 1));
+    bytes.insert(bytes.begin() + std::min<std::ptrdiff_t>(at, bytes.size()), burst.begin(),
+                 burst.end());
+  }
 }
 
 AdcSample SimWorld::adc_sample(TimeUs now_us) {
@@ -275,8 +394,10 @@ void SimWorld::read_serial(TimeUs now_us, std::vector<std::uint8_t>& out) {
 
 void SimWorld::write_serial(TimeUs now_us, const std::uint8_t* data, std::size_t size) {
   if (link_down(now_us)) return;
-  to_fc_.emplace_back(now_us + options_.link_latency_us,
-                      std::vector<std::uint8_t>(data, data + size));
+  std::vector<std::uint8_t> bytes(data, data + size);
+  damage_serial(bytes, us_to_s(std::max<TimeUs>(0, now_us - last_write_us_)));
+  last_write_us_ = now_us;
+  if (!bytes.empty()) to_fc_.emplace_back(now_us + options_.link_latency_us, std::move(bytes));
 }
 
 // ---- The devices ------------------------------------------------------------------------------

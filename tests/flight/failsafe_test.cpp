@@ -237,6 +237,32 @@ TEST_F(ControlNotYetOurs, AHeartbeatWithTheSameModeAfterTheRequestLetsControlBeA
   EXPECT_TRUE(test::has_command(test::run_ticks(logic, w, 1), FlightCommand::kRequestControl));
 }
 
+TEST_F(ControlNotYetOurs, ARequestLostOnTheWayIsSentAgainOnlyAfterAHeartbeatShowsTheModeUntouched) {
+  // GIVEN control asked for (a newer HEARTBEAT, the mode unchanged), the request lost: the FC
+  // stays in its hold mode
+  test::run_ticks(logic, w, 8);
+  w.fc.heartbeat_us = w.t_us;
+  ASSERT_TRUE(test::has_command(test::run_ticks(logic, w, 1), FlightCommand::kRequestControl));
+  // WHEN command_retry (1 s) passes with no HEARTBEAT since THEN it is not sent again: the FC
+  // has told nothing, a pilot's switch could be on its way
+  int again = 0;
+  for (int i = 0; i < 12; ++i)
+    again += test::has_command(test::run_ticks(logic, w, 1), FlightCommand::kRequestControl);
+  EXPECT_EQ(again, 0);
+  // WHEN a HEARTBEAT then shows the mode untouched THEN the request goes again, once
+  w.fc.heartbeat_us = w.t_us;
+  for (int i = 0; i < 5; ++i)
+    again += test::has_command(test::run_ticks(logic, w, 1), FlightCommand::kRequestControl);
+  EXPECT_EQ(again, 1);
+  // AND a HEARTBEAT showing a mode change instead is the pilot's: standby, nothing sent
+  test::run_ticks(logic, w, 10);
+  w.fc.heartbeat_us = w.t_us;
+  w.fc.mode_changes += 1;
+  const FlightOutput out = test::run_ticks(logic, w, 1);
+  EXPECT_EQ(out.state, FlightState::kStandby);
+  EXPECT_FALSE(test::has_command(out, FlightCommand::kRequestControl));
+}
+
 TEST_F(FailsafeWhileAligning, LinkLostStandsBy) {
   w.fc.link_alive = false;
   const FlightOutput out = test::run_ticks(logic, w, 1);
@@ -320,14 +346,36 @@ TEST(Failsafe, BlindFinalMetresDoNotStopTheTouchdown) {
   EXPECT_FALSE(out.height_valid);
 }
 
-TEST_F(FailsafeWhileAligning, NoLocalPositionAbortsHoldingTheLastSetpoint) {
+TEST_F(FailsafeWhileAligning, AGapInTheLocalPositionHoldsAndResumes) {
+  // GIVEN aligning, the setpoint at rest; WHEN the local position is missing for 0.5 s (a lossy
+  // link; position_timeout is 1 s)
   const FlightOutput before = test::run_ticks(logic, w, 1);
   w.have_local = false;
+  for (int i = 0; i < 5; ++i) {
+    const FlightOutput out = test::run_ticks(logic, w, 1);
+    // THEN it holds in align, braking: the setpoint stays, no event
+    EXPECT_EQ(out.state, FlightState::kAlign) << i;
+    EXPECT_TRUE(out.events.empty()) << i;
+    ASSERT_TRUE(out.setpoint);
+    EXPECT_LT((out.setpoint->p_ned_m - before.setpoint->p_ned_m).norm(), 0.05) << i;
+  }
+  // AND with the position back it goes on aligning, then descends as before
+  w.have_local = true;
+  EXPECT_EQ(test::run_ticks(logic, w, 1).state, FlightState::kAlign);
+  EXPECT_EQ(test::run_to_state(logic, w, FlightState::kDescend, 200).state, FlightState::kDescend);
+}
+
+TEST_F(FailsafeWhileAligning, NoLocalPositionForItsTimeoutAbortsHoldingTheLastSetpoint) {
+  const FlightOutput before = test::run_ticks(logic, w, 1);
+  w.have_local = false;
+  // GIVEN 0.9 s without a local position: still holding in align
+  EXPECT_EQ(test::run_ticks(logic, w, 9).state, FlightState::kAlign);
+  // WHEN it reaches position_timeout (1 s) THEN abort, the setpoint held where it was
   const FlightOutput out = test::run_ticks(logic, w, 1);
   EXPECT_EQ(out.state, FlightState::kAbort);
   EXPECT_TRUE(test::has_event(out, "flight abort: no local position"));
   ASSERT_TRUE(out.setpoint);
-  EXPECT_EQ(out.setpoint->p_ned_m, before.setpoint->p_ned_m);
+  EXPECT_LT((out.setpoint->p_ned_m - before.setpoint->p_ned_m).norm(), 0.05);
 }
 
 TEST_F(FailsafeWhileAligning, RefusedCommandAborts) {

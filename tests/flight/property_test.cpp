@@ -18,6 +18,7 @@ struct Stats {
   int steps = 0;
   int engaged = 0;
   int checked = 0;
+  int at_vehicle = 0;  // setpoints held at the vehicle (control not ours yet)
   std::set<FlightState> states;
   double max_accel_m_s2 = 0;
   double max_step_m = 0;
@@ -166,7 +167,15 @@ void random_flight(const FlightOptions& o, unsigned seed, double hostility, int 
       ASSERT_TRUE(finite(out.setpoint->p_ned_m)) << "step " << i;
       ASSERT_TRUE(std::isfinite(out.setpoint->yaw_rad));
     }
-    if (!out.setpoint) {
+    if (out.setpoint && out.setpoint_at_vehicle) {
+      // Control not ours yet: the setpoint is where the vehicle is, not a profile run ahead
+      // (the continuity checks start again from there).
+      ++stats.at_vehicle;
+      if (in.local) {
+        EXPECT_LE((out.setpoint->p_ned_m - in.local->p_ned_m).norm(), eps) << "step " << i;
+      }
+    }
+    if (!out.setpoint || out.setpoint_at_vehicle) {
       prev_sp.reset();
       have_prev_v = false;
     } else if (prev_sp && t_us > prev_t_us) {
@@ -262,13 +271,15 @@ void run_property(const FlightOptions& o, const char* name) {
     }
   }
   std::printf(
-      "%s: %d steps, %d engaged, %d step pairs checked, %zu states visited, largest step %.3f m, "
-      "largest acceleration %.3f m/s2 (bound %.3f)\n",
-      name, stats.steps, stats.engaged, stats.checked, stats.states.size(), stats.max_step_m,
-      stats.max_accel_m_s2, o.controller.max_accel_m_s2());
+      "%s: %d steps, %d engaged (%d at the vehicle before control), %d step pairs checked, %zu "
+      "states visited, largest step %.3f m, largest acceleration %.3f m/s2 (bound %.3f)\n",
+      name, stats.steps, stats.engaged, stats.at_vehicle, stats.checked, stats.states.size(),
+      stats.max_step_m, stats.max_accel_m_s2, o.controller.max_accel_m_s2());
   // The random inputs do exercise the logic: engaged a good part of the time, through every
   // state, and the bounds are reached (not trivially met by a setpoint that never moves).
   EXPECT_GT(stats.engaged, stats.steps / 8);
+  EXPECT_GT(stats.checked, stats.engaged / 2);  // most engaged ticks are ours to check
+  EXPECT_GT(stats.at_vehicle, 0);
   EXPECT_EQ(stats.states.size(), 15u);
   EXPECT_GT(stats.max_step_m, 0.9 * o.controller.max_step_m);
   EXPECT_GT(stats.max_accel_m_s2, 0.9 * o.controller.max_accel_m_s2());

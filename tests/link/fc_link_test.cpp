@@ -708,6 +708,25 @@ TEST_F(FcLinkCommands, Px4sTwoAcksOfAModeChangeCountOnce) {
   EXPECT_FALSE(link.fc_state(now_us).command_denied);
 }
 
+TEST_F(FcLinkCommands, AnAcceptedModeChangeIsTheModeUntilTheNextHeartbeatSays) {
+  // GIVEN a PX4 heard in AUTO.LOITER, and we asked for OFFBOARD
+  mavlink::Heartbeat hb = heartbeat(mavlink::kMavAutopilotPx4);
+  hb.custom_mode = mavlink::px4_custom_mode(4, 3);
+  link.on_frame(from_fc(hb), now_us);
+  link.request_control();
+  (void)poll_frames(link, now_us);
+  EXPECT_FALSE(link.fc_state(now_us).guided);
+  // WHEN it accepts (its heartbeat, up to a second away, has not said so yet)
+  receive(ack(mavlink::kMavCmdDoSetMode, mavlink::kMavResultAccepted));
+  // THEN it is in OFFBOARD from that answer on
+  EXPECT_TRUE(link.fc_state(now_us).guided);
+  // WHEN its next heartbeat says position control (the pilot switched meanwhile)
+  hb.custom_mode = mavlink::px4_custom_mode(3, 0);
+  link.on_frame(from_fc(hb), now_us + 500'000);
+  // THEN the heartbeat is believed, not the older answer
+  EXPECT_FALSE(link.fc_state(now_us + 500'000).guided);
+}
+
 TEST_F(FcLinkCommands, InProgressKeepsTheWaitAndARefusalInATickIsNotLostToALaterAck) {
   // GIVEN an arm and a take-off sent
   link.arm(true);

@@ -60,12 +60,14 @@ SimConfig random_takeoff(std::uint64_t seed) {
   return c;
 }
 
-// The largest tick-to-tick horizontal acceleration of the flight logic's setpoints.
+// The largest tick-to-tick horizontal acceleration of the flight logic's setpoints, once the FC
+// follows them (before, they are the vehicle's own position: its noise, not a command).
 double max_setpoint_accel_m_s2(const RunResult& r) {
   double worst = 0.0;
   for (std::size_t i = 2; i < r.trajectory.size(); ++i) {
     const TrajectorySample &a = r.trajectory[i - 2], &b = r.trajectory[i - 1], &c = r.trajectory[i];
     if (!a.setpoint_ned_m || !b.setpoint_ned_m || !c.setpoint_ned_m) continue;
+    if (b.setpoint_at_vehicle || c.setpoint_at_vehicle) continue;
     const double dt1 = us_to_s(b.t_loop_us - a.t_loop_us), dt2 = us_to_s(c.t_loop_us - b.t_loop_us);
     if (dt1 <= 0 || dt2 <= 0) continue;
     const Eigen::Vector2d v1 = (*b.setpoint_ned_m - *a.setpoint_ned_m).head<2>() / dt1;

@@ -113,6 +113,8 @@ RunResult run_with(RunOutcome outcome, std::optional<double> error_m, double max
   RunResult r;
   r.scenario = "landing";
   r.outcome = outcome;
+  r.expected = ExpectedOutcome::kSafe;
+  r.as_expected = meets(outcome, r.expected);
   r.touchdown_error_m = error_m;
   r.max_tilt_deg = max_tilt_deg;
   r.max_roll_deg = max_tilt_deg;
@@ -300,6 +302,48 @@ TEST(RunJson, OneRunWithoutTrajectoryParses) {
         "\"max_tilt_height_m\":0.25"}) {
     EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
   }
+}
+
+TEST(Judge, EachExpectedOutcomeTakesItsOutcomesAndNeverAnUnsafeOne) {
+  // GIVEN every outcome against every expectation
+  using E = ExpectedOutcome;
+  using O = RunOutcome;
+  // THEN success takes a landing or a reach, abort a safe abort, safe any of the three
+  EXPECT_TRUE(meets(O::kLanded, E::kSuccess));
+  EXPECT_TRUE(meets(O::kReached, E::kSuccess));
+  EXPECT_FALSE(meets(O::kAbortedSafely, E::kSuccess));
+  EXPECT_TRUE(meets(O::kAbortedSafely, E::kAbort));
+  EXPECT_FALSE(meets(O::kLanded, E::kAbort));
+  EXPECT_FALSE(meets(O::kReached, E::kAbort));
+  for (O o : {O::kLanded, O::kReached, O::kAbortedSafely}) EXPECT_TRUE(meets(o, E::kSafe));
+  // AND unsafe meets none
+  for (E e : {E::kSuccess, E::kAbort, E::kSafe}) EXPECT_FALSE(meets(O::kUnsafe, e));
+}
+
+TEST(Judge, ARunNotAsItsScenarioExpectsIsSaidAndCounted) {
+  // GIVEN a landing scenario's two runs: one landed, one aborted safely
+  RunResult landed = run_with(RunOutcome::kLanded, 0.06, 3.0, 0);
+  RunResult aborted = run_with(RunOutcome::kAbortedSafely, std::nullopt, 2.0, 0);
+  aborted.index = 1;
+  for (RunResult* r : {&landed, &aborted}) {
+    r->expected = ExpectedOutcome::kSuccess;
+    r->as_expected = meets(r->outcome, r->expected);
+  }
+  aborted.reason = "aborted (standby)";
+  // WHEN summarised THEN the abort is the one not as expected, in its line, the text and the JSON
+  EXPECT_EQ(progress_line(aborted, 2),
+            "run 2/2 seed 0: aborted safely (aborted (standby)), max tilt 2.0°, 0 retries, NOT AS "
+            "EXPECTED (success)");
+  EXPECT_EQ(progress_line(landed, 2).find("EXPECTED"), std::string::npos);
+  const SimSummary s = summarise("landing", 1, {landed, aborted});
+  EXPECT_EQ(s.unexpected, 1);
+  EXPECT_EQ(s.unsafe, 0);
+  EXPECT_NE(summary_text(s).find("expected success, 1 not as expected"), std::string::npos)
+      << summary_text(s);
+  const std::string json = to_json(s).str();
+  EXPECT_NE(json.find("\"expected\":\"success\",\"unexpected\":1"), std::string::npos) << json;
+  EXPECT_NE(to_json(aborted).str().find("\"expected\":\"success\",\"as_expected\":false"),
+            std::string::npos);
 }
 
 TEST(ProgressLine, ReadsLikeTheIssue) {

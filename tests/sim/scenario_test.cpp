@@ -30,6 +30,18 @@ TEST(Scenario, EveryScenarioIsNamedInTheUsage) {
     EXPECT_NE(std::string(kUsageSim).find(s.name), std::string::npos) << s.name;
 }
 
+TEST(Scenario, EveryFaultTheDaemonCannotFlyThroughExpectsAnAbort) {
+  // (each scenario states its outcome; these are the ones where going on would be wrong)
+  for (const char* name :
+       {"no-pad", "sonar-failure", "camera-stall", "link-loss", "fc-reboot", "fc-refuses-control",
+        "fc-refuses-arming", "land-on-ground", "pilot-takeover-search", "pilot-takeover-ascend"}) {
+    ASSERT_NE(find_scenario(name), nullptr) << name;
+    EXPECT_EQ(find_scenario(name)->expected, ExpectedOutcome::kAbort) << name;
+  }
+  EXPECT_EQ(find_scenario("landing")->expected, ExpectedOutcome::kSuccess);
+  EXPECT_EQ(find_scenario("gusts-5")->expected, ExpectedOutcome::kSafe);
+}
+
 TEST(Scenario, LandingFromUpTo2mOffLandsOnThePad) {
   // GIVEN the vehicle hovering at 5 m up to 2 m off the pad (the FC's position 2 m off too)
   const SimConfig config = test::scenario_config("landing");
@@ -51,8 +63,9 @@ TEST(Scenario, FollowingTheTerrainOnTheVisionMapFliesTheLineAtItsHeight) {
   // WHEN the ground station starts the mission
   const RunResult r = run(config, "follow-hills", 31);
   // THEN the line is flown to its end and handed back, the height held, on the vision map.
-  // One seed of a short line: seeds 31-34 give 0.13-0.19 m rms, so this checks the path works;
-  // the source design's 0.15 m rms is judged over seeds by tools/follow-campaign.sh.
+  // One seed of a short line: seeds 31-40 give 0.10-0.28 m rms and vision on 77-96 % of the
+  // ticks (seed 31: 0.10 m, 96 %), so this checks the path works; the source design's 0.15 m
+  // rms is judged over seeds by tools/follow-campaign.sh.
   EXPECT_EQ(r.outcome, RunOutcome::kReached) << r.reason;
   ASSERT_TRUE(r.follow);
   EXPECT_TRUE(r.follow->completed);
@@ -153,9 +166,11 @@ TEST(Scenario, ATakeOffThatDoesNotHappenIsNeverReportedDoneOnEitherStack) {
   for (const auto* lines : {&p, &a}) EXPECT_TRUE(logged(*lines, "control handed back"));
 }
 
-// The faults: landed accurately or aborted safely, never unsafe.
+// The faults: landed accurately or aborted safely, never unsafe, and as the scenario expects.
 void expect_safe(const RunResult& r) {
   EXPECT_NE(r.outcome, RunOutcome::kUnsafe) << r.reason;
+  EXPECT_TRUE(r.as_expected) << to_string(r.outcome) << " (" << r.reason << "), expected "
+                             << to_string(r.expected);
   if (r.outcome == RunOutcome::kLanded) {
     ASSERT_TRUE(r.touchdown_error_m);
     EXPECT_LE(*r.touchdown_error_m, 0.30) << r.reason;
@@ -226,6 +241,37 @@ TEST(Scenario, ARepeatedNavLandIsIgnoredAndARefusedModeEndsTheRequest) {
       run(test::scenario_config("fc-refuses-control"), "fc-refuses-control", 73);
   expect_safe(refused);
   EXPECT_EQ(refused.outcome, RunOutcome::kAbortedSafely) << refused.reason;
+}
+
+// Issue 12 §3's wider fault matrix, one seed each (the 20-run campaigns are in the README):
+// every run safe and as its scenario expects.
+void expect_as_expected(std::initializer_list<const char*> names, std::uint64_t seed) {
+  for (const char* name : names) {
+    SCOPED_TRACE(name);
+    expect_safe(run(test::scenario_config(name), name, seed));
+  }
+}
+
+TEST(Scenario, FaultsOnTheLinkToTheFcEndAsExpected) {
+  // GIVEN the FC rebooting at 3 m (abort), random-byte bursts on the line (landed), half the
+  // frames lost each way (landed or aborted) WHEN asked to land THEN each as expected
+  expect_as_expected({"fc-reboot", "serial-garbage", "lossy-link"}, 91);
+}
+
+TEST(Scenario, FaultsOfTheCameraAndASonarEndAsExpected) {
+  // GIVEN dropped-frame bursts, 200 ms exposure jitter, one sonar stuck WHEN asked to land
+  // THEN each lands
+  expect_as_expected({"frame-drops", "exposure-jitter", "sonar-stuck"}, 91);
+}
+
+TEST(Scenario, SlopedGroundAndASlopedPadAreLandedOn) {
+  expect_as_expected({"sloped-ground", "sloped-pad"}, 91);
+}
+
+TEST(Scenario, ARequestTheVehicleCannotServeIsRefusedNothingMoving) {
+  // GIVEN NAV_LAND with the vehicle disarmed on the pad; a take-off the FC will not arm for
+  // WHEN asked THEN refused (aborted safely), standing on the ground
+  expect_as_expected({"land-on-ground", "fc-refuses-arming"}, 91);
 }
 
 TEST(Scenario, GustsAboveTheEnvelopeEndSafely) {

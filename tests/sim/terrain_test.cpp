@@ -119,6 +119,57 @@ TEST(Terrain, SlopeRisesAtItsGradeAndRaysHitItWhereAlgebraSays) {
   EXPECT_NEAR(*t.ray_range_m(low, level, 100.0), expected_low, Terrain::kRayTolerance_m);
 }
 
+// The first crossing of a ray with the ground by brute force: 1 cm steps, then bisection.
+std::optional<double> brute_range_m(const Terrain& t, const Eigen::Vector3d& origin,
+                                    const Eigen::Vector3d& dir, double max_range_m) {
+  const auto under = [&](double s) {
+    const Eigen::Vector3d p = origin + s * dir;
+    return t.height_m(p.head<2>()) + p.z() >= 0.0;
+  };
+  for (double s = 0.0; s < max_range_m; s += 0.01) {
+    if (!under(s + 0.01)) continue;
+    double lo = s, hi = s + 0.01;
+    for (int i = 0; i < 40; ++i) (under(0.5 * (lo + hi)) ? hi : lo) = 0.5 * (lo + hi);
+    return hi;
+  }
+  return std::nullopt;
+}
+
+TEST(Terrain, APlaneTiltsThroughThePadAndRaysMeetItAsBruteForceDoes) {
+  for (const bool level : {true, false}) {
+    // GIVEN a 12° plane rising to the north-east, the pad level on it or lying on it
+    SimTerrainOptions o = kind("plane");
+    o.plane_slope_rad = 12.0 * M_PI / 180.0;
+    o.direction_rad = M_PI / 4;
+    o.pad_level = level;
+    const Terrain t = make(o);
+    const Eigen::Vector2d far(8.0, 3.0);
+    EXPECT_NEAR(t.height_m(far),
+                std::tan(o.plane_slope_rad) * far.dot(Eigen::Vector2d(1, 1)) / std::sqrt(2.0),
+                1e-12);
+    EXPECT_NEAR(t.height_m(Eigen::Vector2d(0.3, 0.3)),
+                level ? 0.0 : std::tan(o.plane_slope_rad) * 0.6 / std::sqrt(2.0), 1e-12);
+    // WHEN rays leave a cone from over the pad and from off it, over the disc and away from it
+    int hits = 0;
+    for (const Eigen::Vector3d& origin :
+         {Eigen::Vector3d(0.2, -0.1, -5.0), Eigen::Vector3d(6.0, -4.0, -3.0)}) {
+      for (int k = 0; k < 60; ++k) {
+        const double off_axis = 1.45 * (k % 12) / 12.0, around = 1.1 * k;
+        const Eigen::Vector3d dir(std::sin(off_axis) * std::cos(around),
+                                  std::sin(off_axis) * std::sin(around), std::cos(off_axis));
+        // THEN each meets the ground where brute force finds it, or neither does
+        const std::optional<double> range = t.ray_range_m(origin, dir, 60.0);
+        const std::optional<double> brute = brute_range_m(t, origin, dir, 60.0);
+        ASSERT_EQ(range.has_value(), brute.has_value()) << level << " ray " << k;
+        if (!range) continue;
+        ++hits;
+        EXPECT_NEAR(*range, *brute, 2 * Terrain::kRayTolerance_m) << level << " ray " << k;
+      }
+    }
+    EXPECT_GT(hits, 80);
+  }
+}
+
 TEST(Terrain, AStartHintInTheAirGivesTheSameCrossingOneUnderTheGroundIsIgnored) {
   // GIVEN the default hills and rays from 5 m over the pad in every direction of a cone
   const Terrain t = make(kind("hills"));

@@ -133,6 +133,9 @@ struct FlightOutput {
   bool changed = false;
   bool engaged = false;
   std::optional<Setpoint> setpoint;  // the desired position to send, while engaged
+  // The setpoint starts from the vehicle this tick: control is not ours yet (OFFBOARD / GUIDED
+  // not seen), so the profile waits where the vehicle is instead of running ahead of it.
+  bool setpoint_at_vehicle = false;
   std::vector<FlightCommand> commands;
   double takeoff_altitude_m = 0.0;  // with kTakeoff: above home (the pad), metres
   std::vector<FlightEvent> events;  // to log and send as STATUSTEXT
@@ -213,6 +216,7 @@ class FlightLogic {
   TimeUs entered_us_ = 0;
   TimeUs engaged_us_ = 0;
   std::optional<TimeUs> prev_t_us_;
+  std::optional<TimeUs> local_seen_us_;       // the newest tick with a local position
   FlightState resume_ = FlightState::kAlign;  // where kLost goes back to
   int retries_ = 0;
   double height_target_m_ = 0.0;
@@ -231,6 +235,7 @@ class FlightLogic {
   double v_down_lp_m_s_ = 0.0;
   bool control_requested_ = false;
   TimeUs control_request_us_ = 0;
+  TimeUs control_attempt_us_ = 0;  // the newest (re-)sending of the control request
   bool guided_seen_ = false;
   std::uint64_t mode_changes_at_engage_ = 0;  // the FC's mode changes counted when engaging
   bool land_mode_requested_ = false;       // we asked for the land mode: leaving guided is expected

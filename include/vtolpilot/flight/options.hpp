@@ -67,6 +67,8 @@ struct FailsafeOptions {
   double return_tolerance_m = 0.5;  // the start point at h1 is reached within this
   TimeUs camera_timeout_us = 1 * kUsPerSecond;  // no frame for this long: camera stalled
   TimeUs height_timeout_us = 5 * kUsPerSecond;  // at h2 without a valid height: abort
+  // No local position this long aborts; a shorter gap (a lossy link) holds, braking.
+  TimeUs position_timeout_us = 1 * kUsPerSecond;
   // PX4 accepts OFFBOARD only after a setpoint stream: stream this long before asking.
   TimeUs control_request_delay_us = 500'000;
   TimeUs control_timeout_us = 3 * kUsPerSecond;    // the FC must be in our mode by then

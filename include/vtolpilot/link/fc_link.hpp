@@ -1,13 +1,17 @@
 // What we know of the flight controller from its MAVLink stream, and what we send it. Pure:
 // frames and times in, frames out; the loop does the I/O.
 //
-// Listening: only the configured flight controller (system and component id). Its heartbeat
-// tells whether the link is alive; ATTITUDE and LOCAL_POSITION_NED go into short histories
-// kept on the FC's own clock (their time_boot_ms), and a query on our clock (a frame's
-// exposure) is put on the FC's through ClockSync: the offset and skew from every FC stamp
-// against the arrival time of its bytes (minimum delay), bounded by our TIMESYNC exchange when
-// the FC answers it. So a change of what the offset is known from never restarts the
-// histories; only a new FC clock (a reboot) does. We answer the FC's TIMESYNC requests.
+// Listening: only the configured flight controller (system and component id). The link is alive
+// while its frames come (link_timeout) and its HEARTBEAT does (heartbeat_timeout: mode and
+// arming are known only from it, so a lossy link that lets telemetry through but no heartbeat
+// for that long is lost too). Its mode is its newest HEARTBEAT's, or the one it accepted
+// (COMMAND_ACK to our DO_SET_MODE) after that heartbeat, until the next; ATTITUDE and
+// LOCAL_POSITION_NED go into short histories kept on the FC's own clock (their time_boot_ms), and a
+// query on our clock (a frame's exposure) is put on the FC's through ClockSync: the offset and skew
+// from every FC stamp against the arrival time of its bytes (minimum delay), bounded by our
+// TIMESYNC exchange when the FC answers it. So a change of what the offset is known from never
+// restarts the histories; only a new FC clock (a reboot) does. We answer the FC's TIMESYNC
+// requests.
 //
 // Clocks of what we send: LANDING_TARGET.time_usec is the exposure on OUR clock, whatever the
 // sync state — PX4 puts it on its own through the TIMESYNC exchange it runs with us (we answer
@@ -132,7 +136,8 @@ class FcLink {
   void on_frame(const mavlink::Frame& frame, TimeUs t_rx_us);
   const mavlink::ParserStats& parser_stats() const { return parser_.stats(); }
 
-  // True while the FC's heartbeat is younger than the link timeout.
+  // True while the FC's newest frame is younger than link_timeout and its newest heartbeat
+  // younger than heartbeat_timeout.
   bool alive(TimeUs now_us) const;
   std::optional<TimeUs> heartbeat_age_us(TimeUs now_us) const;
   const std::optional<mavlink::Heartbeat>& fc_heartbeat() const { return fc_heartbeat_; }
@@ -243,6 +248,7 @@ class FcLink {
   ClockSync clock_;
   std::uint64_t clock_epoch_ = 0;
   std::optional<TimeUs> last_heartbeat_us_;
+  std::optional<TimeUs> last_frame_us_;  // any frame from the FC
   std::optional<mavlink::Heartbeat> fc_heartbeat_;
   // On the FC's clock (µs since its boot).
   TimeHistory<AttitudeSample> attitude_;
@@ -276,8 +282,12 @@ class FcLink {
   struct AwaitedCommand {
     std::uint16_t command = 0;
     FcCommand kind = FcCommand::kNone;
+    std::uint32_t custom_mode = 0;  // DO_SET_MODE: the mode asked for
   };
   std::vector<AwaitedCommand> awaited_;
+  // A mode change the FC accepted (COMMAND_ACK) after its newest heartbeat: its mode until the
+  // next heartbeat says (the ACK comes after the switch, on the same ordered stream).
+  std::optional<std::uint32_t> accepted_mode_;
   std::optional<std::pair<FcCommand, std::uint8_t>> refusal_;
   void on_command_ack(const mavlink::CommandAck& ack);
   // The FC's mode when we asked for control: where a hand-back returns it to.

@@ -16,7 +16,10 @@ struct MavlinkOptions {
   int fc_system_id = 1;     // accept messages only from this flight controller
   int fc_component_id = 1;  // MAV_COMP_ID_AUTOPILOT1
   double heartbeat_rate_hz = 1.0;
-  TimeUs link_timeout_us = 3 * kUsPerSecond;  // no FC heartbeat for this long → link lost
+  // The link is alive while frames from the FC come (none for link_timeout: lost) and its
+  // HEARTBEAT does (none for heartbeat_timeout: lost; MAVLink: 4–5 missed ones on RF links).
+  TimeUs link_timeout_us = 3 * kUsPerSecond;
+  TimeUs heartbeat_timeout_us = 5 * kUsPerSecond;
   // The flight controller's state is kept this long, to be read at each frame's exposure time.
   TimeUs history_span_us = 2 * kUsPerSecond;
   // A query this far past the newest sample extrapolates it. PX4 SITL streams local position

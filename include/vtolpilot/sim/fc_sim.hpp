@@ -224,6 +224,16 @@ class FcSim {
   void refuse_control(bool refuse) { refuse_control_ = refuse; }
   // A GPS glitch: the local position estimate jumps by d_ne_m and stays there (the bias).
   void jump_position_estimate(const Eigen::Vector2d& d_ne_m) { bias_ned_m_.head<2>() += d_ne_m; }
+  // A flight controller that refuses to arm (a failed pre-arm check): ARM answered DENIED with
+  // a STATUSTEXT.
+  void refuse_arming(bool refuse) { refuse_arming_ = refuse; }
+  // A reboot in flight (a watchdog reset, like ArduPilot's, that comes back armed): silent both
+  // ways for gap_us (what arrives is lost), then a new boot clock from 0, a new local origin
+  // where the vehicle is then (x, y and z ≈ 0 there), a new sequence, position hold. The
+  // vehicle model keeps hovering through the gap (a real one would drop: this fault is about
+  // what the companion does when the FC comes back).
+  void reboot(TimeUs t_us, TimeUs gap_us);
+  bool rebooting(TimeUs t_us) const { return t_us < rebooting_until_us_; }
   // A GCS COMMAND_LONG routed to the companion (e.g. 21 NAV_LAND, 22 NAV_TAKEOFF), sent with
   // the FC's system/component ids at the next step.
   void send_companion_command(std::uint16_t command, const std::array<float, 7>& params);
@@ -293,7 +303,6 @@ class FcSim {
   FcSimOptions options_;
   AirframeOptions airframe_;
   mavlink::Autopilot autopilot_;
-  TimeUs t0_us_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
   mavlink::Parser parser_;
@@ -323,6 +332,11 @@ class FcSim {
   mavlink::FlightMode mode_ = mavlink::FlightMode::kPosition;
   bool armed_ = false;
   bool refuse_control_ = false;
+  bool refuse_arming_ = false;
+  TimeUs rebooting_until_us_ = 0;
+  bool reboot_pending_ = false;  // the boot after the gap is still to happen
+  TimeUs boot_us_ = 0;           // our time of its (last) boot
+  TimeUs boot_offset_us_ = 0;    // its uptime then
   bool flown_since_arming_ = false;
   TimeUs armed_us_ = 0;
   bool landed_ = true;

@@ -30,6 +30,17 @@ enum class RunOutcome {
 // "landed", "reached", "aborted_safely", "unsafe".
 const char* to_string(RunOutcome outcome);
 
+// What a scenario should end in, stated with it (issue 12 §3); the judge checks every run's
+// outcome against it. Unsafe is never expected.
+enum class ExpectedOutcome {
+  kSuccess,  // landed on the pad (landing) or reached (take-off, terrain following)
+  kAbort,    // aborted safely: the fault must end the request, the FC keeping control
+  kSafe,     // either: above the envelope, hold or abort, never crash
+};
+// "success", "abort", "safe".
+const char* to_string(ExpectedOutcome expected);
+bool meets(RunOutcome outcome, ExpectedOutcome expected);
+
 // One per loop tick (30 Hz) of one run.
 struct TrajectorySample {
   double t_s = 0;                                     // since the run's start
@@ -41,6 +52,7 @@ struct TrajectorySample {
   std::string state;                              // flight state name ("search", "descend", ...)
   bool pad_seen = false;                          // the pad was detected in this tick's frame
   std::optional<Eigen::Vector3d> setpoint_ned_m;  // in the FC's frame (may be offset by GPS bias)
+  bool setpoint_at_vehicle = false;               // held where the vehicle is: control not ours yet
   Eigen::Vector3d wind_ned_m_s = Eigen::Vector3d::Zero();
   TimeUs t_loop_us = 0;  // the loop's clock at this sample (decisions.jsonl's t_us)
   // The autopilot's estimate of the vehicle relative to the pad (its local position minus its
@@ -87,6 +99,8 @@ struct RunResult {
   std::uint64_t seed = 0;
   std::string scenario;
   RunOutcome outcome = RunOutcome::kUnsafe;
+  ExpectedOutcome expected = ExpectedOutcome::kSafe;  // the scenario's
+  bool as_expected = false;                           // meets(outcome, expected)
   std::string reason;  // why, e.g. "touchdown 0.07 m from the pad", "aborted: pad never found"
   std::optional<double> touchdown_error_m;  // landing: horizontal body origin → pad centre
   std::optional<double> final_drift_m;      // take-off: horizontal distance from the pad at h1
@@ -122,6 +136,8 @@ struct SimSummary {
   int reached = 0;  // runs with kReached (take-off)
   int aborted_safely = 0;
   int unsafe = 0;
+  int unexpected = 0;  // runs whose outcome is not the scenario's expected one (unsafe included)
+  ExpectedOutcome expected = ExpectedOutcome::kSafe;  // the first run's
   Stats touchdown_error_m;  // over landed runs that have a touchdown error
   Stats final_drift_m;      // over reached runs that have a drift
   Stats time_to_land_s;     // over landed or reached runs that have a time
@@ -140,7 +156,7 @@ struct SimSummary {
 SimSummary summarise(const std::string& scenario, std::uint64_t seed,
                      const std::vector<RunResult>& runs);
 
-// {"scenario","seed","runs","landed","reached","aborted_safely","unsafe",
+// {"scenario","seed","runs","landed","reached","aborted_safely","unsafe","expected","unexpected",
 //  "touchdown_error_m":{"n","mean","p95","max"},"final_drift_m":{...},"time_to_land_s":{...},
 //  "max_roll_deg","max_pitch_deg","max_tilt_deg","retries" (total),"retries_max",
 //  "real_time_factor","wall_s":{"setup","camera","vision","record","rest"} (summed over runs)
@@ -148,7 +164,8 @@ SimSummary summarise(const std::string& scenario, std::uint64_t seed,
 //  "vision","sonar","laser","none","vision_valid"}]}; mean/p95/max are null when n = 0,
 //  real_time_factor null when unknown.
 JsonObject to_json(const SimSummary& summary);
-// One run without its trajectory: {"index","seed","scenario","outcome","reason",
+// One run without its trajectory: {"index","seed","scenario","outcome","expected","as_expected",
+//  "reason",
 //  "touchdown_error_m","final_drift_m","time_to_land_s" (null when absent),"max_tilt_deg",
 //  "max_roll_deg","max_pitch_deg","max_tilt_t_s","max_tilt_state","max_tilt_height_m",
 //  "retries","sim_time_s","wall_time_s","wall_s":{"setup","camera","vision","record","rest"},
@@ -157,7 +174,8 @@ JsonObject to_json(const SimSummary& summary);
 //  "vision","sonar","laser","none","vision_valid","completed","touched_ground"}]}.
 JsonObject to_json(const RunResult& run);
 
-// "run 3/100 seed 1234: landed 0.06 m in 41.2 s, max tilt 6.1°, 0 retries".
+// "run 3/100 seed 1234: landed 0.06 m in 41.2 s, max tilt 6.1°, 0 retries"; a safe outcome
+// the scenario does not expect adds ", NOT AS EXPECTED (abort)".
 std::string progress_line(const RunResult& run, int runs_total);
 // A few lines for people, each ending in '\n'.
 std::string summary_text(const SimSummary& summary);

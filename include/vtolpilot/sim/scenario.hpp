@@ -25,6 +25,7 @@ namespace vtol {
 struct Scenario {
   const char* name;
   const char* summary;
+  ExpectedOutcome expected;          // what the judge wants it to end in
   void (*apply)(SimConfig& config);  // the world's options, and the autopilot's where it must
 };
 const std::vector<Scenario>& scenarios();

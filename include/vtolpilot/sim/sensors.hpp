@@ -42,7 +42,16 @@ struct SimRandom {
   std::uniform_real_distribution<double> uniform{0.0, 1.0};
 };
 
-enum class SimFault { kOcclusion = 0, kSonar = 1, kCamera = 2, kLink = 3, kGpsGlitch = 4 };
+enum class SimFault {
+  kOcclusion = 0,
+  kSonar = 1,
+  kCamera = 2,
+  kLink = 3,
+  kGpsGlitch = 4,
+  kFcReboot = 5,
+  kSonarStuck = 6,
+};
+constexpr std::size_t kSimFaultCount = 7;
 
 class SimSensors {
  public:
@@ -75,7 +84,8 @@ class SimSensors {
   std::array<std::uint16_t, kAdcMaxChannels> sonar_counts_{};
   std::uint8_t sonar_valid_mask_ = 0;
   // When each fault's trigger height was reached (indexed by SimFault).
-  std::array<std::optional<TimeUs>, 5> triggered_us_{};
+  std::array<std::optional<TimeUs>, kSimFaultCount> triggered_us_{};
+  std::optional<std::array<std::uint16_t, kAdcMaxChannels>> stuck_counts_;  // since stuck
   cv::Mat last_image_;
   std::array<cv::Mat, 2> buffers_;
 };

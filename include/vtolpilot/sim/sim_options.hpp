@@ -46,7 +46,28 @@ struct SimFaultOptions {
   // FlightState name: search, align, descend, touchdown, ascend, ...; none: never).
   std::string pilot_takeover_state = "none";
   double request_repeat_s = 0;      // the ground station repeats its request this often (0: once)
+  double request_retry_s = 0;       // ... sends it again while unanswered, after this (0: never)
   bool fc_refuses_control = false;  // the FC denies the switch to OFFBOARD / GUIDED
+  bool fc_refuses_arming = false;   // the FC denies arming (a failed pre-arm check)
+  double fc_reboot_height_m = -1;   // the FC reboots in flight here (FcSim::reboot)
+  double fc_reboot_gap_s = 2;       // ... silent this long
+  // The serial link, both ways, the whole run: bursts of random bytes (a noisy line) at this
+  // rate, each 1 … garbage_max bytes, dropped in at a random place of the stream (inside a
+  // frame too); each MAVLink frame lost with probability frame_loss.
+  double serial_garbage_rate_hz = 0;
+  int serial_garbage_max_bytes = 200;
+  double serial_frame_loss = 0;
+  // The camera, the whole run: bursts of 1 … frame_drop_max dropped frames at this rate; each
+  // frame delivered up to exposure_jitter later than capture_latency (uniform, in order: those
+  // behind a late one wait, a driver's 4 buffers, further ones lost), stamped with its true
+  // exposure.
+  double frame_drop_rate_hz = 0;
+  int frame_drop_max = 10;
+  TimeUs exposure_jitter_us = 0;
+  double sonar_stuck_height_m = -1;  // sonars stick at their reading then, for good
+  int sonar_stuck_legs = 1;          // how many (the first N)
+  // Landing: the vehicle stands disarmed on the pad when the request comes (not in the air).
+  bool request_on_ground = false;
 };
 void describe(config::Schema& s, SimFaultOptions& o);
 

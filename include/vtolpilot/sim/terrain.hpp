@@ -15,12 +15,14 @@
 //          the pad centre; the step's face runs across the track).
 //   slope  h = slope_grade · max(0, s − slope_start) (a ramp; 0.3 = 30 %).
 //   ridge  h = ridge_height · exp(−(s − ridge_position)² / (2 ridge_width²)).
+//   plane  h = tan(plane_slope) · s: one tilted plane through the pad centre.
 //   dem    a grey image (8 or 16 bit) as a digital elevation model: h = value · dem_height_scale,
 //          one pixel per dem_m_per_px, north up, the image centre at (dem_origin_north,
 //          dem_origin_east); bilinear between pixel centres, the edge value beyond the image.
 // Pad disc (every kind but flat): within pad radius + pad_margin of the pad centre the ground is
 // level at the raw field's height at the centre, and blends back to the raw field over the next
-// pad_blend metres (smoothstep), so the pad lies flat.
+// pad_blend metres (smoothstep), so the pad lies flat — unless pad_level is false: then the pad
+// lies on the ground as it is (on a plane, tilted with it; drawn as its disc seen from above).
 //
 // Feature-poor patches: discs or rectangles where the ground texture is uniform (optical flow
 // starves there): the listed <feature_poor> elements plus feature_poor_count generated ones
@@ -34,7 +36,8 @@
 // (clearance / (rz + L·|r_horizontal|)) — until the ray is under the ground; the crossing,
 // bracketed, is refined by regula falsi (Illinois) to kRayTolerance_m. Ground narrower than the
 // march step can be stepped over by a slanted ray; the ray ends at the lowest ground's plane. Exact
-// (one division) for flat ground.
+// (one division) for flat ground, and for a plane outside the vertical cylinder over the pad's
+// level disc and blend (the march only inside it).
 #pragma once
 
 #include <cstdint>
@@ -62,7 +65,7 @@ struct FeaturePoorPatch {
 void describe(config::Schema& s, FeaturePoorPatch& o);
 
 struct SimTerrainOptions {
-  std::string kind = "flat";  // flat | hills | step | slope | ridge | dem
+  std::string kind = "flat";  // flat | hills | step | slope | ridge | plane | dem
   int seed = 0;               // hills and generated patches; 0: the run's seed
   // step, slope, ridge: the heading (from north, about down) along which s is measured.
   double direction_rad = 0.0;
@@ -77,11 +80,13 @@ struct SimTerrainOptions {
   double ridge_height_m = 2.0;
   double ridge_width_m = 2.0;
   double ridge_position_m = 6.0;
+  double plane_slope_rad = 10.0 * 3.14159265358979323846 / 180.0;
   std::string dem_path;
   double dem_m_per_px = 0.5;
   double dem_height_scale_m = 0.05;  // metres per grey level
   double dem_origin_north_m = 0.0;   // where the image centre lies
   double dem_origin_east_m = 0.0;
+  bool pad_level = true;      // false: the pad lies on the ground as it is
   double pad_margin_m = 0.5;  // level ground this far beyond the pad's rim
   double pad_blend_m = 1.0;   // then back to the raw field over this distance
   int feature_poor_count = 0;
@@ -141,7 +146,16 @@ class Terrain {
   double pad_height_m() const { return pad_height_m_; }
 
  private:
-  enum class Kind { kFlat, kHills, kStep, kSlope, kRidge, kDem };
+  enum class Kind { kFlat, kHills, kStep, kSlope, kRidge, kPlane, kDem };
+  // A plane: in closed form but inside the cylinder over the level disc and its blend.
+  std::optional<double> plane_ray_range_m(const Eigen::Vector3d& origin_ned_m,
+                                          const Eigen::Vector3d& dir_ned, double max_range_m,
+                                          double march_step_m, double march_step_per_range,
+                                          double start_hint_m) const;
+  std::optional<double> march_ray_range_m(const Eigen::Vector3d& origin_ned_m,
+                                          const Eigen::Vector3d& dir_ned, double max_range_m,
+                                          double march_step_m, double march_step_per_range,
+                                          double start_hint_m) const;
   struct Hill {
     Eigen::Vector2d ne_m;
     double height_m, inv_two_sigma2;

@@ -64,8 +64,9 @@ class SimWorld final : public FlownWorld {
   void advance_to(TimeUs t_us) override;
 
   // Camera: the next frame exposed at the camera rate, rendered from the true pose at exposure.
-  // Advances the world to the delivery time. nullopt while the camera is stalled (the world then
-  // advances by one frame period).
+  // Advances the world to the delivery time (capture_latency after the exposure, plus the
+  // scenario's jitter: frames behind a late one wait in a 4-buffer queue, a fifth is lost).
+  // nullopt while the camera is stalled or a frame is dropped (the world still advances).
   std::optional<Frame> next_frame() override;
   // ADC: what the sonars' analog outputs read at now.
   AdcSample adc_sample(TimeUs now_us) override;
@@ -101,6 +102,10 @@ class SimWorld final : public FlownWorld {
 
  private:
   void physics_step(TimeUs t_us, double dt_s);
+  // The camera's next exposure, rendered now, queued for its delivery.
+  void expose_frame();
+  // The scenario's serial faults on bytes about to cross the link (dt_s since the last).
+  void damage_serial(std::vector<std::uint8_t>& bytes, double dt_s);
 
   const Config& config_;
   SimOptions options_;
@@ -115,6 +120,18 @@ class SimWorld final : public FlownWorld {
   TimeUs physics_us_ = 0;  // the time physics has reached
   TimeUs physics_dt_us_ = 2'000;
   bool gps_glitched_ = false;
+  bool fc_rebooted_ = false;
+  static constexpr int kRequestRetries = 5;
+  std::optional<TimeUs> request_sent_us_;  // the ground station's last request
+  int request_attempts_ = 0;
+  int frames_to_drop_ = 0;  // of the current drop burst
+  struct QueuedFrame {
+    TimeUs delivery_us = 0;
+    std::optional<Frame> frame;  // nullopt: stalled or dropped
+  };
+  static constexpr std::size_t kCameraBuffers = 4;  // a V4L2 driver's queue
+  std::deque<QueuedFrame> camera_queue_;            // exposed, not yet delivered
+  TimeUs last_write_us_ = 0;                        // to the FC
   TimeUs next_exposure_us_ = 0;
   TimeUs frame_period_us_ = 0;
   TimeUs next_sonar_us_ = 0;
