@@ -512,15 +512,20 @@ void FcLink::queue_command(std::uint16_t command, const std::array<float, 7>& pa
   }
   const auto same = std::find_if(awaited_.begin(), awaited_.end(),
                                  [command](const auto& a) { return a.command == command; });
+  std::uint8_t confirmation = 0;
   if (same != awaited_.end()) {
-    same->kind = kind;
-    same->custom_mode = custom_mode;
+    // MAVLink's command protocol: an unanswered command sent again counts up `confirmation`;
+    // other parameters make it a new command.
+    if (same->params == params && same->confirmation < 255) confirmation = same->confirmation + 1;
+    *same = AwaitedCommand{command, kind, custom_mode, params, confirmation};
   } else {
-    awaited_.push_back(AwaitedCommand{command, kind, custom_mode});
+    awaited_.push_back(AwaitedCommand{command, kind, custom_mode, params, 0});
   }
-  queue(mavlink::command_long(static_cast<std::uint8_t>(options_.fc_system_id),
-                              static_cast<std::uint8_t>(options_.fc_component_id), command,
-                              params));
+  mavlink::CommandLong c =
+      mavlink::command_long(static_cast<std::uint8_t>(options_.fc_system_id),
+                            static_cast<std::uint8_t>(options_.fc_component_id), command, params);
+  c.confirmation = confirmation;
+  queue(c);
 }
 
 std::vector<std::vector<std::uint8_t>> FcLink::poll(TimeUs now_us, std::uint8_t mav_state,

@@ -660,6 +660,32 @@ class FcLinkCommands : public ::testing::Test {
   TimeUs now_us = 1'000'000;
 };
 
+TEST_F(FcLinkCommands, AnUnansweredCommandSentAgainCountsUpItsConfirmation) {
+  const auto sent_confirmation = [this] {
+    std::optional<std::uint8_t> c;
+    for (const mavlink::Frame& f : poll_frames(link, now_us)) {
+      if (auto m = mavlink::unpack_command_long(f)) c = m->confirmation;
+    }
+    return c;
+  };
+  // GIVEN control asked for: the first sending's confirmation is 0
+  link.request_control();
+  EXPECT_EQ(sent_confirmation(), 0);
+  // WHEN it is asked for again unanswered THEN the confirmation counts up (MAVLink's command
+  // protocol: a retransmission)
+  link.request_control();
+  EXPECT_EQ(sent_confirmation(), 1);
+  link.request_control();
+  EXPECT_EQ(sent_confirmation(), 2);
+  // AND the same command with other parameters is a new one
+  link.queue_command(mavlink::kMavCmdDoSetMode, {1, 4, 3, 0, 0, 0, 0});
+  EXPECT_EQ(sent_confirmation(), 0);
+  // AND once answered, the next sending is a first one again
+  receive(ack(mavlink::kMavCmdDoSetMode, mavlink::kMavResultAccepted));
+  link.request_control();
+  EXPECT_EQ(sent_confirmation(), 0);
+}
+
 TEST_F(FcLinkCommands, AckForTheGroundStationIsNotARefusalOfOurs) {
   // GIVEN we asked for a mode change
   link.request_control();
