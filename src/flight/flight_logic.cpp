@@ -534,20 +534,19 @@ FlightOutput FlightLogic::step(const FlightInput& in) {
   // Control only once the FC has told its mode since we engaged (a pilot's switch meanwhile is
   // then seen and kept, not overridden).
   const bool mode_told = !in.fc.heartbeat_us || *in.fc.heartbeat_us > engaged_us_;
-  if (engaged && !control_requested_ && state_ != FlightState::kAbort &&
-      state_ != FlightState::kHandBack && mode_told &&
+  const bool may_ask = engaged && state_ != FlightState::kAbort && state_ != FlightState::kHandBack;
+  if (may_ask && !control_requested_ && mode_told &&
       in.t_us - engaged_us_ >= options_.failsafe.control_request_delay_us) {
     command(k, FlightCommand::kRequestControl);
     control_requested_ = true;
     control_request_us_ = control_attempt_us_ = in.t_us;
-  } else if (engaged && control_requested_ && !guided_seen_ && state_ != FlightState::kAbort &&
-             state_ != FlightState::kHandBack && !in.fc.guided &&
-             in.fc.mode_changes == mode_changes_at_engage_ && in.fc.heartbeat_us &&
+  } else if (may_ask && control_requested_ && !guided_seen_ && in.fc.heartbeat_us &&
              *in.fc.heartbeat_us > control_attempt_us_ &&
              in.t_us - control_attempt_us_ >= options_.failsafe.command_retry_us) {
     // MAVLink's command protocol: unanswered, the request goes again — only once a HEARTBEAT
-    // newer than the last attempt shows the FC's mode untouched (lost on the way, not refused,
-    // and no pilot's switch meanwhile to override).
+    // newer than the last attempt has told the FC's mode: still not ours (guided_seen_ would
+    // be set), and untouched (a mode change before control was ours is the pilot's, and the
+    // failsafes have let go already).
     command(k, FlightCommand::kRequestControl);
     control_attempt_us_ = in.t_us;
   }

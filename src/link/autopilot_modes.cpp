@@ -1,5 +1,7 @@
 #include "vtolpilot/link/autopilot_modes.hpp"
 
+#include <cmath>
+
 namespace vtol::mavlink {
 
 namespace {
@@ -115,6 +117,17 @@ std::array<float, 7> set_mode_params(Autopilot autopilot, std::uint32_t custom_m
     p[1] = static_cast<float>(custom_mode);
   }
   return p;
+}
+
+std::optional<std::uint32_t> custom_mode_of_set_mode(Autopilot autopilot,
+                                                     const std::array<float, 7>& params) {
+  if ((static_cast<int>(params[0]) & kMavModeFlagCustomModeEnabled) == 0) return std::nullopt;
+  const auto number = [](float v) { return static_cast<int>(std::lround(v)); };
+  const int main_mode = number(params[1]);
+  const int sub_mode = autopilot == Autopilot::kPx4 ? number(params[2]) : 0;
+  if (main_mode < 0 || main_mode > 0xFF || sub_mode < 0 || sub_mode > 0xFF) return std::nullopt;
+  return autopilot == Autopilot::kPx4 ? px4_custom_mode(main_mode, sub_mode)
+                                      : static_cast<std::uint32_t>(main_mode);
 }
 
 }  // namespace vtol::mavlink

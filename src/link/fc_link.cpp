@@ -269,7 +269,7 @@ void FcLink::on_command_ack(const mavlink::CommandAck& ack) {
   if (ack.result == mavlink::kMavResultInProgress) return;  // the final answer follows
   const bool refused = ack.result != mavlink::kMavResultAccepted;
   if (refused && !refusal_) refusal_ = std::make_pair(waiting->kind, ack.result);
-  if (!refused && waiting->kind == FcCommand::kMode) accepted_mode_ = waiting->custom_mode;
+  if (!refused && waiting->custom_mode) accepted_mode_ = waiting->custom_mode;
   awaited_.erase(waiting);  // a second ACK for it (PX4's mode change) is not ours any more
 }
 
@@ -503,13 +503,9 @@ void FcLink::queue_command(std::uint16_t command, const std::array<float, 7>& pa
   if (command == mavlink::kMavCmdNavTakeoff) kind = FcCommand::kTakeoff;
   if (command == mavlink::kMavCmdComponentArmDisarm)
     kind = params[0] > 0.5f ? FcCommand::kArm : FcCommand::kDisarm;
-  std::uint32_t custom_mode = 0;
-  if (kind == FcCommand::kMode) {
-    const auto number = [](float v) { return static_cast<int>(std::lround(v)); };
-    custom_mode = autopilot() == mavlink::Autopilot::kArduPilot
-                      ? static_cast<std::uint32_t>(number(params[1]))
-                      : mavlink::px4_custom_mode(number(params[1]), number(params[2]));
-  }
+  const std::optional<std::uint32_t> custom_mode =
+      kind == FcCommand::kMode ? mavlink::custom_mode_of_set_mode(autopilot(), params)
+                               : std::nullopt;
   const auto same = std::find_if(awaited_.begin(), awaited_.end(),
                                  [command](const auto& a) { return a.command == command; });
   std::uint8_t confirmation = 0;

@@ -418,20 +418,10 @@ std::uint8_t FcSim::command_arm(const mavlink::CommandLong& c, TimeUs t_us) {
 }
 
 std::uint8_t FcSim::command_set_mode(const mavlink::CommandLong& c, TimeUs t_us) {
-  if ((static_cast<int>(c.param1) & mavlink::kMavModeFlagCustomModeEnabled) == 0) {
-    return mavlink::kMavResultFailed;
-  }
-  const auto number = [](float v) { return static_cast<int>(std::lround(v)); };
-  // Mode numbers are bytes; anything outside is not a mode (and must not alias one).
-  const int main_mode = number(c.param2);
-  const int sub_mode = autopilot_ == mavlink::Autopilot::kPx4 ? number(c.param3) : 0;
-  if (main_mode < 0 || main_mode > 0xFF || sub_mode < 0 || sub_mode > 0xFF) {
-    return mavlink::kMavResultFailed;
-  }
-  const std::uint32_t custom = autopilot_ == mavlink::Autopilot::kPx4
-                                   ? mavlink::px4_custom_mode(main_mode, sub_mode)
-                                   : static_cast<std::uint32_t>(main_mode);
-  const mavlink::FlightMode mode = mavlink::flight_mode_of(autopilot_, custom);
+  const std::optional<std::uint32_t> custom = mavlink::custom_mode_of_set_mode(
+      autopilot_, {c.param1, c.param2, c.param3, c.param4, c.param5, c.param6, c.param7});
+  if (!custom) return mavlink::kMavResultFailed;
+  const mavlink::FlightMode mode = mavlink::flight_mode_of(autopilot_, *custom);
   if (mode == mavlink::FlightMode::kOther) return mavlink::kMavResultFailed;
   if (refuse_control_ && mode == mavlink::FlightMode::kGuided) return mavlink::kMavResultDenied;
   if (autopilot_ == mavlink::Autopilot::kPx4 && mode == mavlink::FlightMode::kGuided &&

@@ -224,12 +224,9 @@ Terrain::Terrain(const SimTerrainOptions& options, const Eigen::Vector2d& pad_ne
       grade_bound_ = grid_grade();
     }
   }
-  if (!o.pad_level && kind_ != Kind::kFlat) {
-    level_radius_m_ = -1.0;  // no level disc, no blend
-    pad_height_m_ = raw_height_m(pad_ne_m.x(), pad_ne_m.y());
-  }
+  if (kind_ != Kind::kFlat) pad_height_m_ = raw_height_m(pad_ne_m.x(), pad_ne_m.y());
+  if (kind_ != Kind::kFlat && !o.pad_level) level_radius_m_ = -1.0;  // no level disc, no blend
   if (kind_ != Kind::kFlat && o.pad_level) {
-    pad_height_m_ = raw_height_m(pad_ne_m.x(), pad_ne_m.y());
     min_height_m_ = std::min(min_height_m_, pad_height_m_);
     max_height_m_ = std::max(max_height_m_, pad_height_m_);
     // The blend ring adds (w·(raw − pad))' ≤ 1.5 / blend · max |raw − pad| over the ring to the
@@ -357,10 +354,10 @@ std::optional<double> Terrain::plane_ray_range_m(const Eigen::Vector3d& origin_n
   const double tan_a = std::tan(options_.plane_slope_rad);
   const double g0 = raw_height_m(origin_ned_m.x(), origin_ned_m.y()) + origin_ned_m.z();
   const double rate = tan_a * dir_ned.head<2>().dot(along_) + dir_ned.z();
-  const auto on_plane = [&](double from_m) -> std::optional<double> {
+  const auto on_plane = [&]() -> std::optional<double> {
     if (rate <= 0.0) return std::nullopt;
     const double t = -g0 / rate;
-    if (!(t >= from_m && t <= max_range_m)) return std::nullopt;
+    if (!(t >= 0.0 && t <= max_range_m)) return std::nullopt;
     return t;
   };
   // The level disc and its blend bend the plane inside their vertical cylinder only: the ray
@@ -381,9 +378,9 @@ std::optional<double> Terrain::plane_ray_range_m(const Eigen::Vector3d& origin_n
     }
   }
   if (height_m(origin_ned_m.x(), origin_ned_m.y()) + origin_ned_m.z() >= 0.0) return std::nullopt;
-  if (t_in >= max_range_m) return on_plane(0.0);
+  if (t_in >= max_range_m) return on_plane();
   if (t_in > 0.0) {
-    if (const std::optional<double> t = on_plane(0.0); t && *t < t_in) return t;
+    if (const std::optional<double> t = on_plane(); t && *t < t_in) return t;
   }
   if (start_hint_m < t_out) {
     if (const std::optional<double> t =
@@ -395,7 +392,7 @@ std::optional<double> Terrain::plane_ray_range_m(const Eigen::Vector3d& origin_n
   if (dir_ned.head<2>().squaredNorm() <= 1e-18) return std::nullopt;  // never leaves it
   // Out of the cylinder above the ground: the plane's crossing beyond (at its edge at the
   // latest, the blend meeting the plane there).
-  if (const std::optional<double> t = on_plane(0.0)) return std::max(*t, t_out);
+  if (const std::optional<double> t = on_plane()) return std::max(*t, t_out);
   return std::nullopt;
 }
 

@@ -279,15 +279,17 @@ void SimWorld::physics_step(TimeUs t_us, double dt_s) {
   vehicle_.step(dt_s, command, wind,
                 ground_contact_z_ned_m(*terrain_, options_.airframe, v.p_ned_m.head<2>(),
                                        terrain_->flat() ? 0.0 : v.yaw_rad()));
-  if (!link_down(t_us)) damage_serial(fc_out_, us_to_s(physics_dt_us_));
-  if (!fc_out_.empty() && !link_down(t_us)) {
-    // A byte stream keeps its order: jitter delays a chunk, and those behind it wait.
-    TimeUs arrival = t_us + options_.link_latency_us;
-    if (options_.link_jitter_us > 0)
-      arrival += static_cast<TimeUs>(random_.uniform(random_.rng) *
-                                     static_cast<double>(options_.link_jitter_us));
-    if (!from_fc_.empty()) arrival = std::max(arrival, from_fc_.back().first);
-    from_fc_.emplace_back(arrival, fc_out_);
+  if (!link_down(t_us)) {
+    damage_serial(fc_out_, dt_s);
+    if (!fc_out_.empty()) {
+      // A byte stream keeps its order: jitter delays a chunk, and those behind it wait.
+      TimeUs arrival = t_us + options_.link_latency_us;
+      if (options_.link_jitter_us > 0)
+        arrival += static_cast<TimeUs>(random_.uniform(random_.rng) *
+                                       static_cast<double>(options_.link_jitter_us));
+      if (!from_fc_.empty()) arrival = std::max(arrival, from_fc_.back().first);
+      from_fc_.emplace_back(arrival, fc_out_);
+    }
   }
   if (t_us >= next_sonar_us_) {
     sensors_.range_sonars(t_us, vehicle_.state(), random_);
@@ -338,18 +340,13 @@ void SimWorld::expose_frame() {
 void SimWorld::damage_serial(std::vector<std::uint8_t>& bytes, double dt_s) {
   const SimFaultOptions& f = options_.faults;
   if (f.serial_frame_loss > 0.0 && !bytes.empty()) {
-    // Frame by frame (MAVLink v2: 12 + length, + 13 signed; v1: 8 + length); anything else
-    // passes as it is.
+    // Frame by frame, as long as each frame's header says; anything else passes as it is.
     std::vector<std::uint8_t> kept;
     std::size_t i = 0;
     while (i < bytes.size()) {
-      std::size_t n = 1;
-      if (bytes[i] == mavlink::kMagicV2 && i + 2 < bytes.size()) {
-        n = 12u + bytes[i + 1] + ((bytes[i + 2] & mavlink::kIncompatFlagSigned) ? 13u : 0u);
-      } else if (bytes[i] == mavlink::kMagicV1 && i + 1 < bytes.size()) {
-        n = 8u + bytes[i + 1];
-      }
-      n = std::min(n, bytes.size() - i);
+      const std::size_t n =
+          std::min(mavlink::claimed_frame_length(bytes.data() + i, bytes.size() - i).value_or(1),
+                   bytes.size() - i);
       if (n == 1 || random_.uniform(random_.rng) >= f.serial_frame_loss)
         kept.insert(kept.end(), bytes.begin() + static_cast<std::ptrdiff_t>(i),
                     bytes.begin() + static_cast<std::ptrdiff_t>(i + n));

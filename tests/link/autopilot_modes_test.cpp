@@ -30,12 +30,23 @@ TEST(AutopilotModes, SetModeParametersRoundTripEveryNamedMode) {
       const std::uint32_t custom = custom_mode_of(a, m);
       const std::array<float, 7> p = set_mode_params(a, custom);
       EXPECT_EQ(p[0], 1.0f);  // MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
-      const std::uint32_t back =
-          a == Autopilot::kPx4 ? px4_custom_mode(static_cast<int>(p[1]), static_cast<int>(p[2]))
-                               : static_cast<std::uint32_t>(p[1]);
-      EXPECT_EQ(flight_mode_of(a, back), m) << to_string(a) << " " << to_string(m);
+      const std::optional<std::uint32_t> back = custom_mode_of_set_mode(a, p);
+      ASSERT_TRUE(back);
+      EXPECT_EQ(*back, custom);
+      EXPECT_EQ(flight_mode_of(a, *back), m) << to_string(a) << " " << to_string(m);
     }
   }
+}
+
+TEST(AutopilotModes, SetModeParametersWithoutTheCustomFlagOrOutsideAByteAskForNoMode) {
+  std::array<float, 7> p =
+      set_mode_params(Autopilot::kPx4, custom_mode_of(Autopilot::kPx4, FlightMode::kGuided));
+  p[0] = 0;  // no MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
+  EXPECT_FALSE(custom_mode_of_set_mode(Autopilot::kPx4, p));
+  EXPECT_FALSE(custom_mode_of_set_mode(Autopilot::kArduPilot, {1, 256, 0, 0, 0, 0, 0}));
+  EXPECT_FALSE(custom_mode_of_set_mode(Autopilot::kPx4, {1, 4, -1, 0, 0, 0, 0}));
+  // ArduPilot has no sub mode: param3 is not read
+  EXPECT_EQ(custom_mode_of_set_mode(Autopilot::kArduPilot, {1, 4, 999, 0, 0, 0, 0}), 4u);
 }
 
 TEST(AutopilotModes, ArmedIsTheSafetyArmedBit) {

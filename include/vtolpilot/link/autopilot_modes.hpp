@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 
 #include "vtolpilot/link/mavlink.hpp"
 
@@ -36,6 +37,11 @@ FlightMode flight_mode_of(Autopilot autopilot, std::uint32_t custom_mode);
 std::uint32_t custom_mode_of(Autopilot autopilot, FlightMode mode);
 // MAV_CMD_DO_SET_MODE parameters that switch to custom_mode.
 std::array<float, 7> set_mode_params(Autopilot autopilot, std::uint32_t custom_mode);
+// The custom_mode those parameters ask for (set_mode_params' inverse); nullopt without
+// MAV_MODE_FLAG_CUSTOM_MODE_ENABLED or with a mode number outside a byte (no mode, and it must
+// not alias one).
+std::optional<std::uint32_t> custom_mode_of_set_mode(Autopilot autopilot,
+                                                     const std::array<float, 7>& params);
 
 inline bool armed(const Heartbeat& heartbeat) {
   return (heartbeat.base_mode & kMavModeFlagSafetyArmed) != 0;

@@ -282,7 +282,7 @@ class FcLink {
   struct AwaitedCommand {
     std::uint16_t command = 0;
     FcCommand kind = FcCommand::kNone;
-    std::uint32_t custom_mode = 0;  // DO_SET_MODE: the mode asked for
+    std::optional<std::uint32_t> custom_mode;  // DO_SET_MODE: the mode asked for
     std::array<float, 7> params{};
     std::uint8_t confirmation = 0;  // 0 the first sending; each identical re-send one more
   };
