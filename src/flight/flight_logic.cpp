@@ -126,6 +126,7 @@ void FlightLogic::enter(FlightState next, Tick& k, const std::string& reason, Se
   since_us_.reset();
   last_command_us_.reset();
   k.out.changed = true;
+  left_armed_us_.reset();
   k.out.events.push_back(
       {severity, std::string("flight ") + to_string(next) + (reason.empty() ? "" : ": " + reason)});
   const bool have_local = k.in.local.has_value();
@@ -523,6 +524,13 @@ FlightOutput FlightLogic::step(const FlightInput& in) {
   if (state_ != FlightState::kStandby && in.fc.guided) guided_seen_ = true;
   if (in.local) local_seen_us_ = in.t_us;
 
+  if (state_ == FlightState::kStandby && left_armed_us_ && !in.fc.armed) {
+    // The warning's end: PX4's land detector can take seconds more than disarm_timeout.
+    out.events.push_back({kSeverityInfo, "flight standby: landed and disarmed, " +
+                                             flight_text::seconds(in.t_us - *left_armed_us_) +
+                                             " after the warning"});
+    left_armed_us_.reset();
+  }
   if (state_ == FlightState::kStandby) {
     handle_request(k);
   } else if (!global_failsafes(k)) {

@@ -198,6 +198,7 @@ void FlightLogic::disarm(Tick& k) {
               (in.fc.landed == LandedState::kOnGround ? "" : ", FC land detector undecided") +
               ": disarm it",
           kSeverityCritical);
+    left_armed_us_ = in.t_us;
     return;
   }
   const bool stack_lands_itself = in.fc.stack == FcStack::kArduPilot;

@@ -432,7 +432,8 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
   const TimeUs end_us = t0_us + so.time_limit_us;
   bool engaged_once = false;
   std::optional<TimeUs> touchdown_us;
-  TimeUs done_us = -1;  // when the autopilot went back to standby, -1 while it has not
+  TimeUs done_us = -1;         // when the autopilot went back to standby, -1 while it has not
+  TimeUs settle_from_us = -1;  // the last tick still waiting for the FC to disarm
   double touchdown_speed = 0.0;
   bool reached = false;
   FlightState last_state = FlightState::kStandby;
@@ -569,7 +570,12 @@ RunResult run_simulation(const SimConfig& base, const std::string& scenario, int
     const bool fc_landed_itself = report_only && touchdown_us && !world.fc_armed();
     if ((engaged_once && landing_state_done(f.state) && !f.engaged) || fc_landed_itself) {
       if (done_us < 0) done_us = world.now_us();
-      if (world.now_us() - done_us >= 3 * kUsPerSecond) break;
+      // Left armed on the ground (disarm_timeout): up to 30 s for the FC's own land detector
+      // (PX4 SITL's took 13 s once in CI), then the 3 s.
+      const bool awaiting_disarm = !takeoff && touchdown_us && world.fc_armed() &&
+                                   world.now_us() - done_us < 30 * kUsPerSecond;
+      if (awaiting_disarm) settle_from_us = world.now_us();
+      if (world.now_us() - std::max(done_us, settle_from_us) >= 3 * kUsPerSecond) break;
     } else {
       done_us = -1;
     }

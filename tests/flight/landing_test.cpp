@@ -335,6 +335,25 @@ TEST(Landing, DisarmNotConfirmedLeavesItInLandModeWithACriticalWarning) {
   EXPECT_FALSE(test::has_command(out, FlightCommand::kHandBack));
 }
 
+TEST(Landing, AFlightControllerDisarmingAfterTheWarningIsSaidToThePilotOnce) {
+  // GIVEN standby left armed on the ground by disarm_timeout
+  FlightLogic logic(quick_options());
+  World w;
+  test::engage_landing(logic, w);
+  w.fc.landed = LandedState::kOnGround;
+  test::run_to_state(logic, w, FlightState::kDisarm, 400);
+  test::run_to_state(logic, w, FlightState::kStandby, 200);
+  const auto said = [](const FlightOutput& o) { return test::has_event(o, "landed and disarmed"); };
+  EXPECT_FALSE(said(test::run_until(logic, w, said, 49)));
+  // WHEN its land detector disarms it 5 s later
+  w.fc.armed = false;
+  const FlightOutput out = test::run_ticks(logic, w, 1);
+  // THEN the pilot hears that it ended, once, and nothing is commanded
+  EXPECT_TRUE(test::has_event(out, "flight standby: landed and disarmed, 5 s after the warning"));
+  EXPECT_TRUE(out.commands.empty());
+  EXPECT_FALSE(said(test::run_until(logic, w, said, 20)));
+}
+
 TEST(Landing, RequestsWhileEngagedAreIgnoredAndSaidSo) {
   FlightLogic logic(quick_options());
   World w;

@@ -244,6 +244,8 @@ class FlightLogic {
   bool withheld_ = false;                  // no setpoint sent last tick (ArduPilot before airborne)
   std::optional<TimeUs> last_command_us_;  // of the state's repeated command
   std::optional<TimeUs> hand_back_us_;     // the first hand-back request of this abort
+  // Standby left armed on the ground by disarm_timeout: the pilot is told when the FC disarms.
+  std::optional<TimeUs> left_armed_us_;
   // Terrain following.
   std::vector<MissionWaypoint> follow_waypoints_;  // as requested (empty: the pattern)
   MissionTracker mission_tracker_;
