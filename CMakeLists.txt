@@ -13,7 +13,7 @@ option(VTOL_WERROR "Treat warnings as errors (on in CI)" OFF)
 option(VTOL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(VTOL_BUILD_TESTS "Build the tests" ON)
 option(VTOL_BUILD_BENCH "Build the benchmarks" ON)
-option(VTOL_FUZZ "Build the libFuzzer target for the MAVLink parser (needs clang)" OFF)
+option(VTOL_FUZZ "Build the libFuzzer targets of the input parsers (needs clang)" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(VTOL_WERROR)
@@ -107,7 +107,7 @@ if(VTOL_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 if(VTOL_FUZZ)
-  include(tests/link/fuzz.cmake)
+  include(tests/fuzz/fuzz.cmake)
 endif()
 
 # Developer tool: the raw sensor streams of a scripted descent (tools/make-sample-flight.sh).

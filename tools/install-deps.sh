@@ -24,6 +24,9 @@ packages=(
   systemd
   # MAVLink interop tests (node-mavlink from npm)
   nodejs npm
+  # the libFuzzer targets (tools/fuzz.sh): clang, its sanitizer and libFuzzer runtimes (only
+  # recommended by clang, and recommends are not installed here), llvm-symbolizer for reports
+  clang libclang-rt-dev llvm
 )
 
 is_installed() {

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Sets up and runs every test: installs the dependencies, builds with -Werror, runs ctest, then
-# builds again with AddressSanitizer + UndefinedBehaviorSanitizer and runs ctest there too.
+# builds again with AddressSanitizer + UndefinedBehaviorSanitizer and runs ctest there too, then
+# runs every fuzz target for a few seconds.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
@@ -31,8 +32,11 @@ echo "== ctest (sanitizers)"
 # and the one scenario kept here (a camera stall: the whole loop over the simulated world, every
 # device, a failsafe) do not; nor does the triangulation over a real tracker's photo-ground
 # flight (three minutes under them), whose parts run here in the other triangulation tests.
-# The PX4 SITL flights (label px4) are real time: Release only.
+# The PX4 SITL flights (label px4) are real time: Release only. So is the loop's hour-long soak
+# (its bound is on resident memory, which the sanitizers' own shadow memory would swamp).
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-asan --output-on-failure -j"$jobs" -LE '^px4$' \
-  -E '^(vision\.(TrackTriangulatorRendered\.RealTrackerOverPhotoGround|PadDetector\.QualityOnGeneratedFramesMeetsTheTargets|PadOffAxis\..*|FlowTracker\.DescentsFocusOfExpansionAndTimeToContact|OpencvDocAerialPhotos/PhotoGround\.PadIsDetectedAndNothingElseIs/.*)|sim\.(Scenario\.(Landing.*|RedDistractors.*|TakeOff.*|PadOccluded.*|SonarFailure.*|SerialLink.*|NoPad.*|Searching.*|OnArduPilot.*|ATakeOff.*|FollowingTheTerrain.*)|SimReplay\..*|ClosedLoopProperty\..*|Scenario\.(TwoSonars.*|GustsAbove.*|ADecoy.*|AGpsGlitch.*|APilotTakeover.*|ARepeatedNavLand.*|Faults.*|SlopedGround.*|ARequestTheVehicle.*)))$'
+  -E '^(vision\.(TrackTriangulatorRendered\.RealTrackerOverPhotoGround|PadDetector\.QualityOnGeneratedFramesMeetsTheTargets|PadOffAxis\..*|FlowTracker\.DescentsFocusOfExpansionAndTimeToContact|OpencvDocAerialPhotos/PhotoGround\.PadIsDetectedAndNothingElseIs/.*)|loop\.LoopSoak\..*|sim\.(Scenario\.(Landing.*|RedDistractors.*|TakeOff.*|PadOccluded.*|SonarFailure.*|SerialLink.*|NoPad.*|Searching.*|OnArduPilot.*|ATakeOff.*|FollowingTheTerrain.*)|SimReplay\..*|ClosedLoopProperty\..*|Scenario\.(TwoSonars.*|GustsAbove.*|ADecoy.*|AGpsGlitch.*|APilotTakeover.*|ARepeatedNavLand.*|Faults.*|SlopedGround.*|ARequestTheVehicle.*)))$'
 
+echo "== fuzz (tools/fuzz.sh: every libFuzzer target for 3 s, clang, ASan + UBSan)"
+tools/fuzz.sh 3

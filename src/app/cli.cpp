@@ -20,6 +20,7 @@
 #include "vtolpilot/app/cmd_sonar.hpp"
 #include "vtolpilot/core/build_info.hpp"
 #include "vtolpilot/core/json.hpp"
+#include "vtolpilot/core/resources.hpp"
 #include "vtolpilot/loop/loop.hpp"
 #include "vtolpilot/record/flight_dir.hpp"
 
@@ -83,6 +84,11 @@ void print_summary(std::ostream& out, const char* what, const LoopSummary& s) {
       << s.parser.crc_errors << " CRC errors, " << s.parser.lost_frames << " lost, "
       << s.parser.garbage_bytes << " garbage bytes\n";
   out << s.timing.table();
+  const ProcessResources r = process_resources();
+  char line[128];
+  std::snprintf(line, sizeof line, "resources: peak RSS %.1f MB, CPU %.2f ms per tick\n",
+                r.peak_rss_mb, s.ticks > 0 ? r.cpu_s * 1e3 / static_cast<double>(s.ticks) : 0.0);
+  out << line;
 }
 
 // Runs the loop over the configuration's devices; `record_dir` empty: no recording.
@@ -145,13 +151,17 @@ int run_loop(const SimConfig& config, const std::string& record_dir, const std::
   const LoopSummary summary = loop.run(max_ticks);
   print_summary(out, source.c_str(), summary);
   if (recorder) {
-    if (Status s = recorder->finish(summary.timing.json()); !s) {
-      err << "vtolpilot: " << s.error().message << "\n";
-      return kExitFailed;
+    // A recording stopped mid-run is still closed: what it holds is readable.
+    const Status finished = recorder->finish(summary.timing.json());
+    if (!summary.recording_failure.empty()) {
+      err << "vtolpilot: recording stopped: " << summary.recording_failure << "\n";
+    } else if (!finished) {
+      err << "vtolpilot: " << finished.error().message << "\n";
     }
     out << "flight directory: " << recorder->paths().dir << "\n";
+    if (!summary.recording_failure.empty() || !finished) return kExitFailed;
   }
-  return summary.reason == StopReason::kRecorderFailed ? kExitFailed : kExitOk;
+  return kExitOk;
 }
 
 // ---- commands -----------------------------------------------------------------------------------

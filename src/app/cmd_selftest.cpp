@@ -120,6 +120,13 @@ int cmd_selftest(const std::vector<std::string>& argv, std::ostream& out, std::o
                  std::to_string(st.rejected_incompat) + " with unknown incompat flags, " +
                  std::to_string(st.unknown_ids) + " unknown ids, " +
                  std::to_string(st.garbage_bytes) + " garbage bytes)";
+      // Under signing, frames that parse may still be refused: say which way.
+      const mavlink::Signing& signing = link.signing();
+      if (signing.mode() != mavlink::SigningMode::kOff) {
+        c.detail += "; signing " + std::string(mavlink::to_string(signing.mode())) + ": " +
+                    (signing.key_status() ? mavlink::refusals_to_string(signing.counters())
+                                          : signing.key_status().error().message);
+      }
     }
     checks.push_back(c);
   }

@@ -12,6 +12,7 @@
 #include <opencv2/core/utility.hpp>
 
 #include "vtolpilot/app/cli.hpp"
+#include "vtolpilot/core/resources.hpp"
 #include "vtolpilot/sim/plots.hpp"
 #include "vtolpilot/sim/scenario.hpp"
 
@@ -195,6 +196,9 @@ int cmd_sim(const std::vector<std::string>& argv, std::ostream& out, std::ostrea
   for (std::thread& t : threads) t.join();
 
   const SimSummary summary = summarise(scenario_name, *seed, results);
+  char rss[48];
+  std::snprintf(rss, sizeof rss, "peak RSS %.1f MB\n", process_resources().peak_rss_mb);
+  progress << rss;
   if (json) {
     out << to_json(summary).str() << "\n";
   } else {

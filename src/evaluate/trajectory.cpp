@@ -82,12 +82,10 @@ Eigen::Quaterniond from_wxyz(double w, double x, double y, double z) {
   return Eigen::Quaterniond(w, x, y, z).normalized();
 }
 
-// Lines of a text file, numbered from 1, without their line ends.
+// Lines of a text, numbered from 1, without their line ends.
 template <typename OnLine>
-Status for_each_line(const std::string& path, OnLine&& on_line) {
-  Expected<std::string> text = csv::read_file(path);
-  if (!text) return text.error();
-  std::string_view rest = *text;
+Status for_each_line(std::string_view text, OnLine&& on_line) {
+  std::string_view rest = text;
   int line_no = 0;
   while (!rest.empty()) {
     const std::size_t end = rest.find('\n');
@@ -101,10 +99,10 @@ Status for_each_line(const std::string& path, OnLine&& on_line) {
   return {};
 }
 
-Expected<Trajectory> read_tum(const std::string& path) {
+Expected<Trajectory> read_tum(const std::string& path, std::string_view text) {
   Trajectory t;
   t.has_orientation = true;
-  Status s = for_each_line(path, [&](int n, std::string_view line) -> Status {
+  Status s = for_each_line(text, [&](int n, std::string_view line) -> Status {
     line = trim(line);
     if (line.empty() || line.front() == '#') return {};
     std::vector<double> v;
@@ -128,10 +126,10 @@ Expected<Trajectory> read_tum(const std::string& path) {
   return t;
 }
 
-Expected<Trajectory> read_euroc(const std::string& path) {
+Expected<Trajectory> read_euroc(const std::string& path, std::string_view text) {
   Trajectory t;
   t.has_orientation = true;
-  Status s = for_each_line(path, [&](int n, std::string_view line) -> Status {
+  Status s = for_each_line(text, [&](int n, std::string_view line) -> Status {
     line = trim(line);
     if (line.empty() || line.front() == '#') return {};
     const std::vector<std::string> f = split_row(line);
@@ -156,11 +154,11 @@ Expected<Trajectory> read_euroc(const std::string& path) {
 
 // A CSV read by column names: the header's, then each row as name → field.
 Status for_each_named_row(
-    const std::string& path,
+    std::string_view text,
     const std::function<Status(int, const std::map<std::string, std::string>&)>& on_row,
     std::vector<std::string>* header_out) {
   std::vector<std::string> header;
-  return for_each_line(path, [&](int n, std::string_view line) -> Status {
+  return for_each_line(text, [&](int n, std::string_view line) -> Status {
     if (trim(line).empty()) return {};
     std::vector<std::string> f = split_row(line);
     for (std::string& field : f) field = std::string(trim(field));
@@ -175,7 +173,8 @@ Status for_each_named_row(
   });
 }
 
-Expected<Trajectory> read_csv(const std::string& path, const std::string& select) {
+Expected<Trajectory> read_csv(const std::string& path, std::string_view text,
+                              const std::string& select) {
   std::map<std::string, std::string> map;
   for (const std::string_view item : csv::split(select)) {
     const std::size_t eq = item.find('=');
@@ -200,7 +199,7 @@ Expected<Trajectory> read_csv(const std::string& path, const std::string& select
   t.has_orientation = quaternion || euler;
   std::vector<std::string> header;
   Status s = for_each_named_row(
-      path,
+      text,
       [&](int n, const std::map<std::string, std::string>& row) -> Status {
         auto get = [&](const char* key, double fallback) -> std::optional<double> {
           const auto m = map.find(key);
@@ -292,15 +291,14 @@ Expected<Trajectory> read_tlog(const TrajectorySource& src) {
   return t;
 }
 
-Expected<Trajectory> read_decisions(const std::string& path_in, const std::string& what) {
-  const std::string path =
-      fs::is_directory(path_in) ? (fs::path(path_in) / "decisions.jsonl").string() : path_in;
+Expected<Trajectory> read_decisions(const std::string& path, std::string_view text,
+                                    const std::string& what) {
   if (what != "pad" && what != "height" && what != "pose") {
     return bad("--select", "decisions take pad, height or pose, not '" + what + "'");
   }
   Trajectory t;
   t.has_orientation = what == "pose";
-  Status s = for_each_line(path, [&](int n, std::string_view line) -> Status {
+  Status s = for_each_line(text, [&](int n, std::string_view line) -> Status {
     if (trim(line).empty()) return {};
     Expected<JsonValue> j = parse_json(line);
     if (!j) return bad(path + ":" + std::to_string(n), j.error().message);
@@ -335,7 +333,8 @@ Expected<Trajectory> read_decisions(const std::string& path_in, const std::strin
   return t;
 }
 
-Expected<Trajectory> read_sim(const std::string& path, const std::string& what) {
+Expected<Trajectory> read_sim(const std::string& path, std::string_view text,
+                              const std::string& what) {
   if (what != "pose" && what != "pad" && what != "pad-est" && what != "height" &&
       what != "height-est" && what != "terrain" && what != "terrain-est") {
     return bad("--select",
@@ -346,7 +345,7 @@ Expected<Trajectory> read_sim(const std::string& path, const std::string& what) 
   t.has_orientation = what == "pose";
   std::vector<std::string> header;
   Status s = for_each_named_row(
-      path,
+      text,
       [&](int, const std::map<std::string, std::string>& row) -> Status {
         auto get = [&row](const char* key) -> std::optional<double> {
           const auto f = row.find(key);
@@ -418,31 +417,61 @@ void sort_by_time(Trajectory& trajectory) {
               poses.end());
 }
 
-Expected<Trajectory> read_trajectory(const TrajectorySource& source) {
-  const std::string format = source.format.empty() ? format_from_name(source.path) : source.format;
-  Expected<Trajectory> t = make_error(ErrorCode::kInvalidArgument, "");
-  if (format == "tum") {
-    t = read_tum(source.path);
-  } else if (format == "euroc") {
-    t = read_euroc(source.path);
-  } else if (format == "csv") {
-    t = read_csv(source.path, source.select);
-  } else if (format == "tlog") {
-    t = read_tlog(source);
-  } else if (format == "decisions") {
-    t = read_decisions(source.path, source.select.empty() ? "pad" : source.select);
-  } else if (format == "sim") {
-    t = read_sim(source.path, source.select.empty() ? "pose" : source.select);
-  } else if (format.empty()) {
-    return bad(source.path, "say its format (tum, euroc, csv, tlog, decisions, sim)");
-  } else {
-    return bad("--format", "unknown format '" + format + "'");
+namespace {
+
+// The format named, or guessed from the file name.
+std::string format_of(const TrajectorySource& source) {
+  return source.format.empty() ? format_from_name(source.path) : source.format;
+}
+
+// A text format's reader over the file's text (path names it in messages).
+Expected<Trajectory> read_text(const TrajectorySource& source, const std::string& format,
+                               const std::string& path, std::string_view text) {
+  if (format == "tum") return read_tum(path, text);
+  if (format == "euroc") return read_euroc(path, text);
+  if (format == "csv") return read_csv(path, text, source.select);
+  if (format == "decisions") {
+    return read_decisions(path, text, source.select.empty() ? "pad" : source.select);
   }
+  if (format == "sim") return read_sim(path, text, source.select.empty() ? "pose" : source.select);
+  if (format.empty()) {
+    return bad(source.path, "say its format (tum, euroc, csv, tlog, decisions, sim)");
+  }
+  return bad("--format", "unknown format '" + format + "'");
+}
+
+// Every reader's last step: the name, time order, and at least one pose.
+Expected<Trajectory> finish(const TrajectorySource& source, Expected<Trajectory> t) {
   if (!t) return t;
   t->name = source.path + (source.select.empty() ? "" : " (" + source.select + ")");
   sort_by_time(*t);
   if (t->poses.empty()) return bad(source.path, "no poses of that kind in it");
   return t;
+}
+
+}  // namespace
+
+Expected<Trajectory> read_trajectory(const TrajectorySource& source) {
+  const std::string format = format_of(source);
+  if (format == "tlog") return finish(source, read_tlog(source));
+  // The text formats: the file's text through the same parser as parse_trajectory.
+  const std::string path = format == "decisions" && fs::is_directory(source.path)
+                               ? (fs::path(source.path) / "decisions.jsonl").string()
+                               : source.path;
+  const bool known = format == "tum" || format == "euroc" || format == "csv" ||
+                     format == "decisions" || format == "sim";
+  if (!known) return read_text(source, format, path, {});
+  const Expected<std::string> text = csv::read_file(path);
+  if (!text) return text.error();
+  return finish(source, read_text(source, format, path, *text));
+}
+
+Expected<Trajectory> parse_trajectory(const TrajectorySource& source, const std::string& text) {
+  const std::string format = format_of(source);
+  if (format == "tlog") {
+    return bad(source.path, "a tlog is binary: read it from its file (read_trajectory)");
+  }
+  return finish(source, read_text(source, format, source.path, text));
 }
 
 std::string to_tum(const Trajectory& trajectory) {

@@ -122,8 +122,15 @@ Expected<std::vector<MissionWaypoint>> parse_mission_csv(const std::string& text
     if (local) {
       w.ne_m = Eigen::Vector2d(a, b);
     } else {
+      // A latitude of 2e307 is a finite number, but the flat-earth conversion makes it an
+      // infinite north: a waypoint the controller would chase (found by mission_csv_fuzz).
+      if (std::abs(a) > 90 || std::abs(b) > 180) {
+        return reader.error("lat_deg must be in [-90, 90] and lon_deg in [-180, 180]");
+      }
       const std::optional<Eigen::Vector2d> ne = to_local(a, b, context);
-      if (!ne) return reader.error("cannot convert the latitude/longitude to the local frame");
+      if (!ne || !ne->allFinite()) {
+        return reader.error("cannot convert the latitude/longitude to the local frame");
+      }
       w.ne_m = *ne;
     }
     double value = 0.0;

@@ -1,5 +1,7 @@
 // frames.csv parsing and formatting (the format is documented in hal/camera_backends.hpp), and the
 // base of the cameras that replay it.
+#include <algorithm>
+
 #include "vtolpilot/core/csv.hpp"
 #include "vtolpilot/hal/camera_backends.hpp"
 
@@ -20,6 +22,11 @@ Expected<std::vector<FrameRecord>> parse_frames_csv(const std::string& text,
     if (!csv::parse_int(fields[1], record.t_us)) return reader.error("t_us is not an integer");
     record.file = std::string(fields[2]);
     if (record.file.empty()) return reader.error("file is empty");
+    // A name the writer could not give back (a '\r' before the line end is taken as part of it).
+    if (std::any_of(record.file.begin(), record.file.end(),
+                    [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; })) {
+      return reader.error("file has a control character");
+    }
     if (!records.empty()) {
       // Replay relies on time moving forward; equal stamps would give dt = 0 downstream.
       if (record.index <= records.back().index) return reader.error("index does not increase");

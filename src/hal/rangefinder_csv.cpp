@@ -57,8 +57,12 @@ Expected<std::vector<RangeSample>> parse_rangefinder_csv(const std::string& text
 }
 
 std::string format_rangefinder_csv_row(const RangeSample& sample) {
-  char distance[32];
-  std::snprintf(distance, sizeof distance, "%.3f", sample.distance_m);
+  // Sized to the number: any distance the parser accepts (up to 1e308, 309 digits before the
+  // point) is written whole, never cut to a buffer's length.
+  const int length = std::snprintf(nullptr, 0, "%.3f", sample.distance_m);
+  std::string distance(static_cast<std::size_t>(std::max(length, 0)) + 1, '\0');
+  std::snprintf(distance.data(), distance.size(), "%.3f", sample.distance_m);
+  distance.pop_back();  // the terminating NUL
   return std::to_string(sample.t_us) + ',' + distance + ',' + (sample.valid ? '1' : '0') + ',' +
          std::to_string(sample.signal_strength) + '\n';
 }

@@ -15,13 +15,30 @@ std::uint16_t to_cm(double m) {
 
 }  // namespace
 
+mavlink::Signing signing_of(const SigningOptions& options) {
+  const mavlink::SigningMode mode =
+      mavlink::signing_mode_of(options.mode).value_or(mavlink::SigningMode::kRequire);
+  if (mode == mavlink::SigningMode::kOff) return mavlink::Signing();
+  const std::string path = options.key_file;
+  return mavlink::Signing(mode, mavlink::read_key_file(path),
+                          static_cast<std::uint8_t>(options.link_id),
+                          [path](std::uint64_t timestamp) {
+                            return mavlink::write_key_file_timestamp(path, timestamp);
+                          });
+}
+
 FcLink::FcLink(const MavlinkOptions& options)
+    : FcLink(options, signing_of(options.signing), wall_clock_epoch_us) {}
+
+FcLink::FcLink(const MavlinkOptions& options, mavlink::Signing signing, UnixClock unix_clock)
     : options_(options),
       encoder_(static_cast<std::uint8_t>(options.system_id),
                static_cast<std::uint8_t>(options.component_id)),
       clock_(options.clock_sync),
       attitude_(options.history_span_us, options.history_max_hold_us),
-      local_position_(options.history_span_us, options.history_max_hold_us) {
+      local_position_(options.history_span_us, options.history_max_hold_us),
+      signing_(std::move(signing)),
+      unix_clock_(std::move(unix_clock)) {
   // The option strings are parsed once here, not compared each tick; describe() has checked
   // them against the same names.
   if (options.setpoint_feedforward == "velocity") feedforward_ = FeedForward::kVelocity;
@@ -114,7 +131,10 @@ void FcLink::receive(const std::vector<std::uint8_t>& bytes, TimeUs t_rx_us,
                      const RecordFrame& record) {
   rx_frames_.clear();
   if (!bytes.empty()) parser_.push(bytes.data(), bytes.size(), rx_frames_);
+  const TimeUs unix_us =
+      rx_frames_.empty() || signing_.mode() == mavlink::SigningMode::kOff ? 0 : unix_clock_();
   for (const mavlink::Frame& f : rx_frames_) {
+    if (!mavlink::accepted(signing_.check(f, unix_us))) continue;
     if (record) record(t_rx_us, f.raw);
     on_frame(f, t_rx_us);
   }
@@ -532,7 +552,7 @@ std::vector<std::vector<std::uint8_t>> FcLink::poll(TimeUs now_us, std::uint8_t 
     hb.type = mavlink::kMavTypeOnboardController;
     hb.autopilot = mavlink::kMavAutopilotInvalid;
     hb.system_status = engaged ? mavlink::kMavStateActive : mav_state;
-    out.push_back(encoder_.encode(mavlink::kMsgIdHeartbeat, mavlink::pack(hb)));
+    out.push_back(encode(mavlink::kMsgIdHeartbeat, mavlink::pack(hb)));
     const TimeUs period_us = s_to_us(1.0 / options_.heartbeat_rate_hz);
     // Keep the schedule on a grid; after a long gap restart it from now instead of bursting.
     next_heartbeat_us_ = next_heartbeat_us_ && now_us - *next_heartbeat_us_ < period_us
@@ -547,7 +567,7 @@ std::vector<std::vector<std::uint8_t>> FcLink::poll(TimeUs now_us, std::uint8_t 
     answer.ts1_ns = r.ts1_ns;
     answer.target_system = r.system;
     answer.target_component = r.component;
-    out.push_back(encoder_.encode(mavlink::kMsgIdTimesync, mavlink::pack(answer)));
+    out.push_back(encode(mavlink::kMsgIdTimesync, mavlink::pack(answer)));
     ++counters_.timesync_answered;
   }
   timesync_requests_.clear();
@@ -558,15 +578,24 @@ std::vector<std::vector<std::uint8_t>> FcLink::poll(TimeUs now_us, std::uint8_t 
       request.ts1_ns = *ts1;
       request.target_system = static_cast<std::uint8_t>(options_.fc_system_id);
       request.target_component = static_cast<std::uint8_t>(options_.fc_component_id);
-      out.push_back(encoder_.encode(mavlink::kMsgIdTimesync, mavlink::pack(request)));
+      out.push_back(encode(mavlink::kMsgIdTimesync, mavlink::pack(request)));
     }
   }
   while (!outbox_.empty()) {
-    out.push_back(encoder_.encode(outbox_.front().id, outbox_.front().payload));
+    out.push_back(encode(outbox_.front().id, outbox_.front().payload));
     outbox_.pop_front();
   }
+  // Without a key nothing goes (Signing counts it): an unsigned frame would be a downgrade.
+  out.erase(std::remove_if(out.begin(), out.end(), [](const auto& f) { return f.empty(); }),
+            out.end());
   counters_.frames_sent += out.size();
   return out;
+}
+
+std::vector<std::uint8_t> FcLink::encode(std::uint32_t id,
+                                         const std::vector<std::uint8_t>& payload) {
+  return signing_.encode(encoder_, id, payload,
+                         signing_.signs_outgoing() ? unix_clock_() : TimeUs{0});
 }
 
 }  // namespace vtol

@@ -1,8 +1,38 @@
 #include "vtolpilot/link/link_options.hpp"
 
+#include "vtolpilot/link/mavlink_signing.hpp"
+
 namespace vtol {
 
 using config::Dimension;
+
+void describe(config::Schema& s, SigningOptions& o) {
+  s.choice("mode", o.mode, {"off", "sign", "require"},
+           "MAVLink 2 signing: off (nothing signed; signed frames taken unchecked), sign (every "
+           "frame we send signed; signed frames checked, a bad or replayed one dropped; unsigned "
+           "ones taken), require (as sign, and every frame must be signed and pass, "
+           "RADIO_STATUS excepted: unsigned commands, heartbeats and telemetry are refused and "
+           "counted)");
+  s.path("key_file", o.key_file,
+         "sign/require: the key file, PX4's layout: the 32-byte secret then the timestamp (8 "
+         "bytes, little-endian, 10 us units since 2015), 40 bytes; owned by us or root, mode "
+         "0600 (refused otherwise); the timestamp is rewritten in place as signing goes on");
+  s.integer("link_id", o.link_id, 0, 255,
+            "sign/require: our link id in every signature (with our system and component id it "
+            "names our stream to the receiver)");
+  const Status rules = check_signing_options(o);
+  s.require(bool(rules), rules ? std::string() : rules.error().message);
+}
+
+Status check_signing_options(const SigningOptions& o) {
+  if (o.mode == "off") return ok_status();
+  if (o.key_file.empty())
+    return make_error(ErrorCode::kInvalidArgument, "signing mode " + o.mode + " needs key_file");
+  // Read now, so that a daemon with a missing or open key file stops at its configuration.
+  Expected<mavlink::SigningKey> key = mavlink::read_key_file(o.key_file);
+  if (!key) return key.error();
+  return ok_status();
+}
 
 void describe(config::Schema& s, MavlinkOptions& o) {
   s.integer("system_id", o.system_id, 1, 255, "Our MAVLink system id (usually the vehicle's)");
@@ -50,6 +80,10 @@ void describe(config::Schema& s, MavlinkOptions& o) {
           "The flight controller's clock on ours: minimum-delay offset and skew from its "
           "timestamps, bounded by TIMESYNC when it answers",
           [&o](config::Schema& t) { describe(t, o.clock_sync); });
+  s.child("signing",
+          "MAVLink 2 message signing of what we send and checking of what we accept; off by "
+          "default",
+          [&o](config::Schema& t) { describe(t, o.signing); });
 }
 
 }  // namespace vtol

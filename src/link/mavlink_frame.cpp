@@ -121,8 +121,9 @@ DecodeResult decode_frame(const std::uint8_t* data, std::size_t n, Frame& out,
   if (crc != wire_crc) return DecodeResult::kCrcError;
   consumed = total;
   out.raw.assign(data, data + total);
-  // The checksum proves this is a frame. Signed frames are taken (PX4 signs everything it sends,
-  // with an all-zero key by default); a flag we do not know could change the layout: rejected.
+  // The checksum proves this is a frame. Signed frames are taken here (whether their signature
+  // holds is mavlink::Signing's to judge, with the key); a flag we do not know could change the
+  // layout: rejected.
   if (h->v2 && (h->incompat_flags & ~kIncompatFlagSigned) != 0)
     return DecodeResult::kRejectedIncompat;
   out.link_id = 0;
@@ -141,16 +142,17 @@ DecodeResult decode_frame(const std::uint8_t* data, std::size_t n, Frame& out,
 // ---- Encoder ---------------------------------------------------------------------------------
 
 std::vector<std::uint8_t> Encoder::encode(std::uint32_t message_id,
-                                          const std::vector<std::uint8_t>& full_payload) {
+                                          const std::vector<std::uint8_t>& full_payload,
+                                          std::uint8_t incompat_flags) {
   const MessageInfo* info = find_message(message_id);
   if (info == nullptr || full_payload.size() > 255 || message_id > 0xFFFFFF) return {};
   std::size_t len = full_payload.size();
   while (len > 1 && full_payload[len - 1] == 0) --len;  // v2 trims trailing zeros, keeps one
   std::vector<std::uint8_t> frame;
-  frame.reserve(kHeaderLenV2 + std::max<std::size_t>(len, 1) + kChecksumLen);
+  frame.reserve(kHeaderLenV2 + std::max<std::size_t>(len, 1) + kChecksumLen + kSignatureLen);
   frame.push_back(kMagicV2);
   frame.push_back(static_cast<std::uint8_t>(std::max<std::size_t>(len, 1)));
-  frame.push_back(0);  // incompat_flags: unsigned
+  frame.push_back(incompat_flags);
   frame.push_back(0);  // compat_flags
   frame.push_back(seq_++);
   frame.push_back(system_id_);

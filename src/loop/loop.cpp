@@ -5,6 +5,7 @@
 
 #include "vtolpilot/core/csv.hpp"
 #include "vtolpilot/loop/decision_log.hpp"
+#include "vtolpilot/loop/realtime.hpp"
 #include "vtolpilot/record/flight_dir.hpp"
 #include "vtolpilot/sense/camera_height.hpp"
 #include "vtolpilot/sense/laser_height.hpp"
@@ -22,8 +23,6 @@ const char* to_string(StopReason reason) {
       return "end of recording";
     case StopReason::kTickLimit:
       return "tick limit";
-    case StopReason::kRecorderFailed:
-      return "recorder failed";
   }
   return "unknown";
 }
@@ -63,6 +62,7 @@ void Loop::log(const std::string& line) const {
 void Loop::start() {
   if (started_) return;
   started_ = true;
+  for (const std::string& m : apply_realtime(config_.loop).messages) log(m);
   const TimeUs now_us = now();
   opened_ = true;
   std::vector<Device*> devices{&devices_.camera, &devices_.adc, &devices_.serial, &devices_.light};
@@ -95,7 +95,20 @@ void Loop::send(TimeUs now_us, const std::vector<std::uint8_t>& frame) {
   if (frame.empty() || !serial_opened_) return;
   // A failed write is counted by the serial device's health; the loop carries on.
   (void)devices_.serial.write(now_us, frame.data(), frame.size());
-  if (services_.recorder != nullptr) (void)services_.recorder->link_frame(now_us, frame);
+  if (FlightRecorder* r = recorder()) recorded(r->link_frame(now_us, frame));
+}
+
+FlightRecorder* Loop::recorder() const {
+  return summary_.recording_failure.empty() ? services_.recorder : nullptr;
+}
+
+void Loop::recorded(const Status& status) {
+  if (status || !summary_.recording_failure.empty()) return;
+  summary_.recording_failure = status.error().message;
+  const std::string text = "recording stopped: " + status.error().message;
+  log(text);
+  fc_link_.queue_statustext(kSeverityWarning, text);
+  services_.notifier.status("recording stopped");
 }
 
 bool Loop::tick() {
@@ -116,6 +129,8 @@ bool Loop::tick() {
   if (!grab(k)) return false;
   lap(Stage::kGrab);
   const TimeUs t_work = t_mark;  // waiting for the frame is not work
+  if (last_work_start_us_) timing.period.add(t_work - *last_work_start_us_);
+  last_work_start_us_ = t_work;
   advance_time(k);
   if (time_.replay != nullptr &&
       (devices_.adc.recording_ended(k.now_us) || devices_.serial.recording_ended(k.now_us))) {
@@ -146,7 +161,7 @@ bool Loop::tick() {
   lap(Stage::kDecide);
   transmit(k);
   lap(Stage::kLinkTx);
-  if (!record(k)) return false;
+  record(k);
   lap(Stage::kRecord);
   const TimeUs work_us = t_mark - t_work;
   timing.at(Stage::kWork).add(work_us);
@@ -207,7 +222,7 @@ void Loop::read_adc(Tick& k) {
   if (sample) {
     last_adc_ = *sample;
     k.adc_new = true;
-    if (services_.recorder != nullptr) (void)services_.recorder->adc(*sample);
+    if (FlightRecorder* r = recorder()) recorded(r->adc(*sample));
   }
   next_adc_us_ = next_adc_us_ && now_us - *next_adc_us_ < adc_period_us
                      ? *next_adc_us_ + adc_period_us
@@ -221,7 +236,7 @@ void Loop::receive(Tick& k) {
   rx_chunks_.clear();
   if (serial_opened_ && devices_.serial.read_timed(k.now_us, rx_chunks_)) {
     fc_link_.receive(rx_chunks_, [&](TimeUs t_rx_us, const std::vector<std::uint8_t>& raw) {
-      if (services_.recorder != nullptr) (void)services_.recorder->link_frame(t_rx_us, raw);
+      if (FlightRecorder* r = recorder()) recorded(r->link_frame(t_rx_us, raw));
     });
   }
 }
@@ -405,8 +420,9 @@ void Loop::transmit(Tick& k) {
   (void)devices_.light.show(k.engaged ? LightPattern::kEngaged : k.decision.light, now_us);
 }
 
-bool Loop::record(Tick& k) {
-  if (services_.recorder == nullptr) return true;
+void Loop::record(Tick& k) {
+  FlightRecorder* recorder = this->recorder();
+  if (recorder == nullptr) return;
   const bool looked = k.seen && k.seen->frame_size_ok;
   DecisionRecord r;
   r.tick = summary_.ticks;
@@ -442,16 +458,10 @@ bool Loop::record(Tick& k) {
   r.flight = &k.flight;
   r.events = &k.events;
 
-  Status recorded = k.frame ? services_.recorder->frame(*k.frame) : ok_status();
-  if (recorded) recorded = services_.recorder->decision(decision_line(r));
-  if (recorded)
-    recorded = services_.recorder->flush_if_due(k.now_us, config_.loop.flush_interval_us);
-  if (!recorded) {
-    log("recording failed: " + recorded.error().message);
-    summary_.reason = StopReason::kRecorderFailed;
-    return false;
-  }
-  return true;
+  Status status = k.frame ? recorder->frame(*k.frame) : ok_status();
+  if (status) status = recorder->decision(decision_line(r));
+  if (status) status = recorder->flush_if_due(k.now_us, config_.loop.flush_interval_us);
+  recorded(status);
 }
 
 void Loop::finish(const Tick& k) {

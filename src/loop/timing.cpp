@@ -89,6 +89,12 @@ std::string TimingReport::table() const {
                   latency.offset_uncertainty.quantile_us(0.5) / 1e3);
     out += line;
   }
+  if (period.count() > 0) {
+    std::snprintf(line, sizeof line, "period: p50 %.3f ms, p99 %.3f ms, max %.3f ms\n",
+                  period.quantile_us(0.5) / 1e3, period.quantile_us(0.99) / 1e3,
+                  static_cast<double>(period.max_us()) / 1e3);
+    out += line;
+  }
   std::snprintf(line, sizeof line, "budget %.3f ms, overruns %llu of %llu ticks\n",
                 static_cast<double>(budget_us) / 1e3, static_cast<unsigned long long>(overruns),
                 static_cast<unsigned long long>(at(Stage::kWork).count()));
@@ -97,25 +103,18 @@ std::string TimingReport::table() const {
 }
 
 std::string TimingReport::json() const {
-  JsonObject stages_json;
-  for (std::size_t i = 0; i < stages.size(); ++i) {
-    const DurationStats& s = stages[i];
-    stages_json.field(to_string(static_cast<Stage>(i)),
-                      JsonObject()
-                          .field("count", s.count())
-                          .field("mean_ms", s.mean_us() / 1e3)
-                          .field("p50_ms", s.quantile_us(0.5) / 1e3)
-                          .field("p99_ms", s.quantile_us(0.99) / 1e3)
-                          .field("max_ms", static_cast<double>(s.max_us()) / 1e3));
-  }
-  auto stats = [](const DurationStats& s) {
+  // count, mean, p50, the upper percentile q (named `upper`) and max, in ms.
+  auto stats = [](const DurationStats& s, const char* upper = "p95_ms", double q = 0.95) {
     return JsonObject()
         .field("count", s.count())
         .field("mean_ms", s.mean_us() / 1e3)
         .field("p50_ms", s.quantile_us(0.5) / 1e3)
-        .field("p95_ms", s.quantile_us(0.95) / 1e3)
+        .field(upper, s.quantile_us(q) / 1e3)
         .field("max_ms", static_cast<double>(s.max_us()) / 1e3);
   };
+  JsonObject stages_json;
+  for (std::size_t i = 0; i < stages.size(); ++i)
+    stages_json.field(to_string(static_cast<Stage>(i)), stats(stages[i], "p99_ms", 0.99));
   const JsonObject latency_json =
       JsonObject()
           .field("exposure_to_processed", stats(latency.exposure_to_processed))
@@ -129,6 +128,7 @@ std::string TimingReport::json() const {
       .field("budget_ms", static_cast<double>(budget_us) / 1e3)
       .field("overruns", overruns)
       .field("stages", stages_json)
+      .field("period", stats(period, "p99_ms", 0.99))
       .field("latency", latency_json)
       .str();
 }

@@ -2,11 +2,13 @@
 
 #include <tinyxml2.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 
+#include "vtolpilot/core/csv.hpp"
 #include "vtolpilot/record/adc_writer.hpp"
 #include "vtolpilot/record/frame_writer.hpp"
 
@@ -18,7 +20,7 @@ Error io_error(const std::string& what) {
 }
 }  // namespace
 
-Status write_flight_meta(const std::string& dir, const FlightMeta& meta) {
+std::string format_flight_meta(const FlightMeta& meta) {
   tinyxml2::XMLDocument doc;
   tinyxml2::XMLElement* root = doc.NewElement("flight");
   doc.InsertFirstChild(root);
@@ -26,17 +28,16 @@ Status write_flight_meta(const std::string& dir, const FlightMeta& meta) {
   root->SetAttribute("epoch_offset_us", static_cast<int64_t>(meta.epoch_offset_us));
   root->SetAttribute("producer", meta.producer.c_str());
   root->SetAttribute("source", meta.source.c_str());
-  const std::string path = FlightPaths{dir}.meta();
-  if (doc.SaveFile(path.c_str()) != tinyxml2::XML_SUCCESS) return io_error("cannot write " + path);
-  return ok_status();
+  tinyxml2::XMLPrinter out;
+  doc.Print(&out);
+  return out.CStr();
 }
 
-Expected<FlightMeta> read_flight_meta(const std::string& dir) {
-  const std::string path = FlightPaths{dir}.meta();
+Expected<FlightMeta> parse_flight_meta(const std::string& text, const std::string& source) {
   tinyxml2::XMLDocument doc;
-  if (doc.LoadFile(path.c_str()) != tinyxml2::XML_SUCCESS) {
+  if (doc.Parse(text.c_str(), text.size()) != tinyxml2::XML_SUCCESS) {
     return make_error(ErrorCode::kNotFound,
-                      path + ": not a flight directory (" + doc.ErrorStr() + ")");
+                      source + ": not a flight directory (" + doc.ErrorStr() + ")");
   }
   const tinyxml2::XMLElement* root = doc.RootElement();
   FlightMeta meta;
@@ -45,17 +46,45 @@ Expected<FlightMeta> read_flight_meta(const std::string& dir) {
       root->QueryIntAttribute("format_version", &meta.format_version) != tinyxml2::XML_SUCCESS ||
       root->QueryInt64Attribute("epoch_offset_us", &offset) != tinyxml2::XML_SUCCESS) {
     return make_error(ErrorCode::kInvalidArgument,
-                      path + ": needs <flight format_version=… epoch_offset_us=…>");
+                      source + ": needs <flight format_version=… epoch_offset_us=…>");
   }
   if (meta.format_version != kFlightFormatVersion) {
     return make_error(ErrorCode::kUnsupported,
-                      path + ": format version " + std::to_string(meta.format_version) +
+                      source + ": format version " + std::to_string(meta.format_version) +
                           ", this build reads " + std::to_string(kFlightFormatVersion));
   }
   meta.epoch_offset_us = offset;
   if (const char* p = root->Attribute("producer")) meta.producer = p;
   if (const char* s = root->Attribute("source")) meta.source = s;
+  // Names, written by us: a control character (&#13;) is damage, and one the writer could not
+  // give back (XML turns a written '\r' into '\n').
+  for (const std::string* name : {&meta.producer, &meta.source}) {
+    if (std::any_of(name->begin(), name->end(),
+                    [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; })) {
+      return make_error(ErrorCode::kInvalidArgument,
+                        source + ": producer and source may not hold control characters");
+    }
+  }
   return meta;
+}
+
+Status write_flight_meta(const std::string& dir, const FlightMeta& meta) {
+  const std::string path = FlightPaths{dir}.meta();
+  std::ofstream out(path, std::ios::binary);
+  out << format_flight_meta(meta);
+  out.close();
+  if (!out) return io_error("cannot write " + path);
+  return ok_status();
+}
+
+Expected<FlightMeta> read_flight_meta(const std::string& dir) {
+  const std::string path = FlightPaths{dir}.meta();
+  const Expected<std::string> text = csv::read_file(path);
+  if (!text) {
+    return make_error(ErrorCode::kNotFound,
+                      path + ": not a flight directory (" + text.error().message + ")");
+  }
+  return parse_flight_meta(*text, path);
 }
 
 Expected<std::unique_ptr<FlightRecorder>> FlightRecorder::open(

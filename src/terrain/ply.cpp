@@ -2,7 +2,10 @@
 // Polygon File Format"): a text header from "ply" to "end_header" declaring the format and the
 // elements in file order, each with a count and typed properties (scalars, or lists with a count
 // type and an item type); then every instance of every element, in that order, as whitespace-
-// separated numbers (ascii) or packed binary values of the declared sizes.
+// separated numbers (ascii) or packed binary values of the declared sizes. An ascii value of an
+// integer type must be whole and within the type. The work is bounded by the file's size, never
+// by the counts the header claims: every instance read consumes bytes (instances of an element
+// without properties hold nothing and are skipped), and a list's items must be there.
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -181,12 +184,36 @@ class Tokens {
   int line_;
 };
 
+// Whether an integer type holds v (true for the float types).
+bool fits(PlyType type, double v) {
+  switch (type) {
+    case PlyType::kInt8:
+      return v >= -128.0 && v <= 127.0;
+    case PlyType::kUint8:
+      return v >= 0.0 && v <= 255.0;
+    case PlyType::kInt16:
+      return v >= -32768.0 && v <= 32767.0;
+    case PlyType::kUint16:
+      return v >= 0.0 && v <= 65535.0;
+    case PlyType::kInt32:
+      return v >= -2147483648.0 && v <= 2147483647.0;
+    case PlyType::kUint32:
+      return v >= 0.0 && v <= 4294967295.0;
+    case PlyType::kFloat32:
+    case PlyType::kFloat64:
+      return true;
+  }
+  return true;
+}
+
+// An ascii value of the type: an integer type's must be a whole number it holds (a list count
+// of 1e308 or inf is no count, and would not convert to one).
 bool parse_number(const std::string& token, PlyType type, double& value) {
   errno = 0;
   char* end = nullptr;
   value = std::strtod(token.c_str(), &end);
   if (end == token.c_str() || *end != '\0' || errno == ERANGE) return false;
-  if (is_integer(type) && value != std::floor(value)) return false;
+  if (is_integer(type) && (value != std::floor(value) || !fits(type, value))) return false;
   return true;
 }
 
@@ -197,7 +224,11 @@ Expected<std::vector<TerrainPoint>> load_ply(const std::string& path, double sig
   if (!file) return make_error(ErrorCode::kNotFound, path + ": cannot open");
   const std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
   if (file.bad()) return make_error(ErrorCode::kIo, path + ": read failed");
+  return parse_ply(text, path, sigma_m, t_us);
+}
 
+Expected<std::vector<TerrainPoint>> parse_ply(const std::string& text, const std::string& path,
+                                              double sigma_m, TimeUs t_us) {
   // The header, line by line.
   std::size_t pos = 0;
   int line_no = 0;
@@ -317,6 +348,8 @@ Expected<std::vector<TerrainPoint>> load_ply(const std::string& path, double sig
     Tokens tokens(text, pos, line_no + 1);
     std::string token;
     for (const Element& e : elements) {
+      // Instances without properties hold nothing: skip them, not count to 2^32 through them.
+      if (e.properties.empty()) continue;
       const bool is_vertex = &e == vertex;
       for (std::uint64_t k = 0; k < e.count; ++k) {
         values.clear();
@@ -363,6 +396,7 @@ Expected<std::vector<TerrainPoint>> load_ply(const std::string& path, double sig
   const char* data = text.data();
   std::size_t at = pos;
   for (const Element& e : elements) {
+    if (e.properties.empty()) continue;  // as in ascii: nothing to read
     const bool is_vertex = &e == vertex;
     for (std::uint64_t k = 0; k < e.count; ++k) {
       values.clear();

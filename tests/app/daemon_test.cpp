@@ -1,62 +1,19 @@
-// The daemon as systemd runs it: it reports READY=1 on the notify socket, pets the watchdog from
-// its loop, and on SIGTERM stops cleanly with its logs flushed and STOPPING=1 said.
+// The daemon as systemd runs it: it reports READY=1 and STATUS= on the notify socket, pets the
+// watchdog from its loop (and stops when the loop stalls), on SIGTERM stops cleanly with its
+// logs flushed and STOPPING=1 said, and flies on when its recording's disk is full.
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
-#include <poll.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/socket.h>
-#include <sys/un.h>
-#include <sys/wait.h>
-#include <unistd.h>
+#include <sys/stat.h>
 
+#include <chrono>
+#include <filesystem>
 #include <string>
 #include <vector>
 
-#include "support/test_support.hpp"
-
-extern char** environ;
+#include "app/daemon_process.hpp"
 
 namespace vtol {
 namespace {
-
-// A datagram socket standing in for systemd's notify socket, in a test-private directory.
-class NotifySocket {
- public:
-  explicit NotifySocket(const std::string& path) : path_(path) {
-    fd_ = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-    sockaddr_un addr{};
-    addr.sun_family = AF_UNIX;
-    path.copy(addr.sun_path, sizeof addr.sun_path - 1);
-    bound_ = bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0;
-  }
-  ~NotifySocket() { close(fd_); }
-  bool bound() const { return bound_; }
-  // Waits for the next datagram (up to timeout_ms); empty on timeout.
-  std::string next(int timeout_ms) {
-    pollfd p{fd_, POLLIN, 0};
-    if (poll(&p, 1, timeout_ms) <= 0) return "";
-    char buf[4096];
-    const ssize_t n = recv(fd_, buf, sizeof buf, 0);
-    return n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : "";
-  }
-  // Collects datagrams until one contains `what` (or the time is up).
-  bool wait_for(const std::string& what, int timeout_ms, std::vector<std::string>& seen) {
-    for (int waited = 0; waited < timeout_ms; waited += 100) {
-      const std::string m = next(100);
-      if (m.empty()) continue;
-      seen.push_back(m);
-      if (m.find(what) != std::string::npos) return true;
-    }
-    return false;
-  }
-
- private:
-  std::string path_;
-  int fd_ = -1;
-  bool bound_ = false;
-};
 
 TEST(Daemon, NotifiesSystemdAndStopsCleanlyOnSigterm) {
   // GIVEN a configuration whose camera is missing (the loop then runs on its own pacing until
@@ -71,51 +28,33 @@ TEST(Daemon, NotifiesSystemdAndStopsCleanlyOnSigterm) {
                        test::data_dir() +
                        "/flights/sample/flight.tlog\"/>"
                        "<status_light type=\"memory\"/></vtolpilot>");
-  NotifySocket notify(dir.file("notify"));
+  test::NotifySocket notify(dir.file("notify"));
   ASSERT_TRUE(notify.bound());
-  const std::string notify_env = "NOTIFY_SOCKET=" + dir.file("notify");
-  std::vector<std::string> env_strings = {notify_env, "WATCHDOG_USEC=1000000"};
-  for (char** e = environ; *e != nullptr; ++e) {
-    const std::string s = *e;
-    if (s.rfind("NOTIFY_SOCKET=", 0) != 0 && s.rfind("WATCHDOG_", 0) != 0) env_strings.push_back(s);
-  }
-  std::vector<char*> envp;
-  for (auto& s : env_strings) envp.push_back(s.data());
-  envp.push_back(nullptr);
-  std::vector<std::string> arg_strings = test::binary_argv();
-  for (const std::string& a : {std::string("run"), std::string("--config"), dir.file("daemon.xml"),
-                               std::string("--record"), dir.file("flight")})
-    arg_strings.push_back(a);
-  std::vector<char*> argv;
-  for (auto& s : arg_strings) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, dir.file("stdout").c_str(), O_WRONLY | O_CREAT,
-                                   0644);
-  posix_spawn_file_actions_addopen(&actions, 2, dir.file("stderr").c_str(), O_WRONLY | O_CREAT,
-                                   0644);
 
   // WHEN the daemon starts
-  pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), envp.data()), 0);
-  posix_spawn_file_actions_destroy(&actions);
+  test::DaemonProcess daemon(
+      dir, {"run", "--config", dir.file("daemon.xml"), "--record", dir.file("flight")},
+      {"NOTIFY_SOCKET=" + dir.file("notify"), "WATCHDOG_USEC=1000000"});
+  ASSERT_TRUE(daemon.spawned());
   std::vector<std::string> seen;
   // THEN it says READY=1, then pets the watchdog from its loop
   const bool ready = notify.wait_for("READY=1", 10'000, seen);
   const bool petted = ready && notify.wait_for("WATCHDOG=1", 10'000, seen);
   // WHEN it is sent SIGTERM
-  kill(pid, SIGTERM);
-  int status = 0;
-  waitpid(pid, &status, 0);
+  daemon.signal(SIGTERM);
+  const int code = daemon.exit_code();
   const bool stopping = notify.wait_for("STOPPING=1", 2'000, seen);
   EXPECT_TRUE(ready);
   EXPECT_TRUE(petted);
   EXPECT_TRUE(stopping);
+  // AND it said why it will not engage as its status (systemctl status shows it)
+  bool fault_status = false;
+  for (const std::string& m : seen)
+    fault_status = fault_status || m.find("STATUS=fault: camera") != std::string::npos;
+  EXPECT_TRUE(fault_status);
   // THEN it exits 0 having said why it stopped
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 0);
-  const std::string out = test::read_file(dir.file("stdout"));
+  EXPECT_EQ(code, 0);
+  const std::string out = daemon.out();
   EXPECT_NE(out.find("stopped: stop requested"), std::string::npos) << out;
   EXPECT_NE(out.find("final state: fault"), std::string::npos) << out;
   // AND its decisions log ends with a complete line and the timing was written
@@ -123,6 +62,127 @@ TEST(Daemon, NotifiesSystemdAndStopsCleanlyOnSigterm) {
   ASSERT_FALSE(decisions.empty());
   EXPECT_EQ(decisions.back(), '\n');
   EXPECT_NE(test::read_file(dir.file("flight/timing.json")).find("\"stages\""), std::string::npos);
+}
+
+// The sample flight's recorded ADC and FC link, and a camera over `frames` (a frames.csv dir).
+std::string sample_config(const std::string& frames, const std::string& extra = "") {
+  return "<vtolpilot><camera type=\"images\" path=\"" + frames +
+         "\" rate=\"20Hz\"/><adc type=\"csv\" path=\"" + test::data_dir() +
+         "/flights/sample/adc.csv\"/><serial type=\"tlog\" path=\"" + test::data_dir() +
+         "/flights/sample/flight.tlog\"/><status_light type=\"memory\"/>" + extra + "</vtolpilot>";
+}
+
+TEST(Daemon, AStalledLoopStopsPettingTheWatchdogAndResumesWhenItMovesAgain) {
+  // GIVEN a camera whose 150 frames are the sample flight's, and whose 151st is a FIFO: reading
+  // it blocks the loop thread (a hung device read) while the process lives on
+  test::TempDir dir;
+  std::filesystem::create_directories(dir.file("frames"));
+  std::string csv = "index,t_us,file\n";
+  const std::string sample = test::data_dir() + "/flights/sample/frames/";
+  int i = 0;
+  for (; i < 150; ++i) {
+    char name[16];
+    std::snprintf(name, sizeof name, "%06d.jpg", i % 40);
+    csv += std::to_string(i) + "," + std::to_string(100'000'000 + i * 50'000) + "," + sample +
+           name + "\n";
+  }
+  csv += std::to_string(i) + "," + std::to_string(100'000'000 + i * 50'000) + ",stall.jpg\n";
+  test::write_file(dir.file("frames/frames.csv"), csv);
+  ASSERT_EQ(mkfifo(dir.file("frames/stall.jpg").c_str(), 0600), 0);
+  test::write_file(dir.file("daemon.xml"), sample_config(dir.file("frames")));
+  test::NotifySocket notify(dir.file("notify"));
+  ASSERT_TRUE(notify.bound());
+  // WHEN the daemon runs with a 0.4 s watchdog (a pet at most every 0.1 s)
+  test::DaemonProcess daemon(dir, {"run", "--config", dir.file("daemon.xml")},
+                             {"NOTIFY_SOCKET=" + dir.file("notify"), "WATCHDOG_USEC=400000"});
+  ASSERT_TRUE(daemon.spawned());
+  std::vector<std::string> seen;
+  ASSERT_TRUE(notify.wait_for("READY=1", 10'000, seen));
+  // THEN it pets while the frames come, then falls silent for longer than the interval while
+  // the process is still alive: systemd would kill and restart it
+  using Clock = std::chrono::steady_clock;
+  int pets = 0;
+  Clock::time_point last_pet = Clock::now();
+  const Clock::time_point give_up = Clock::now() + std::chrono::seconds(30);
+  while (Clock::now() < give_up && Clock::now() - last_pet < std::chrono::milliseconds(1500)) {
+    if (notify.next(50).find("WATCHDOG=1") != std::string::npos) {
+      ++pets;
+      last_pet = Clock::now();
+    }
+  }
+  EXPECT_GE(pets, 2);
+  EXPECT_GE(Clock::now() - last_pet, std::chrono::milliseconds(1500)) << "never stalled";
+  EXPECT_TRUE(daemon.alive()) << daemon.err();
+  // WHEN the hung read returns (the FIFO opened and closed: an undecodable frame)
+  {
+    const int fd = open(dir.file("frames/stall.jpg").c_str(), O_WRONLY | O_NONBLOCK);
+    ASSERT_GE(fd, 0);
+    close(fd);
+  }
+  // THEN the loop moves again and so do the pets; SIGTERM still ends it cleanly
+  EXPECT_TRUE(notify.wait_for("WATCHDOG=1", 5'000, seen)) << daemon.err();
+  daemon.signal(SIGTERM);
+  EXPECT_EQ(daemon.exit_code(), 0) << daemon.err();
+}
+
+// unshare's flag that gives this process a mount namespace where it may mount a tmpfs on `dir`
+// ("-m" as root, "-rm" through a user namespace), or "" when neither works here.
+std::string mount_namespace_flag(const std::string& dir) {
+  for (const char* flag : {"-m", "-rm"}) {
+    const std::string probe = std::string("unshare ") + flag + " sh -c \"mount -t tmpfs tmpfs '" +
+                              dir + "'\" 2>/dev/null";
+    if (std::system(probe.c_str()) == 0) return flag;
+  }
+  return "";
+}
+
+TEST(Daemon, AFullDiskStopsTheRecordingSaysSoAndTheLoopFliesOn) {
+  // GIVEN a recording onto a 1 MB tmpfs (its own mount namespace: root or user namespaces) of
+  // lossless frames of about 0.6 MB each
+  test::TempDir dir;
+  std::filesystem::create_directories(dir.file("small"));
+  test::write_file(
+      dir.file("daemon.xml"),
+      sample_config(test::data_dir() + "/flights/sample/frames", "<record frames=\"png\"/>"));
+  const std::string inner = "mount -t tmpfs -o size=1m tmpfs '" + dir.file("small") + "' && exec " +
+                            test::binary_command() + " run --config '" + dir.file("daemon.xml") +
+                            "' --record '" + dir.file("small/flight") + "'";
+  const std::string flag = mount_namespace_flag(dir.file("small"));
+  if (flag.empty()) GTEST_SKIP() << "no mount namespace here (neither root nor user namespaces)";
+  // WHEN the daemon runs over the sample flight's 41 frames
+  test::DaemonProcess daemon(dir, {"unshare", flag, "sh", "-c", inner}, {}, true);
+  ASSERT_TRUE(daemon.spawned());
+  const int code = daemon.exit_code();
+  // THEN every frame was still flown (the loop ran to the camera's end), the recording stopped
+  // at the first write that did not fit, the journal says so once, and the exit says it failed
+  const std::string out = daemon.out(), err = daemon.err();
+  EXPECT_NE(out.find("41 ticks, 41 frames"), std::string::npos) << out << err;
+  EXPECT_NE(err.find("] recording stopped: frame writer: cannot write"), std::string::npos) << err;
+  EXPECT_EQ(code, 1) << out << err;
+}
+
+TEST(Daemon, RealTimeSettingsItMayNotHaveAreSaidAndItRunsWithout) {
+  // GIVEN SCHED_FIFO and locked memory asked for, and a user namespace (no CAP_SYS_NICE or
+  // CAP_IPC_LOCK that count, RLIMIT_RTPRIO 0): what a unit without LimitRTPRIO gives
+  test::TempDir dir;
+  test::write_file(dir.file("daemon.xml"),
+                   sample_config(test::data_dir() + "/flights/sample/frames",
+                                 "<loop realtime_priority=\"10\" lock_memory=\"true\"/>"));
+  if (std::system("unshare -r true 2>/dev/null") != 0)
+    GTEST_SKIP() << "no user namespaces here (unshare -r)";
+  // WHEN it runs over the sample flight
+  test::DaemonProcess daemon(dir,
+                             {"unshare", "-r", "sh", "-c",
+                              "ulimit -r 0 2>/dev/null; exec " + test::binary_command() +
+                                  " run --config '" + dir.file("daemon.xml") + "'"},
+                             {}, true);
+  ASSERT_TRUE(daemon.spawned());
+  // THEN it says which setting it could not have, and why, and flies every frame anyway
+  EXPECT_EQ(daemon.exit_code(), 0) << daemon.err();
+  EXPECT_NE(daemon.err().find("realtime: SCHED_FIFO 10 not permitted"), std::string::npos)
+      << daemon.err();
+  EXPECT_NE(daemon.err().find("realtime: mlockall"), std::string::npos) << daemon.err();
+  EXPECT_NE(daemon.out().find("41 ticks, 41 frames"), std::string::npos) << daemon.out();
 }
 
 }  // namespace

@@ -92,6 +92,23 @@ TEST(MissionCsv, BadFilesAreRefusedWithTheLine) {
   EXPECT_FALSE(parse_mission_csv("north_m,east_m\n", "e.csv", o));  // no waypoints
 }
 
+TEST(MissionCsv, LatitudesAndLongitudesOffTheEarthAreRefused) {
+  // GIVEN rows with a latitude or longitude no place has (found by mission_csv_fuzz: 2e307
+  // converted to an infinite north)
+  MissionOptions o;
+  for (const char* row : {"2e307,8", "-90.5,8", "47,180.5", "47,-1e300"}) {
+    // WHEN parsed with a converter
+    auto bad = parse_mission_csv(std::string("lat_deg,lon_deg\n47,8\n") + row + "\n", "g.csv", o,
+                                 flat_earth);
+    // THEN refused at its line, saying the ranges
+    ASSERT_FALSE(bad) << row;
+    EXPECT_NE(bad.error().message.find("g.csv:3: lat_deg must be in [-90, 90]"), std::string::npos)
+        << bad.error().message;
+  }
+  // AND the poles and the antimeridian are places
+  EXPECT_TRUE(parse_mission_csv("lat_deg,lon_deg\n90,180\n-90,-180\n", "g.csv", o, flat_earth));
+}
+
 TEST(MissionTrackerTest, TheCarrotMovesAtTheLegSpeedAndWaitsForTheVehicle) {
   // GIVEN a 10 m leg north at 2 m/s, the vehicle standing at the start
   MissionWaypoint w;

@@ -224,7 +224,11 @@ INSTANTIATE_TEST_SUITE_P(
                       BadCsvCase{"index,t_us,file\n1,10,a.png\n0,20,b.png\n", ":3: "},
                       BadCsvCase{"index,t_us,file\n0,ten,a.png\n", ":2: "},
                       BadCsvCase{"index,t_us,file\n0,10\n", ":2: "},
-                      BadCsvCase{"index,t_us,file\n0,10,\n", ":2: "}));
+                      BadCsvCase{"index,t_us,file\n0,10,\n", ":2: "},
+                      // Found by frames_csv_fuzz: a name ending in '\r' (before the CRLF) that
+                      // FrameWriter's row could not give back.
+                      BadCsvCase{"index,t_us,file\n0,10,a.png\r\r\n", ":2: file has a control"},
+                      BadCsvCase{"index,t_us,file\n0,10,a\tb.png\n", ":2: file has a control"}));
 
 TEST(ImagesCamera, CrLfCsvAndTrailingBlankLineAreAccepted) {
   // GIVEN a CSV written on Windows

@@ -75,6 +75,29 @@ TEST(RangefinderCsv, FormattedRowsParseBack) {
   EXPECT_FALSE((*rows)[1].valid);
 }
 
+TEST(RangefinderCsv, AHugeDistanceIsWrittenWhole) {
+  // GIVEN a sample at a distance the parser accepts with 39 digits (found by
+  // rangefinder_csv_fuzz: the row's 32-byte buffer cut it, and it read back as another number)
+  auto rows = parse_rangefinder_csv(
+      std::string(kRangefinderCsvHeader) + "\n1,300092233720368547758073720368547758070,1,12\n",
+      "rf.csv");
+  ASSERT_TRUE(rows) << rows.error().message;
+  // WHEN formatted and parsed again
+  const std::string row = format_rangefinder_csv_row((*rows)[0]);
+  auto again = parse_rangefinder_csv(std::string(kRangefinderCsvHeader) + "\n" + row, "rf.csv");
+  // THEN the whole number is written, and the same distance comes back
+  ASSERT_TRUE(again) << again.error().message;
+  EXPECT_EQ(row.size(), std::string("1,300092233720368547758073720368547758070.000,1,12\n").size());
+  EXPECT_DOUBLE_EQ((*again)[0].distance_m, (*rows)[0].distance_m);
+  // AND the largest double too (309 digits before the point)
+  RangeSample largest;
+  largest.distance_m = 1.7976931348623157e308;
+  auto back = parse_rangefinder_csv(
+      std::string(kRangefinderCsvHeader) + "\n" + format_rangefinder_csv_row(largest), "rf.csv");
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_DOUBLE_EQ((*back)[0].distance_m, largest.distance_m);
+}
+
 TEST(RangefinderCsv, MalformedRowsAreRejectedWithTheirLine) {
   // GIVEN files that each break one rule on line 3
   const std::string head = "t_us,distance_m,valid,signal_strength\n100000,3.1,1,90\n";

@@ -1,14 +1,18 @@
 // Interoperability with an independent MAVLink implementation, the npm package node-mavlink
 // (tools/interop/mavlink_interop.js drives it): frames it produces decode here to the values it
 // was given, frames we produce decode there to ours, byte-identical where both trim alike, with
-// no CRC error; its signed frames are rejected and counted; `vtolpilot mavlink dump` agrees with
-// its decoding of a tlog, and a replayed flight's tlog has no CRC error for it.
+// no CRC error; its signed frames are taken and marked without a key; `vtolpilot mavlink dump`
+// agrees with its decoding of a tlog, and a replayed flight's tlog has no CRC error for it.
+// Signing both ways (tests/interop/mavlink_signing.js): frames it signs verify here (and a
+// replay or another key is refused), frames we sign verify there, with a key made from a
+// passphrase the way Mission Planner and node-mavlink make it (SHA-256 of the text).
 //
 // node-mavlink is found in $VTOL_NODE_MODULES, else in <build>/interop/node_modules, where
 // tools/test.sh installs it (tools/interop/install.sh). Missing, these tests FAIL; set
 // VTOL_INTEROP_SKIP=1 to skip them instead (by hand, on a machine without Node.js).
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -18,7 +22,10 @@
 
 #include "link/mavlink_test_support.hpp"
 #include "support/test_support.hpp"
+#include "vtolpilot/link/fc_link.hpp"
 #include "vtolpilot/link/mavlink.hpp"
+#include "vtolpilot/link/mavlink_signing.hpp"
+#include "vtolpilot/link/sha256.hpp"
 #include "vtolpilot/link/tlog.hpp"
 
 namespace vtol::mavlink {
@@ -67,10 +74,11 @@ NodeSetup find_node_mavlink() {
     }                                                                                   \
   } while (0)
 
-vtol::test::CommandResult run_node(const NodeSetup& setup, const std::string& args) {
-  const std::string script = vtol::test::source_dir() + "/tools/interop/mavlink_interop.js";
+// Runs a node script of the source tree (default: the codec's) with node-mavlink on its path.
+vtol::test::CommandResult run_node(const NodeSetup& setup, const std::string& args,
+                                   const std::string& script = "tools/interop/mavlink_interop.js") {
   return vtol::test::run_command("NODE_PATH=" + shell_quote(setup.modules) + " node " +
-                                 shell_quote(script) + " " + args);
+                                 shell_quote(vtol::test::source_dir() + "/" + script) + " " + args);
 }
 
 void write_bytes(const std::string& path, const Bytes& bytes) {
@@ -353,6 +361,132 @@ TEST(NodeMavlink, AReplayedFlightsTlogHasNoCrcErrorForIt) {
   const auto check = check_dump(node, tlog, dir.file("dump.jsonl"));
   EXPECT_EQ(check.exit_code, 0) << check.output;
   EXPECT_NE(check.output.find("mismatches=0 crc_errors=0"), std::string::npos) << check.output;
+}
+
+// ---- Signing ---------------------------------------------------------------------------------
+
+constexpr const char* kSigningScript = "tests/interop/mavlink_signing.js";
+constexpr const char* kPassphrase = "vtolpilot interop";
+constexpr TimeUs kUnix2025Us = 1'735'689'600LL * kUsPerSecond;  // 2025-01-01 00:00:00 UTC
+
+// Our key from a passphrase, hashed by our SHA-256 (node-mavlink hashes it with OpenSSL's).
+SecretKey passphrase_key(const std::string& text) {
+  return sha256(reinterpret_cast<const std::uint8_t*>(text.data()), text.size());
+}
+
+std::string hex_key(const SecretKey& key) {
+  std::string out = "hex:";
+  char b[3];
+  for (std::uint8_t v : key) {
+    std::snprintf(b, sizeof b, "%02x", v);
+    out += b;
+  }
+  return out;
+}
+
+// A companion that requires signing, keyed with the passphrase, its Unix clock at *unix_now_us.
+FcLink requiring_link(const TimeUs* unix_now_us) {
+  MavlinkOptions options;
+  options.signing.mode = "require";
+  return FcLink(options,
+                Signing(SigningMode::kRequire, SigningKey{passphrase_key(kPassphrase), 0}, 0, {}),
+                [unix_now_us] { return *unix_now_us; });
+}
+
+Bytes node_signed(const NodeSetup& node, const vtol::test::TempDir& dir, const std::string& key,
+                  const std::string& name) {
+  const std::string out = dir.file(name + ".bin");
+  const auto r = run_node(node,
+                          "sign " + shell_quote(key) + " 5 " + std::to_string(kUnix2025Us / 1000) +
+                              " " + shell_quote(out),
+                          kSigningScript);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  return r.exit_code == 0 ? read_bytes(out) : Bytes{};
+}
+
+TEST(NodeMavlinkSigning, FramesItSignsVerifyHereAndAReplayDoesNot) {
+  const NodeSetup node = find_node_mavlink();
+  REQUIRE_NODE_MAVLINK(node);
+  vtol::test::TempDir dir;
+  // GIVEN node-mavlink's HEARTBEAT (FC 1/1) and NAV_LAND (ground station 255/190 to us),
+  // signed on link 5 at 2025-01-01 with the passphrase's key
+  const Bytes frames = node_signed(node, dir, std::string("pass:") + kPassphrase, "signed");
+  ASSERT_FALSE(frames.empty());
+  TimeUs unix_now_us = kUnix2025Us + 500'000;
+  FcLink link = requiring_link(&unix_now_us);
+  // WHEN our companion, requiring signing with the same passphrase's key, receives them
+  link.receive(frames, 1'000);
+  // THEN both verify: the FC is heard and the command is taken, with node's link id and time
+  EXPECT_EQ(link.signing().counters().accepted_signed, 2u);
+  EXPECT_EQ(link.signing().counters().refused(), 0u);
+  EXPECT_TRUE(link.fc_heartbeat());
+  EXPECT_EQ(link.take_companion_commands().size(), 1u);
+  // AND the same bytes again are replays, refused
+  link.receive(frames, 2'000);
+  EXPECT_EQ(link.signing().counters().replayed, 2u);
+  EXPECT_TRUE(link.take_companion_commands().empty());
+  // AND frames it signs with another passphrase are refused as badly signed
+  link.receive(node_signed(node, dir, "pass:another passphrase", "other"), 3'000);
+  EXPECT_EQ(link.signing().counters().bad_signature, 2u);
+  EXPECT_TRUE(link.take_companion_commands().empty());
+}
+
+struct NodeVerified {
+  std::string link, timestamp, matches;
+};
+
+std::vector<NodeVerified> node_verify(const NodeSetup& node, const std::string& key,
+                                      const std::string& path) {
+  const auto r =
+      run_node(node, "verify " + shell_quote(key) + " " + shell_quote(path), kSigningScript);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  std::vector<NodeVerified> out;
+  for (const NodeFrame& f : parse_decode(r.output).frames) {
+    EXPECT_EQ(f.header.at("signed"), "1");
+    out.push_back({f.header.at("link"), f.header.at("timestamp"), f.header.at("matches")});
+  }
+  return out;
+}
+
+TEST(NodeMavlinkSigning, FramesWeSignVerifyThere) {
+  const NodeSetup node = find_node_mavlink();
+  REQUIRE_NODE_MAVLINK(node);
+  vtol::test::TempDir dir;
+  // GIVEN our companion signing on link 9 with a key, sending a HEARTBEAT, a STATUSTEXT, an
+  // arm COMMAND_LONG and a second HEARTBEAT, in two polls a second apart
+  const SecretKey key = passphrase_key("our key");
+  TimeUs unix_now_us = kUnix2025Us;
+  MavlinkOptions options;
+  options.signing.mode = "sign";
+  FcLink link(options, Signing(SigningMode::kSign, SigningKey{key, 0}, 9, {}),
+              [&unix_now_us] { return unix_now_us; });
+  link.queue_statustext(6, "signed text");
+  link.arm(true);
+  std::vector<Bytes> sent = link.poll(0, kMavStateStandby);
+  unix_now_us += kUsPerSecond;
+  for (const Bytes& f : link.poll(kUsPerSecond, kMavStateStandby)) sent.push_back(f);
+  Bytes stream;
+  for (const Bytes& f : sent) stream.insert(stream.end(), f.begin(), f.end());
+  write_bytes(dir.file("ours.bin"), stream);
+  // WHEN node-mavlink checks them with the key
+  const std::vector<NodeVerified> good = node_verify(node, hex_key(key), dir.file("ours.bin"));
+  // THEN every frame's signature matches, with our link id and timestamps
+  ASSERT_EQ(good.size(), sent.size());
+  ASSERT_GE(good.size(), 4u);
+  std::vector<Frame> ours;
+  Parser parser;
+  parser.push(stream.data(), stream.size(), ours);
+  ASSERT_EQ(ours.size(), sent.size());
+  for (std::size_t i = 0; i < good.size(); ++i) {
+    EXPECT_EQ(good[i].matches, "1") << "frame " << i;
+    EXPECT_EQ(good[i].link, "9");
+    EXPECT_EQ(good[i].timestamp, std::to_string(ours[i].signature_timestamp));
+  }
+  EXPECT_EQ(ours.front().signature_timestamp, signing_timestamp_of_unix_us(kUnix2025Us));
+  // AND with another key none matches
+  for (const NodeVerified& v :
+       node_verify(node, hex_key(passphrase_key("not our key")), dir.file("ours.bin")))
+    EXPECT_EQ(v.matches, "0");
 }
 
 }  // namespace

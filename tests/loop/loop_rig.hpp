@@ -121,7 +121,7 @@ class ScriptedSerial final : public SerialLink {
             mavlink::px4_custom_mode(static_cast<int>(cmd->param2), static_cast<int>(cmd->param3));
         next_heartbeat_us_ = 0;  // a real FC reports a mode change at once
       }
-      written.push_back(std::move(f));
+      if (keep_written) written.push_back(std::move(f));
     }
     return ok_status();
   }
@@ -147,6 +147,7 @@ class ScriptedSerial final : public SerialLink {
   }
   TimeUs fc_alive_until_us_ = std::numeric_limits<TimeUs>::max();
   std::vector<mavlink::Frame> written;
+  bool keep_written = true;  // off for the soak: a fake's own log is not the loop's memory
   std::uint32_t custom_mode = 0;
   bool armed = false;
   bool telemetry = false;

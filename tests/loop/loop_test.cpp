@@ -3,6 +3,8 @@
 // completed ticks, and writes one decision line per tick.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "loop/loop_rig.hpp"
 #include "vtolpilot/record/flight_dir.hpp"
 
@@ -139,13 +141,17 @@ TEST(Loop, LinkLossDegradesAndIsLogged) {
   EXPECT_LT(rig.log.size(), 10u);
 }
 
+Expected<std::unique_ptr<FlightRecorder>> open_recorder(const test::TempDir& dir) {
+  RecordOptions options;
+  options.frames = "png";
+  return FlightRecorder::open(dir.path(), options, RecorderContents{}, FlightMeta{},
+                              "<vtolpilot/>");
+}
+
 TEST(Loop, RecordsOneDecisionPerTick) {
   test::TempDir dir;
   Rig rig(12);
-  RecordOptions options;
-  options.frames = "png";
-  auto recorder =
-      FlightRecorder::open(dir.path(), options, RecorderContents{}, FlightMeta{}, "<vtolpilot/>");
+  auto recorder = open_recorder(dir);
   ASSERT_TRUE(recorder) << recorder.error().message;
   NeverStop never;
   const LoopSummary s = rig.run(never, recorder->get());
@@ -159,6 +165,43 @@ TEST(Loop, RecordsOneDecisionPerTick) {
   EXPECT_FALSE(test::read_file(FlightPaths{dir.path()}.tlog()).empty());
   EXPECT_NE(test::read_file(FlightPaths{dir.path()}.timing()).find("\"overruns\""),
             std::string::npos);
+}
+
+TEST(Loop, AFailingRecordingStopsItselfNotTheLoopAndSaysSoOnce) {
+  // GIVEN a recording whose decisions log cannot be written (a full disk: /dev/full)
+  test::TempDir dir;
+  std::filesystem::create_symlink("/dev/full", FlightPaths{dir.path()}.decisions());
+  Rig rig(12);
+  auto recorder = open_recorder(dir);
+  ASSERT_TRUE(recorder) << recorder.error().message;
+  // WHEN the loop runs over its 12 frames
+  NeverStop never;
+  const LoopSummary s = rig.run(never, recorder->get());
+  // THEN every tick ran and the recording stopped at its first failed flush, with the cause
+  EXPECT_EQ(s.ticks, 12u);
+  EXPECT_NE(s.reason, StopReason::kRequested);
+  EXPECT_NE(s.recording_failure.find("decisions.jsonl"), std::string::npos) << s.recording_failure;
+  // AND it was said once: the log (journal), a STATUSTEXT warning, the service's status
+  EXPECT_EQ(std::count_if(rig.log.begin(), rig.log.end(),
+                          [](const std::string& l) {
+                            return l.find("recording stopped: ") != std::string::npos;
+                          }),
+            1);
+  int texts = 0;
+  for (const mavlink::Frame& f : rig.serial.written) {
+    if (auto st = mavlink::unpack_statustext(f);
+        st && st->text.rfind("recording stopped", 0) == 0) {
+      ++texts;
+      EXPECT_EQ(st->severity, kSeverityWarning);
+    }
+  }
+  EXPECT_EQ(texts, 1);
+  EXPECT_NE(
+      std::find(rig.notifier.statuses.begin(), rig.notifier.statuses.end(), "recording stopped"),
+      rig.notifier.statuses.end());
+  // AND the recording closes on what it holds (its own failure comes back, it is not new)
+  (void)(*recorder)->finish(s.timing.json());
+  EXPECT_FALSE(test::read_file(FlightPaths{dir.path()}.tlog()).empty());
 }
 
 }  // namespace

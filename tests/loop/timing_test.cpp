@@ -43,5 +43,19 @@ TEST(TimingReport, TableAndJsonNameEveryStage) {
   EXPECT_NE(json.find("\"overruns\":2"), std::string::npos) << json;
 }
 
+TEST(TimingReport, ThePeriodGivesTheLoopsJitter) {
+  // GIVEN ticks 33 ms apart but one late by 17 ms
+  TimingReport r;
+  for (int i = 0; i < 99; ++i) r.period.add(33'000);
+  r.period.add(50'000);
+  // THEN the table and the JSON give its p50 and p99 (the upper edge of 33 ms's bucket: 20 a
+  // decade) and its max
+  const std::string table = r.table(), json = r.json();
+  EXPECT_NE(table.find("period: p50 35.481 ms, p99 35.481 ms, max 50.000 ms"), std::string::npos)
+      << table;
+  EXPECT_NE(json.find("\"period\":{\"count\":100,"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"max_ms\":50}"), std::string::npos) << json;
+}
+
 }  // namespace
 }  // namespace vtol

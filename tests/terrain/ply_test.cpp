@@ -149,6 +149,22 @@ TEST(Ply, ALoadedMapGivesTheGround) {
   EXPECT_NEAR(h.ground_z_ned_m, 3.0, 1e-9);
 }
 
+TEST(Ply, ElementsWithoutPropertiesEndAtOnce) {
+  // GIVEN 2^32 instances of an element with no properties, ascii and binary
+  for (const char* format : {"ascii", "binary_little_endian"}) {
+    const std::string ply = std::string("ply\nformat ") + format +
+                            " 1.0\nelement nothing 4294967296\nelement vertex 1\n"
+                            "property uchar x\nproperty uchar y\nproperty uchar z\nend_header\n" +
+                            (std::string(format) == "ascii" ? "1 2 3\n" : "\x01\x02\x03");
+    // WHEN loaded THEN it reads the one vertex without stepping through the empty instances
+    // (4·10⁹ empty steps before: work set by the header's claim, not by the file's size)
+    const auto points = load_text(ply);
+    ASSERT_TRUE(points) << format << ": " << points.error().message;
+    ASSERT_EQ(points->size(), 1U) << format;
+    EXPECT_EQ((*points)[0].p_ned_m, Eigen::Vector3d(1, 2, 3)) << format;
+  }
+}
+
 TEST(Ply, MalformedFilesAreRefusedWithTheReason) {
   const std::string head = "ply\nformat ascii 1.0\nelement vertex 2\n";
   const std::string xyz = "property float x\nproperty float y\nproperty float z\n";
@@ -193,6 +209,19 @@ TEST(Ply, MalformedFilesAreRefusedWithTheReason) {
        ":12: '1.5' is not a valid list item of vertex_indices of face 0"},
       {"ascii nan", head + xyz + "end_header\n1 2 3\n4 nan 6\n",
        "vertex 1: a coordinate is not finite"},
+      // Found by ply_fuzz: a list count beyond its type (1e308 for a uchar) was cast to an
+      // integer (undefined behaviour), and so were inf and a count too large for the type.
+      {"ascii list count beyond its type",
+       head + xyz + "element face 1\nproperty list uchar int vertex_indices\nend_header\n" +
+           "1 2 3\n4 5 6\n1e308 0 1 2\n",
+       ":12: '1e308' is not a valid list count of vertex_indices of face 0"},
+      {"ascii inf list count",
+       head + xyz + "element face 1\nproperty list uchar int vertex_indices\nend_header\n" +
+           "1 2 3\n4 5 6\ninf 0 1 2\n",
+       "'inf' is not a valid list count"},
+      {"ascii value beyond its type",
+       head + xyz + "property uchar red\nend_header\n" + "1 2 3 0\n4 5 6 256\n",
+       "'256' is not a valid property red of vertex 1"},
   };
   for (const Case& c : cases) {
     // WHEN loaded THEN refused, the message naming the file's line and what is wrong

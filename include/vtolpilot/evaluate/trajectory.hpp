@@ -56,6 +56,10 @@ struct TrajectorySource {
 };
 
 Expected<Trajectory> read_trajectory(const TrajectorySource& source);
+// The same for a text format (tum, euroc, csv, decisions, sim) from the file's text, which
+// read_trajectory reads and hands to the same parser; source.path only names it (and gives the
+// format when source.format is empty). A tlog is refused: it is read from its file.
+Expected<Trajectory> parse_trajectory(const TrajectorySource& source, const std::string& text);
 
 // TUM format, one pose per line after a '#' line naming it, nanosecond time resolution.
 std::string to_tum(const Trajectory& trajectory);

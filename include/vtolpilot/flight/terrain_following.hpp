@@ -88,8 +88,9 @@ using LatLonToLocal = std::optional<Eigen::Vector2d> (*)(double lat_deg, double 
                                                          const void* context);
 
 // A mission CSV: a header naming columns, then one row per waypoint. Columns: either north_m and
-// east_m (local NED) or lat_deg and lon_deg (converted by to_local, required then); optional
-// height_m, speed_m_s, hold_s (defaults from o). Errors name the source and line.
+// east_m (local NED) or lat_deg and lon_deg (within ±90 and ±180, converted by to_local, required
+// then, to a finite north/east); optional height_m, speed_m_s, hold_s (defaults from o). Errors
+// name the source and line.
 Expected<std::vector<MissionWaypoint>> parse_mission_csv(const std::string& text,
                                                          const std::string& source,
                                                          const MissionOptions& o,

@@ -30,6 +30,11 @@
 // a stack that never fills the targets loses only the early refusal, the flight logic's
 // timeouts still end the manoeuvre. A final answer (anything but IN_PROGRESS) ends the wait, so
 // PX4's second ACK of a mode change, or a late duplicate, is ignored and counts once.
+//
+// Signing (<mavlink><signing>, mavlink_signing.hpp): every frame parsed from the link is judged
+// before it is recorded or read (a refused one is neither, only counted); every frame we send
+// is signed in modes sign and require. Signing times come from a Unix clock, injected (the
+// real-time clock by default): the monotonic loop time cannot say how old a stamp is.
 #pragma once
 
 #include <array>
@@ -48,6 +53,7 @@
 #include "vtolpilot/link/clock_sync.hpp"
 #include "vtolpilot/link/link_options.hpp"
 #include "vtolpilot/link/mavlink.hpp"
+#include "vtolpilot/link/mavlink_signing.hpp"
 #include "vtolpilot/state/fc_state.hpp"
 #include "vtolpilot/state/history.hpp"
 #include "vtolpilot/state/pad_target.hpp"
@@ -120,10 +126,18 @@ struct FcTiming {
 };
 
 using RecordFrame = std::function<void(TimeUs t_rx_us, const std::vector<std::uint8_t>& raw)>;
+// Microseconds since the Unix epoch.
+using UnixClock = std::function<TimeUs()>;
+
+// The signing of the options: their key file read (its failure kept in key_status()) and the
+// reservation written back to it.
+mavlink::Signing signing_of(const SigningOptions& options);
 
 class FcLink {
  public:
   explicit FcLink(const MavlinkOptions& options);
+  // Tests: the signing state and the Unix clock given.
+  FcLink(const MavlinkOptions& options, mavlink::Signing signing, UnixClock unix_clock);
 
   // Bytes read from the link, each chunk stamped with its arrival: parsed, each whole frame
   // handed to `record` (with the arrival of the chunk that completed it) and to on_frame.
@@ -131,10 +145,12 @@ class FcLink {
   // The same for bytes that all arrived at t_rx_us.
   void receive(const std::vector<std::uint8_t>& bytes, TimeUs t_rx_us,
                const RecordFrame& record = {});
-  // One frame whose bytes arrived at t_rx_us. Only the configured flight controller is
+  // One frame whose bytes arrived at t_rx_us, taken as already judged by signing (receive()
+  // judges; tests and replays call this directly). Only the configured flight controller is
   // listened to.
   void on_frame(const mavlink::Frame& frame, TimeUs t_rx_us);
   const mavlink::ParserStats& parser_stats() const { return parser_.stats(); }
+  const mavlink::Signing& signing() const { return signing_; }
 
   // True while the FC's newest frame is younger than link_timeout and its newest heartbeat
   // younger than heartbeat_timeout.
@@ -230,6 +246,7 @@ class FcLink {
   // A jump of the next LOCAL_POSITION_NED from the newest kept: re-express the kept ones.
   void detect_local_jump(TimeUs dt_us, const LocalPositionSample& next);
   // Queued as payloads and encoded at poll, so that sequence numbers follow the sending order.
+  std::vector<std::uint8_t> encode(std::uint32_t id, const std::vector<std::uint8_t>& payload);
   template <class Message>
   void queue(const Message& m) {
     outbox_.push_back(Outgoing{Message::kId, mavlink::pack(m)});
@@ -277,6 +294,8 @@ class FcLink {
   Eigen::Vector3d local_frame_shift_ned_m_ = Eigen::Vector3d::Zero();
   mavlink::Parser parser_;
   std::vector<mavlink::Frame> rx_frames_;
+  mavlink::Signing signing_;
+  UnixClock unix_clock_;
   // The commands sent and not finally answered yet, by command id (one wait per id: a repeated
   // command restarts it), and the first refusal not yet read by fc_state().
   struct AwaitedCommand {

@@ -5,10 +5,21 @@
 #include <string>
 
 #include "vtolpilot/config/schema.hpp"
+#include "vtolpilot/core/expected.hpp"
 #include "vtolpilot/core/time.hpp"
 #include "vtolpilot/link/clock_sync.hpp"
 
 namespace vtol {
+
+// MAVLink 2 message signing (mavlink_signing.hpp has the rules; README, Signing, the set-up).
+struct SigningOptions {
+  std::string mode = "off";  // off | sign | require
+  std::string key_file;      // 32-byte secret + 8-byte timestamp, mode 0600 (PX4's layout)
+  int link_id = 0;           // ours, in every signature we send
+};
+void describe(config::Schema& s, SigningOptions& o);
+// The rules describe() applies: a mode's key file present and private.
+Status check_signing_options(const SigningOptions& o);
 
 struct MavlinkOptions {
   int system_id = 1;        // ours: the vehicle's system id (companion shares it)
@@ -45,6 +56,7 @@ struct MavlinkOptions {
   // acceleration; PX4 and ArduPilot take both as feed-forward).
   std::string setpoint_feedforward = "none";  // none | velocity | acceleration
   bool commands = true;
+  SigningOptions signing;
 };
 void describe(config::Schema& s, MavlinkOptions& o);
 

@@ -49,7 +49,8 @@ struct Frame {
   std::vector<std::uint8_t> payload;
   std::vector<std::uint8_t> raw;  // the exact bytes of the frame on the wire
   // Signed frames (incompat flag 0x01): the signature block after the checksum. The signature
-  // itself is not checked here (no key is configured); the link id and timestamp are kept.
+  // itself is checked by mavlink::Signing (mavlink_signing.hpp), which has the key; decoding
+  // keeps the link id and timestamp.
   bool is_signed() const { return v2 && (incompat_flags & kIncompatFlagSigned) != 0; }
   std::uint8_t link_id = 0;
   std::uint64_t signature_timestamp = 0;  // 10 µs units since 2015-01-01 00:00 UTC (48 bits)
@@ -99,9 +100,12 @@ class Encoder {
   Encoder(std::uint8_t system_id, std::uint8_t component_id)
       : system_id_(system_id), component_id_(component_id) {}
   // The whole frame; trailing zero payload bytes are trimmed (at least 1 byte kept). Empty when
-  // the id is unknown (no CRC_EXTRA) or the payload exceeds 255 bytes.
+  // the id is unknown (no CRC_EXTRA) or the payload exceeds 255 bytes. incompat_flags go into
+  // the header (and so the checksum): kIncompatFlagSigned for a frame mavlink::Signing then
+  // appends its signature to.
   std::vector<std::uint8_t> encode(std::uint32_t message_id,
-                                   const std::vector<std::uint8_t>& full_payload);
+                                   const std::vector<std::uint8_t>& full_payload,
+                                   std::uint8_t incompat_flags = 0);
   // One of the message structs (mavlink_messages.hpp): encode(M::kId, pack(m)).
   template <typename Message>
   std::vector<std::uint8_t> encode(const Message& m) {

@@ -23,7 +23,7 @@ struct ParserStats {
   std::uint64_t frames_ok = 0;
   std::uint64_t crc_errors = 0;
   std::uint64_t unknown_ids = 0;        // dropped: id not in the table
-  std::uint64_t signed_frames = 0;      // of frames_ok: signed (signature not checked)
+  std::uint64_t signed_frames = 0;      // of frames_ok: signed (mavlink::Signing checks them)
   std::uint64_t rejected_incompat = 0;  // dropped: unknown incompat flags
   std::uint64_t garbage_bytes = 0;      // bytes skipped while searching for a frame
   std::uint64_t lost_frames = 0;        // sequence gaps summed over every (sysid, compid)

@@ -55,7 +55,7 @@ struct LoopServices {
   std::function<void(const std::string&)> log;  // human log: state changes, not every frame
 };
 
-enum class StopReason { kNone, kRequested, kEndOfRecording, kTickLimit, kRecorderFailed };
+enum class StopReason { kNone, kRequested, kEndOfRecording, kTickLimit };
 const char* to_string(StopReason reason);
 
 struct LoopSummary {
@@ -67,6 +67,9 @@ struct LoopSummary {
   TimingReport timing;
   LinkParserStats parser;
   FcLinkCounters link;
+  // Why the recording stopped mid-run (a full disk, a write error); empty while it records or
+  // when there is none. The loop flies on: a recording is never worth a flight.
+  std::string recording_failure;
 };
 
 class Loop {
@@ -126,11 +129,16 @@ class Loop {
   void supervise(Tick& k);     // 5. device health and the supervisor's state
   void fly(Tick& k);           //    the flight logic on this tick's state, requests answered
   void transmit(Tick& k);      // 6. what is due to the FC, the light
-  bool record(Tick& k);        // 7. the decision line; false when the recorder failed
+  void record(Tick& k);        // 7. the decision line (a failed recording stops, not the loop)
   void finish(const Tick& k);  // 8. the summary, the watchdog
 
   TimeUs now() const { return time_.clock.now_us(); }
   void send(TimeUs now_us, const std::vector<std::uint8_t>& frame);
+  // The recorder while it records: nullptr without one or once it failed.
+  FlightRecorder* recorder() const;
+  // A recorder write's result: the first failure stops the recording, said once to the log (the
+  // journal), the FC (STATUSTEXT) and the service manager's status.
+  void recorded(const Status& status);
   void log(const std::string& line) const;
   // The flight request this tick carries (the pending one), where it lands or takes off from.
   // The pending request into the flight input; a mission file that cannot be read is an event
@@ -158,6 +166,7 @@ class Loop {
   std::optional<TimeUs> last_frame_us_;
   std::optional<SonarHeightStep> last_sonar_step_;
   std::optional<TimeUs> last_fc_altitude_us_;
+  std::optional<TimeUs> last_work_start_us_;  // the previous tick's, for the period's jitter
   bool started_ = false;
   bool opened_ = false;
   bool camera_opened_ = false;  // devices that failed to open are not touched again

@@ -52,6 +52,8 @@ struct TimingReport {
   std::uint64_t overruns =
       0;  // ticks whose work (everything but waiting for the frame) exceeded it
 
+  // From one tick's frame to the next (the real clock): the loop's rate and its jitter.
+  DurationStats period;
   LatencyBudget latency;
   DurationStats& at(Stage s) { return stages[static_cast<std::size_t>(s)]; }
   const DurationStats& at(Stage s) const { return stages[static_cast<std::size_t>(s)]; }

@@ -32,6 +32,11 @@ struct FlightMeta {
   std::string source;    // "run", "replay" or "sim"
 };
 
+// flight.xml is one element, <flight format_version=… epoch_offset_us=… producer=… source=…/>:
+// the writer formats it and saves the text, the reader loads the file and parses the text (the
+// parser alone is what the fuzz target runs; source names the text in errors).
+std::string format_flight_meta(const FlightMeta& meta);
+Expected<FlightMeta> parse_flight_meta(const std::string& text, const std::string& source);
 Status write_flight_meta(const std::string& dir, const FlightMeta& meta);
 Expected<FlightMeta> read_flight_meta(const std::string& dir);
 

@@ -154,5 +154,9 @@ class TerrainMap {
 // caller. Every point gets sigma_m and t_us. Errors name the file and the line (header, ascii)
 // or the element and byte offset (binary).
 Expected<std::vector<TerrainPoint>> load_ply(const std::string& path, double sigma_m, TimeUs t_us);
+// The same from the file's bytes (load_ply reads the file and calls it); source stands for the
+// file in messages.
+Expected<std::vector<TerrainPoint>> parse_ply(const std::string& text, const std::string& source,
+                                              double sigma_m, TimeUs t_us);
 
 }  // namespace vtol
