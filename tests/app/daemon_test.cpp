@@ -162,12 +162,13 @@ TEST(Daemon, AFullDiskStopsTheRecordingSaysSoAndTheLoopFliesOn) {
 }
 
 TEST(Daemon, RealTimeSettingsItMayNotHaveAreSaidAndItRunsWithout) {
-  // GIVEN SCHED_FIFO and locked memory asked for, and a user namespace (no CAP_SYS_NICE or
-  // CAP_IPC_LOCK that count, RLIMIT_RTPRIO 0): what a unit without LimitRTPRIO gives
+  // GIVEN SCHED_FIFO asked for, and a user namespace (no CAP_SYS_NICE that counts,
+  // RLIMIT_RTPRIO 0): what a unit without LimitRTPRIO gives. (Not lock_memory: the sanitizers
+  // intercept mlockall and report success without locking.)
   test::TempDir dir;
   test::write_file(dir.file("daemon.xml"),
                    sample_config(test::data_dir() + "/flights/sample/frames",
-                                 "<loop realtime_priority=\"10\" lock_memory=\"true\"/>"));
+                                 "<loop realtime_priority=\"10\"/>"));
   if (std::system("unshare -r true 2>/dev/null") != 0)
     GTEST_SKIP() << "no user namespaces here (unshare -r)";
   // WHEN it runs over the sample flight
@@ -181,7 +182,6 @@ TEST(Daemon, RealTimeSettingsItMayNotHaveAreSaidAndItRunsWithout) {
   EXPECT_EQ(daemon.exit_code(), 0) << daemon.err();
   EXPECT_NE(daemon.err().find("realtime: SCHED_FIFO 10 not permitted"), std::string::npos)
       << daemon.err();
-  EXPECT_NE(daemon.err().find("realtime: mlockall"), std::string::npos) << daemon.err();
   EXPECT_NE(daemon.out().find("41 ticks, 41 frames"), std::string::npos) << daemon.out();
 }
 
