@@ -36,14 +36,7 @@ TimeUs monotonic_now_us() {
 // it can).
 std::string write_long_frames(const test::TempDir& dir) {
   std::filesystem::create_directories(dir.file("frames"));
-  std::string csv = "index,t_us,file\n";
-  for (int i = 0; i < 1000; ++i) {
-    char name[16];
-    std::snprintf(name, sizeof name, "%06d.jpg", i % 40);
-    csv += std::to_string(i) + "," + std::to_string(100'000'000 + i * 50'000) + "," +
-           test::data_dir() + "/flights/sample/frames/" + name + "\n";
-  }
-  test::write_file(dir.file("frames/frames.csv"), csv);
+  test::write_file(dir.file("frames/frames.csv"), test::cycled_frames_csv(1000));
   return dir.file("frames");
 }
 
@@ -70,12 +63,8 @@ std::vector<TimeUs> decision_times_us(const std::string& text, std::string& prob
 TEST(CrashSafety, AKill9AtAnyMomentLeavesAFlightThatReadsBackAndReplays) {
   test::TempDir dir;
   const std::string frames = write_long_frames(dir);
-  test::write_file(
-      dir.file("run.xml"),
-      "<vtolpilot><loop flush_interval=\"200ms\"/><camera type=\"images\" path=\"" + frames +
-          "\" rate=\"20Hz\"/><adc type=\"csv\" path=\"" + test::data_dir() +
-          "/flights/sample/adc.csv\"/><serial type=\"tlog\" path=\"" + test::data_dir() +
-          "/flights/sample/flight.tlog\"/><status_light type=\"memory\"/></vtolpilot>");
+  test::write_file(dir.file("run.xml"),
+                   test::sample_config(frames, "<loop flush_interval=\"200ms\"/>"));
   std::mt19937 rng(20261225);
   std::uniform_int_distribution<int> pets_before_kill(2, 300);
   for (int run = 0; run < 6; ++run) {

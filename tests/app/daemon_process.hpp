@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -60,6 +61,31 @@ class NotifySocket {
   int fd_ = -1;
   bool bound_ = false;
 };
+
+// The sample flight's recorded ADC and FC link, and a camera over `frames` (a frames.csv dir);
+// `extra` elements before the end (a <loop>, a <record>).
+inline std::string sample_config(const std::string& frames, const std::string& extra = "") {
+  return "<vtolpilot><camera type=\"images\" path=\"" + frames +
+         "\" rate=\"20Hz\"/><adc type=\"csv\" path=\"" + data_dir() +
+         "/flights/sample/adc.csv\"/><serial type=\"tlog\" path=\"" + data_dir() +
+         "/flights/sample/flight.tlog\"/><status_light type=\"memory\"/>" + extra + "</vtolpilot>";
+}
+
+// frames.csv rows 0..n-1 (20 Hz stamps) cycling the sample flight's 40 images by absolute path,
+// then `last_file` as row n when not empty; returns the csv text.
+inline std::string cycled_frames_csv(int n, const std::string& last_file = "") {
+  std::string csv = "index,t_us,file\n";
+  auto row = [&csv](int i, const std::string& file) {
+    csv += std::to_string(i) + "," + std::to_string(100'000'000 + i * 50'000) + "," + file + "\n";
+  };
+  for (int i = 0; i < n; ++i) {
+    char name[16];
+    std::snprintf(name, sizeof name, "%06d.jpg", i % 40);
+    row(i, data_dir() + "/flights/sample/frames/" + name);
+  }
+  if (!last_file.empty()) row(n, last_file);
+  return csv;
+}
 
 class DaemonProcess {
  public:

@@ -19,15 +19,7 @@ TEST(Daemon, NotifiesSystemdAndStopsCleanlyOnSigterm) {
   // GIVEN a configuration whose camera is missing (the loop then runs on its own pacing until
   // told to stop) and a notify socket with a 1 s watchdog
   test::TempDir dir;
-  test::write_file(dir.file("daemon.xml"),
-                   "<vtolpilot><camera type=\"images\" path=\"missing\" rate=\"20Hz\"/>"
-                   "<adc type=\"csv\" path=\"" +
-                       test::data_dir() +
-                       "/flights/sample/adc.csv\"/>"
-                       "<serial type=\"tlog\" path=\"" +
-                       test::data_dir() +
-                       "/flights/sample/flight.tlog\"/>"
-                       "<status_light type=\"memory\"/></vtolpilot>");
+  test::write_file(dir.file("daemon.xml"), test::sample_config("missing"));
   test::NotifySocket notify(dir.file("notify"));
   ASSERT_TRUE(notify.bound());
 
@@ -64,30 +56,14 @@ TEST(Daemon, NotifiesSystemdAndStopsCleanlyOnSigterm) {
   EXPECT_NE(test::read_file(dir.file("flight/timing.json")).find("\"stages\""), std::string::npos);
 }
 
-// The sample flight's recorded ADC and FC link, and a camera over `frames` (a frames.csv dir).
-std::string sample_config(const std::string& frames, const std::string& extra = "") {
-  return "<vtolpilot><camera type=\"images\" path=\"" + frames +
-         "\" rate=\"20Hz\"/><adc type=\"csv\" path=\"" + test::data_dir() +
-         "/flights/sample/adc.csv\"/><serial type=\"tlog\" path=\"" + test::data_dir() +
-         "/flights/sample/flight.tlog\"/><status_light type=\"memory\"/>" + extra + "</vtolpilot>";
-}
+using test::sample_config;
 
 TEST(Daemon, AStalledLoopStopsPettingTheWatchdogAndResumesWhenItMovesAgain) {
   // GIVEN a camera whose 150 frames are the sample flight's, and whose 151st is a FIFO: reading
   // it blocks the loop thread (a hung device read) while the process lives on
   test::TempDir dir;
   std::filesystem::create_directories(dir.file("frames"));
-  std::string csv = "index,t_us,file\n";
-  const std::string sample = test::data_dir() + "/flights/sample/frames/";
-  int i = 0;
-  for (; i < 150; ++i) {
-    char name[16];
-    std::snprintf(name, sizeof name, "%06d.jpg", i % 40);
-    csv += std::to_string(i) + "," + std::to_string(100'000'000 + i * 50'000) + "," + sample +
-           name + "\n";
-  }
-  csv += std::to_string(i) + "," + std::to_string(100'000'000 + i * 50'000) + ",stall.jpg\n";
-  test::write_file(dir.file("frames/frames.csv"), csv);
+  test::write_file(dir.file("frames/frames.csv"), test::cycled_frames_csv(150, "stall.jpg"));
   ASSERT_EQ(mkfifo(dir.file("frames/stall.jpg").c_str(), 0600), 0);
   test::write_file(dir.file("daemon.xml"), sample_config(dir.file("frames")));
   test::NotifySocket notify(dir.file("notify"));
